@@ -1,0 +1,193 @@
+/// sintertwin: the command-line program.
+///   sintertwin run FILE [--out DIR] [--hours H] [--set unit.key=value ...]
+///   sintertwin validate FILE...
+///   sintertwin schema [NAME]
+///   sintertwin compare FILE [FILE...] [--variant "label:unit.key=value[,unit.key=value]" ...]
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "pbm/breakage_function.hpp"
+#include "pbm/material.hpp"
+#include "pbm/probability.hpp"
+#include "plant/dynamic.hpp"
+#include "plant/forecast.hpp"
+#include "plant/partition.hpp"
+
+namespace st::plant {
+void print_device_schemas(std::ostream& out);
+}
+
+namespace {
+
+using namespace st;
+
+void print_schemas(std::ostream& out, const std::string& only) {
+  auto want = [&](const std::string& n) { return only.empty() || only == n; };
+  auto section = [&](const std::string& title) { out << "\n== " << title << " ==\n"; };
+  if (want("flowsheet")) {
+    section("flowsheet file");
+    plant::Flowsheet::schema().print(out);
+    plant::Flowsheet::size_classes_schema().print(out);
+    plant::Flowsheet::economics_schema().print(out);
+  }
+  if (want("units")) {
+    section("unit types (every unit also takes: name, type, feed, material, doc)");
+    for (const auto& e : plant::unit_types().entries()) e.schema.print(out);
+    section("transfer devices (key 'device' of a transfer unit)");
+    plant::print_device_schemas(out);
+    section("screen partition curves (key 'partition' of screens and blast furnaces)");
+    for (const auto& e : plant::partition_curves().entries()) e.schema.print(out);
+  }
+  if (want("material")) {
+    section("material file");
+    pbm::Material::schema().print(out);
+    pbm::Material::continuous_schema().print(out);
+    pbm::Material::temperature_schema().print(out);
+    section("breakage functions (key 'breakage_function', selector 'model')");
+    for (const auto& e : pbm::breakage_functions().entries()) e.schema.print(out);
+    section("breakage probability models (key 'probability', selector 'model')");
+    for (const auto& e : pbm::probability_models().entries()) e.schema.print(out);
+  }
+}
+
+std::string default_out_dir(const std::string& file) {
+  return (std::filesystem::path("results") / std::filesystem::path(file).stem()).string();
+}
+
+int cmd_run(const std::string& file, std::string out_dir, double hours, const std::vector<std::string>& sets, bool quiet) {
+  plant::Flowsheet fs = plant::Flowsheet::load(file, sets);
+  const auto t0 = std::chrono::steady_clock::now();
+  const plant::SteadyState s = fs.solve_steady();
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const plant::Forecast f = plant::make_forecast(fs, s);
+  if (out_dir.empty()) out_dir = default_out_dir(file);
+  if (!quiet) {
+    plant::print_forecast(std::cout, f);
+    std::cout << fmt::format("  steady state solved in     {:10.1f} ms\n", ms);
+  }
+  namespace fsys = std::filesystem;
+  plant::write_forecast_csv((fsys::path(out_dir) / "forecast.csv").string(), f);
+  plant::write_streams_csv((fsys::path(out_dir) / "streams.csv").string(), fs, s);
+  plant::write_forecast_json((fsys::path(out_dir) / "forecast.json").string(), f);
+  plant::write_forecast_html((fsys::path(out_dir) / "report.html").string(), f);
+  if (hours > 0.0) {
+    const auto w0 = std::chrono::steady_clock::now();
+    auto last = w0;
+    auto progress = [&](double t, double end, long steps) {
+      const auto now = std::chrono::steady_clock::now();
+      if (quiet || std::chrono::duration<double>(now - last).count() < 0.5) return;
+      last = now;
+      const double wall = std::chrono::duration<double>(now - w0).count();
+      const double eta = t > 0 ? wall * (end - t) / t : 0.0;
+      std::cerr << fmt::format("\r  dynamic: {:.1f} h of {:.1f} h, {} steps, {:.0f} steps/s, ETA {:.1f} s   ", t / 3600,
+                               end / 3600, steps, steps / std::max(wall, 1e-9), eta)
+                << std::flush;
+    };
+    const plant::DynamicResult r = plant::run_dynamic(fs, hours * 3600.0, progress);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    plant::write_dynamic_csv((fsys::path(out_dir) / "timeseries.csv").string(), r);
+    plant::write_dynamic_hdf5((fsys::path(out_dir) / "timeseries.h5").string(), r, fs.name());
+    if (!quiet) {
+      std::cerr << "\n";
+      std::cout << fmt::format("\nDynamic run: {:.1f} h simulated in {:.2f} s ({} states, {} CVODE steps, {} RHS evaluations)\n",
+                               hours, wall, r.state_size, r.steps, r.rhs_evaluations);
+      const auto& rf = r.series("return_fines_t_per_h");
+      double mean = 0.0;
+      for (std::size_t k = 1; k < r.time.size(); ++k) mean += 0.5 * (rf[k] + rf[k - 1]) * (r.time[k] - r.time[k - 1]);
+      mean /= r.time.back();
+      std::cout << fmt::format("  mean return fines {:.2f} t/h, {} events\n", mean, r.events.size());
+      for (const auto& e : r.events) std::cout << fmt::format("  {:8.2f} h  {}\n", e.time / 3600.0, e.text);
+    }
+  }
+  if (!quiet) std::cout << "\nResults written to " << out_dir << "/\n";
+  return 0;
+}
+
+int cmd_compare(const std::vector<std::string>& files, const std::vector<std::string>& variants) {
+  std::vector<std::string> labels;
+  std::vector<plant::Forecast> fcs;
+  for (const auto& f : files) {
+    plant::Flowsheet fs = plant::Flowsheet::load(f);
+    fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
+    labels.push_back(std::filesystem::path(f).stem().string());
+  }
+  for (const auto& v : variants) {
+    const auto colon = v.find(':');
+    if (colon == std::string::npos) throw std::invalid_argument("--variant takes LABEL:unit.key=value[,unit.key=value]");
+    std::vector<std::string> sets;
+    std::string rest = v.substr(colon + 1);
+    std::size_t start = 0;
+    while (start <= rest.size()) {
+      const auto comma = rest.find(',', start);
+      sets.push_back(rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    plant::Flowsheet fs = plant::Flowsheet::load(files.front(), sets);
+    fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
+    labels.push_back(v.substr(0, colon));
+  }
+  plant::print_comparison(std::cout, labels, fcs);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sintertwin: return-fines digital twin of the sinter path (sinter plant to blast furnace)"};
+  app.require_subcommand(1);
+
+  std::string run_file, run_out;
+  double hours = 0.0;
+  bool quiet = false;
+  std::vector<std::string> sets;
+  auto* run = app.add_subcommand("run", "steady-state forecast (and with --hours a dynamic run) of a flowsheet");
+  run->add_option("file", run_file, "flowsheet YAML")->required();
+  run->add_option("--out", run_out, "output directory (default results/<file stem>)");
+  run->add_option("--hours", hours, "also run the dynamic model for this many hours")->check(CLI::NonNegativeNumber);
+  run->add_option("--set", sets, "override a key: unit.key=value (repeatable)");
+  run->add_flag("--quiet", quiet, "print nothing on success");
+
+  std::vector<std::string> validate_files;
+  auto* validate = app.add_subcommand("validate", "check flowsheet files (and their materials) without running");
+  validate->add_option("files", validate_files, "flowsheet YAML files")->required();
+
+  std::string schema_name;
+  auto* schema = app.add_subcommand("schema", "print every key of every file type, unit, device and model");
+  schema->add_option("section", schema_name, "flowsheet, units or material (default: all)")
+      ->check(CLI::IsMember({"flowsheet", "units", "material"}));
+
+  std::vector<std::string> compare_files, variants;
+  auto* compare = app.add_subcommand("compare", "compare the forecasts of flowsheets or what-if variants side by side");
+  compare->add_option("files", compare_files, "flowsheet YAML files")->required();
+  compare->add_option("--variant", variants, "LABEL:unit.key=value[,...] applied to the first file (repeatable)");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return cmd_run(run_file, run_out, hours, sets, quiet);
+    if (*validate) {
+      for (const auto& f : validate_files) {
+        plant::Flowsheet fs = plant::Flowsheet::load(f);
+        std::cout << fmt::format("{}: ok ({} units, {} connections, {} size classes, {} material(s))\n", f,
+                                 fs.units().size(), fs.edges().size(), fs.classes().size(), fs.materials().size());
+      }
+      return 0;
+    }
+    if (*schema) {
+      print_schemas(std::cout, schema_name);
+      return 0;
+    }
+    if (*compare) return cmd_compare(compare_files, variants);
+  } catch (const st::core::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

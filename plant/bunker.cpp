@@ -1,0 +1,234 @@
+/// Bunkers: a well-mixed holdup whose inlet drop height falls as it fills (the inlet breakage changes
+/// with the level), storage degradation, discharge at a rate or at the blast furnace's demand, and
+/// full / empty events for the dynamic run (CVODE root finding).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "pbm/degradation.hpp"
+#include "plant/units.hpp"
+
+namespace st::plant {
+
+namespace {
+constexpr double g = 9.81;
+
+class Bunker final : public Unit {
+ public:
+  enum class Mode { normal, empty, full };
+
+  Bunker(const core::Params& p, const core::ConfigNode& node, const BuildContext& ctx)
+      : Unit(ctx, "bunker"), m_material(ctx.material), m_capacity(p.number("capacity")),
+        m_area(p.number("cross_section")), m_above_rim(p.number("drop_above_rim")),
+        m_initial_level(p.number("initial_level")), m_bed_depth(p.number("bed_depth")) {
+    m_rho = p.given("bulk_density") ? p.number("bulk_density") : m_material->bulk_density();
+    m_empty_surface = p.text("empty_surface");
+    m_bed_surface = p.text("bed_surface");
+    try {
+      m_f_empty = m_material->surface_factor(m_empty_surface);
+    } catch (const std::out_of_range&) {
+      p.node("empty_surface").defined() ? p.node("empty_surface").fail("a surface of material '" + m_material->name() + "'")
+                                        : node.fail("a material with the surface '" + m_empty_surface + "'");
+    }
+    try {
+      m_f_bed = m_material->surface_factor(m_bed_surface);
+    } catch (const std::out_of_range&) {
+      p.node("bed_surface").defined() ? p.node("bed_surface").fail("a surface of material '" + m_material->name() + "'")
+                                      : node.fail("a material with the surface '" + m_bed_surface + "'");
+    }
+    m_kinetics = pbm::DegradationKinetics(classes(), *m_material, p.number("degradation_intensity"));
+    m_rate_given = p.given("discharge_rate") || p.given("discharge_schedule");
+    m_rate = Schedule::read(p.node("discharge_schedule"), "discharge_rate", "mass_flow", "t/h", p.number("discharge_rate"));
+    m_height = m_capacity / (m_rho * m_area);
+  }
+
+  void link(const std::vector<const Unit*>&, const std::vector<const Unit*>& receivers) override {
+    // follow the demand of a blast furnace downstream (searched through algebraic units)
+    for (const Unit* r : receivers)
+      if (auto* d = dynamic_cast<const DemandSource*>(r); d && d->has_demand()) m_demand = d;
+  }
+  void set_demand_source(const DemandSource* d) {
+    if (!m_demand) m_demand = d;
+  }
+
+  std::vector<std::string> outlets() const override { return {"out", "overflow"}; }
+  bool holds_material() const override { return true; }
+
+  double level_height(double holdup) const { return holdup / (m_rho * m_area); }
+  double drop_height(double holdup) const { return std::max(0.0, m_height + m_above_rim - level_height(holdup)); }
+  double surface_factor(double holdup) const {
+    const double w = m_bed_depth > 0.0 ? std::min(1.0, level_height(holdup) / m_bed_depth) : 1.0;
+    return (1.0 - w) * m_f_empty + w * m_f_bed;
+  }
+  /// Inlet stream after its drop onto the current surface.
+  Stream broken_inlet(const std::vector<Stream>& inlets, double holdup) const {
+    Stream s = mix(inlets);
+    if (s.total() <= 0.0) return s;
+    const double h = drop_height(holdup);
+    const double e = 0.5 * (2.0 * g * h);
+    s.apply(m_material->impact_matrix(classes(), e, surface_factor(holdup), s.temperature), classes(), index());
+    return s;
+  }
+
+  std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
+    const double holdup = m_initial_level * m_capacity;
+    Stream in = mix(inlets);
+    const double before = in.fines();
+    Stream s = broken_inlet(inlets, holdup);
+    const double tau = in.total() > 0.0 ? holdup / in.total() : 0.0;
+    m_steady_e = 0.5 * 2.0 * g * drop_height(holdup);
+    // storage: first-order degradation over the mean residence time
+    pbm::degrade_plug_flow(s, classes(), m_kinetics, tau, index());
+    m_fines_made = s.fines() - before;
+    m_steady_out = s;
+    m_steady_inflow = in.total();
+    m_temperature = s.temperature;
+    m_tau = tau;
+    return {s, empty_stream()};
+  }
+  std::vector<std::pair<std::string, std::string>> details() const override {
+    const double holdup = m_initial_level * m_capacity;
+    return {{"level", fmt::format("{:.0f} t of {:.0f} t ({:.1f} m of {:.1f} m)", holdup / 1e3, m_capacity / 1e3,
+                                  level_height(holdup), m_height)},
+            {"inlet drop", fmt::format("{:.1f} m, E_cs {:.1f} J/kg", drop_height(holdup), m_steady_e)},
+            {"mean residence time", fmt::format("{:.1f} h", m_tau / 3600.0)}};
+  }
+
+  // ----- dynamic -----
+  std::size_t state_size() const override { return packed_size(); }
+  void init_state(double* y) const override {
+    const double holdup = m_initial_level * m_capacity;
+    pack(m_steady_out.total() > 0.0 ? m_steady_out.scaled(holdup / m_steady_out.total()) : empty_stream(), y);
+    m_mode = holdup >= m_capacity ? Mode::full : (holdup <= empty_threshold() ? Mode::empty : Mode::normal);
+  }
+  double rate(double t) const {
+    if (m_rate_given) return m_rate.at(t);
+    if (m_demand) return m_demand->demand(t);
+    return m_steady_inflow;
+  }
+  double holdup(const double* y) const {
+    double m = 0.0;
+    for (std::size_t i = 0; i < classes().size(); ++i) m += y[i];
+    return m;
+  }
+  double empty_threshold() const { return 1e-4 * m_capacity; }
+
+  std::vector<Stream> outflow(double t, const double* y) const override {
+    const Stream h = unpack(y, m_temperature);
+    const double r = rate(t);
+    if (m_mode == Mode::empty) return {m_last_inlet_broken.scaled(m_last_inlet_broken.total() > 0.0 ? std::min(1.0, r / m_last_inlet_broken.total()) : 0.0), empty_stream()};
+    Stream out = h.total() > 0.0 ? h.scaled(r / h.total()) : empty_stream();
+    Stream overflow = empty_stream();
+    if (m_mode == Mode::full && m_last_inlet_broken.total() > r)
+      overflow = m_last_inlet_broken.scaled((m_last_inlet_broken.total() - r) / m_last_inlet_broken.total());
+    return {out, overflow};
+  }
+  void derivative(double t, const double* y, const std::vector<Stream>& inlets, double* dydt) const override {
+    const std::size_t ps = packed_size(), n = classes().size(), nf = classes().n_fines();
+    const double m = holdup(y);
+    const Stream in = broken_inlet(inlets, m);
+    m_last_inlet_broken = in;
+    const double r = rate(t);
+    std::vector<double> pin(ps, 0.0), pout(ps, 0.0);
+    if (m_mode == Mode::empty) {
+      for (std::size_t i = 0; i < ps; ++i) dydt[i] = 0.0;
+      return;
+    }
+    const double accepted = (m_mode == Mode::full && in.total() > r) ? r / in.total() : 1.0;
+    pack(in.scaled(accepted), pin.data());
+    if (m > 0.0) {
+      const Stream h = unpack(y, m_temperature);
+      pack(h.scaled(r / m), pout.data());
+    }
+    for (std::size_t i = 0; i < ps; ++i) dydt[i] = pin[i] - pout[i];
+    if (m_kinetics.active() && m > 0.0) {
+      std::vector<double> rate_v(n);
+      const double age = m / std::max({in.total(), r, 1e-9});
+      m_kinetics.rate(y, age, rate_v.data());
+      for (std::size_t i = 0; i < n; ++i) dydt[i] += rate_v[i];
+      for (std::size_t f = 0; f < nf; ++f) dydt[n + index() * nf + f] += rate_v[classes().first_fines() + f];
+    }
+  }
+  std::size_t n_roots() const override { return 2; }
+  void roots(double t, const double* y, const std::vector<Stream>& inlets, double* gv) const override {
+    const double m = holdup(y);
+    const double in = mix(inlets).total();
+    switch (m_mode) {
+      case Mode::normal:
+        gv[0] = m - m_capacity;        // rises through zero: full
+        gv[1] = m - empty_threshold(); // falls through zero: empty
+        break;
+      case Mode::empty:
+        gv[0] = in - rate(t);          // inflow exceeds discharge: fills again
+        gv[1] = 1.0;
+        break;
+      case Mode::full:
+        gv[0] = rate(t) - in;          // discharge exceeds inflow: level falls again
+        gv[1] = 1.0;
+        break;
+    }
+  }
+  std::string on_root(std::size_t which, double t, const double* y, const std::vector<Stream>& inlets) override {
+    const double m = holdup(y);
+    const double in = mix(inlets).total();
+    const Mode old = m_mode;
+    if (m_mode == Mode::normal && which == 0 && m >= m_capacity * (1.0 - 1e-6)) m_mode = Mode::full;
+    else if (m_mode == Mode::normal && which == 1 && m <= empty_threshold() * (1.0 + 1e-6)) m_mode = Mode::empty;
+    else if (m_mode == Mode::empty && which == 0 && in > rate(t)) m_mode = Mode::normal;
+    else if (m_mode == Mode::full && which == 0 && rate(t) > in) m_mode = Mode::normal;
+    if (m_mode == old) return {};
+    const char* names[] = {"normal", "empty", "full"};
+    return fmt::format("{} {} -> {} at {:.0f} t", name(), names[static_cast<int>(old)], names[static_cast<int>(m_mode)], m / 1e3);
+  }
+  std::vector<double> breakpoints() const override { return m_rate.times(); }
+  std::vector<std::pair<std::string, double>> monitors(const double* y) const override {
+    const double m = holdup(y);
+    return {{"holdup_t", m / 1e3}, {"level_m", level_height(m)}, {"drop_height_m", drop_height(m)},
+            {"mode", static_cast<double>(static_cast<int>(m_mode))}};
+  }
+
+ private:
+  const pbm::Material* m_material;
+  double m_capacity, m_area, m_above_rim, m_initial_level, m_bed_depth;
+  double m_rho = 1642.0, m_height = 0.0;
+  std::string m_empty_surface, m_bed_surface;
+  double m_f_empty = 1.0, m_f_bed = 0.34;
+  pbm::DegradationKinetics m_kinetics;
+  bool m_rate_given = false;
+  Schedule m_rate;
+  const DemandSource* m_demand = nullptr;
+  Stream m_steady_out;
+  double m_steady_inflow = 0.0, m_temperature = 298.15, m_tau = 0.0, m_steady_e = 0.0;
+  mutable Mode m_mode = Mode::normal;
+  mutable Stream m_last_inlet_broken;
+};
+
+}  // namespace
+
+void register_bunkers(UnitRegistry& r) {
+  r.add("bunker",
+        core::Schema("bunker", "bunker: holdup, inlet drop that falls as it fills, discharge, full/empty events")
+            .number("capacity", "mass", "t", 600.0, 0.001, 1e6, "largest holdup")
+            .number("cross_section", "area", "m2", 25.0, 0.01, 1e4, "horizontal cross-section (level = holdup / (rho A))")
+            .number("bulk_density", "density", "kg/m3", 1642.0, 100.0, 1e4, "bulk density (default: the material's)")
+            .number("drop_above_rim", "length", "m", 2.0, 0.0, 100.0, "drop from the feeding discharge to the bunker rim")
+            .number("initial_level", "fraction", "", 0.5, 0.0, 1.0, "holdup / capacity in steady state and at the start")
+            .number("bed_depth", "length", "m", 0.5, 0.0, 100.0, "bed depth over which the impact surface turns from empty to bed")
+            .text("empty_surface", "steel", "surface hit when the bunker is empty")
+            .text("bed_surface", "sinter_bed", "surface hit on the material bed")
+            .number("degradation_intensity", "dimensionless", "", 0.01, 0.0, 1e4,
+                    "storage degradation rate relative to belt conveying")
+            .number("discharge_rate", "mass_flow", "t/h", 0.0, 0.0, 1e5,
+                    "dynamic runs: discharge (default: the demand of the blast furnace it feeds, else the steady inflow)")
+            .node("discharge_schedule", false, "dynamic runs: list of {at: TIME, discharge_rate: FLOW}"),
+        [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
+          return std::make_unique<Bunker>(p, n, c);
+        });
+}
+
+void connect_bunker_demand(Unit& bunker, const DemandSource* d) {
+  if (auto* b = dynamic_cast<Bunker*>(&bunker)) b->set_demand_source(d);
+}
+
+}  // namespace st::plant

@@ -1,0 +1,394 @@
+#include "plant/flowsheet.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <set>
+
+#include "plant/units.hpp"
+
+namespace st::plant {
+
+void connect_bunker_demand(Unit& bunker, const DemandSource* d);
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+struct FeedRef {
+  std::string unit, port;
+  core::ConfigNode where;
+};
+
+std::vector<FeedRef> read_feeds(const core::ConfigNode& node) {
+  std::vector<FeedRef> out;
+  if (!node.defined()) return out;
+  std::vector<core::ConfigNode> items = node.is_list() ? node.elements() : std::vector<core::ConfigNode>{node};
+  for (const auto& it : items) {
+    const std::string s = it.scalar("a feed: 'unit' or 'unit.outlet', or a list of them");
+    const auto dot = s.find('.');
+    FeedRef f;
+    f.unit = dot == std::string::npos ? s : s.substr(0, dot);
+    f.port = dot == std::string::npos ? "" : s.substr(dot + 1);
+    f.where = it;
+    out.push_back(f);
+  }
+  return out;
+}
+
+void apply_override(YAML::Node root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw core::ConfigError({"--set " + text, 0, 0}, "", "KEY.PATH=VALUE", "'" + text + "'");
+  std::vector<std::string> path;
+  std::string key = text.substr(0, eq);
+  std::size_t start = 0;
+  while (true) {
+    const auto d = key.find('.', start);
+    path.push_back(key.substr(start, d == std::string::npos ? std::string::npos : d - start));
+    if (d == std::string::npos) break;
+    start = d + 1;
+  }
+  YAML::Node value = YAML::Load(text.substr(eq + 1));
+  YAML::Node target = root;
+  std::size_t k = 0;
+  // a first component naming a unit addresses that unit's map
+  if (root["units"] && root["units"].IsSequence()) {
+    YAML::Node list = root["units"];
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      YAML::Node u = list[i];
+      if (u.IsMap() && u["name"] && u["name"].Scalar() == path[0]) {
+        target.reset(u);
+        k = 1;
+      }
+    }
+  }
+  if (k == 0 && !root[path[0]]) {
+    std::vector<std::string> names;
+    for (auto it = root.begin(); it != root.end(); ++it) names.push_back(it->first.Scalar());
+    if (root["units"])
+      for (std::size_t i = 0; i < root["units"].size(); ++i)
+        if (root["units"][i].IsMap() && root["units"][i]["name"]) names.push_back(root["units"][i]["name"].Scalar());
+    throw core::ConfigError({"--set " + text, 0, 0}, key, "a unit name or top-level key (closest: '" +
+                            core::closest(path[0], names) + "')", "'" + path[0] + "'");
+  }
+  if (k == path.size()) throw core::ConfigError({"--set " + text, 0, 0}, key, "a key inside the unit", "the unit itself");
+  for (; k + 1 < path.size(); ++k) {
+    YAML::Node next = target[path[k]];
+    target.reset(next);
+  }
+  target[path.back()] = value;
+}
+}  // namespace
+
+const core::Schema& Flowsheet::schema() {
+  static const core::Schema s =
+      core::Schema("flowsheet", "the sinter path from sinter plant to blast furnace")
+          .text("name", "flowsheet", "title of the flowsheet")
+          .text("description", "", "free text")
+          .node("size_classes", false, "size class grid and return-fines cut (default: the thesis grid, 6.3 mm)")
+          .node("materials", true, "map material name -> material file (relative to this file)")
+          .text("default_material", "", "material of units that cannot inherit one from their feeds")
+          .node("economics", false, "prices and energy of return fines")
+          .node("steady", false, "steady-state solver: tolerance, max_iterations")
+          .node("dynamic", false, "dynamic run: output_interval, rtol")
+          .node("units", true, "list of units, each a map with 'name', 'type', 'feed' and its type's keys");
+  return s;
+}
+
+const core::Schema& Flowsheet::economics_schema() {
+  static const core::Schema s =
+      core::Schema("economics", "what return fines cost")
+          .number("return_fines_cost", "cost_per_mass", "EUR/t", 20.0, 0.0, 1e5, "cost of re-sintering one tonne")
+          .number("resintering_energy", "specific_energy", "MJ/t", 2265.0, 0.0, 1e6, "energy to re-sinter one tonne")
+          .number("operating_hours", "time", "h", 8000.0, 0.0, 8784.0, "operating hours per year");
+  return s;
+}
+
+const core::Schema& Flowsheet::size_classes_schema() {
+  static const core::Schema s =
+      core::Schema("size_classes", "class edges and the return-fines cut")
+          .number_list("edges", "length", "mm", false, 0.0, 1e4, "class edges, increasing, usually from 0")
+          .number("return_fines_cut", "length", "mm", 6.3, 0.01, 1e3, "return fines are below this size (6.3 or 5 mm)");
+  return s;
+}
+
+Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string>& overrides) {
+  core::ConfigNode root = core::load_yaml_file(path);
+  root.require_map("a flowsheet: a map with 'materials' and 'units'");
+  {
+    YAML::Node y = root.yaml();
+    for (const auto& o : overrides) apply_override(y, o);
+  }
+  const core::Params p = core::read_params(root, schema());
+  Flowsheet fs;
+  fs.m_path = path;
+  fs.m_name = p.text("name");
+
+  // size classes
+  {
+    const core::Params sc = core::read_params(p.node("size_classes"), size_classes_schema());
+    std::vector<double> edges = sc.number_list("edges");
+    if (edges.empty()) edges = pbm::SizeClasses::standard().edges();
+    try {
+      fs.m_classes = std::make_unique<pbm::SizeClasses>(edges, sc.number("return_fines_cut"));
+    } catch (const std::invalid_argument& e) {
+      const core::ConfigNode& where = sc.given("edges") ? sc.node("edges") : p.node("size_classes");
+      where.fail("a valid class grid", e.what());
+    }
+  }
+  // economics and solver options
+  {
+    const core::Params e = core::read_params(p.node("economics"), economics_schema());
+    fs.m_economics.return_fines_cost = e.number("return_fines_cost");
+    fs.m_economics.resintering_energy = e.number("resintering_energy");
+    fs.m_economics.operating_time = e.number("operating_hours");
+    const core::Params st = core::read_params(
+        p.node("steady"), core::Schema("steady", "steady-state solver")
+                              .number("tolerance", "dimensionless", "", 1e-10, 1e-15, 1e-2, "tear-stream convergence (relative)")
+                              .integer("max_iterations", 500, 1, 100000, "sweeps at most"));
+    fs.m_steady.tolerance = st.number("tolerance");
+    fs.m_steady.max_iterations = static_cast<int>(st.integer("max_iterations"));
+    const core::Params dy = core::read_params(
+        p.node("dynamic"), core::Schema("dynamic", "dynamic run")
+                               .number("output_interval", "time", "min", 10.0, 1e-3, 1e6, "time between recorded points")
+                               .number("rtol", "dimensionless", "", 1e-6, 1e-12, 1e-2, "CVODE relative tolerance"));
+    fs.m_dynamic.output_interval = dy.number("output_interval");
+    fs.m_dynamic.rtol = dy.number("rtol");
+  }
+  // materials
+  {
+    const core::ConfigNode& mats = p.node("materials");
+    mats.require_map("a map material name -> material file");
+    for (const auto& [k, v] : mats.entries()) {
+      const std::string file = core::resolve_path(path, v.scalar("a material file path"));
+      auto m = std::make_shared<const pbm::Material>(pbm::Material::load(file));
+      fs.m_materials[k.scalar()] = m;
+    }
+    if (fs.m_materials.empty()) mats.fail("at least one material");
+  }
+
+  // pass 1: names, feeds, explicit materials
+  const core::ConfigNode& units = p.node("units");
+  units.require_list("a list of units");
+  const auto items = units.elements();
+  if (items.empty()) units.fail("at least one unit");
+  std::vector<std::string> names;
+  std::vector<std::vector<FeedRef>> feeds;
+  std::vector<std::string> explicit_material;
+  for (const auto& u : items) {
+    u.require_map("a unit: a map with 'name', 'type' and its keys");
+    const core::ConfigNode n = u.child("name");
+    if (!n.defined()) u.fail("the key 'name'");
+    const std::string name = n.scalar("a unit name");
+    if (std::find(names.begin(), names.end(), name) != names.end()) n.fail("a unique unit name", "'" + name + "' a second time");
+    if (name.find('.') != std::string::npos || name.empty()) n.fail("a name without '.'");
+    names.push_back(name);
+    feeds.push_back(read_feeds(u.child("feed")));
+    const core::ConfigNode m = u.child("material");
+    std::string mat;
+    if (m.defined()) {
+      mat = m.scalar("a material name");
+      if (!fs.m_materials.count(mat)) {
+        std::vector<std::string> known;
+        for (const auto& [k, v] : fs.m_materials) known.push_back(k);
+        m.fail("a material of 'materials' (closest: '" + core::closest(mat, known) + "')", "'" + mat + "'");
+      }
+    }
+    explicit_material.push_back(mat);
+  }
+  const std::size_t n = names.size();
+  auto find_unit = [&](const FeedRef& f) {
+    auto it = std::find(names.begin(), names.end(), f.unit);
+    if (it == names.end()) f.where.fail("the name of a unit (closest: '" + core::closest(f.unit, names) + "')", "'" + f.unit + "'");
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  std::vector<std::vector<std::size_t>> feeders(n);
+  for (std::size_t u = 0; u < n; ++u)
+    for (const auto& f : feeds[u]) feeders[u].push_back(find_unit(f));
+
+  // materials along the graph
+  std::vector<std::string> mat = explicit_material;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t u = 0; u < n; ++u) {
+      if (!mat[u].empty()) continue;
+      std::set<std::string> up;
+      for (std::size_t f : feeders[u])
+        if (!mat[f].empty()) up.insert(mat[f]);
+      if (up.size() > 1) items[u].fail("the key 'material': its feeds carry different materials");
+      if (up.size() == 1) {
+        mat[u] = *up.begin();
+        changed = true;
+      }
+    }
+  }
+  std::string default_material = p.text("default_material");
+  if (default_material.empty() && fs.m_materials.size() == 1) default_material = fs.m_materials.begin()->first;
+  if (!default_material.empty() && !fs.m_materials.count(default_material))
+    p.node("default_material").fail("a material of 'materials'");
+  for (std::size_t u = 0; u < n; ++u) {
+    if (mat[u].empty()) mat[u] = default_material;
+    if (mat[u].empty()) items[u].fail("the key 'material' (several materials are defined and none reaches this unit)");
+    fs.m_unit_material.push_back(fs.m_materials.at(mat[u]).get());
+  }
+
+  // pass 2: build the units
+  for (std::size_t u = 0; u < n; ++u) {
+    BuildContext ctx;
+    ctx.classes = fs.m_classes.get();
+    ctx.n_origins = n;
+    ctx.material = fs.m_unit_material[u];
+    ctx.index = u;
+    ctx.name = names[u];
+    fs.m_units.push_back(unit_types().create(items[u], common_unit_keys(), ctx));
+    if (fs.m_units.back()->is_source() && !feeds[u].empty())
+      items[u].child("feed").fail("no 'feed': a " + fs.m_units.back()->type() + " is a source");
+    if (!fs.m_units.back()->is_source() && feeds[u].empty()) items[u].fail("the key 'feed' (which unit feeds this one)");
+  }
+
+  // edges with ports
+  fs.m_in.assign(n, {});
+  fs.m_out.assign(n, {});
+  for (std::size_t u = 0; u < n; ++u) fs.m_out[u].assign(fs.m_units[u]->outlets().size(), -1);
+  for (std::size_t u = 0; u < n; ++u) {
+    for (std::size_t k = 0; k < feeds[u].size(); ++k) {
+      const FeedRef& f = feeds[u][k];
+      const std::size_t from = feeders[u][k];
+      const auto outs = fs.m_units[from]->outlets();
+      if (outs.empty()) f.where.fail("a unit with outlets ('" + f.unit + "' is a sink)");
+      std::size_t port = 0;
+      if (!f.port.empty()) {
+        auto it = std::find(outs.begin(), outs.end(), f.port);
+        std::string all;
+        for (const auto& o : outs) all += (all.empty() ? "" : ", ") + o;
+        if (it == outs.end()) f.where.fail("an outlet of '" + f.unit + "' (" + all + ")", "'" + f.port + "'");
+        port = static_cast<std::size_t>(it - outs.begin());
+      }
+      if (fs.m_out[from][port] >= 0)
+        f.where.fail("an outlet that feeds one unit only (use a splitter)",
+                     "'" + f.unit + "." + outs[port] + "', which already feeds '" + names[fs.m_edges[static_cast<std::size_t>(fs.m_out[from][port])].to] + "'");
+      fs.m_out[from][port] = static_cast<long>(fs.m_edges.size());
+      fs.m_in[u].push_back(fs.m_edges.size());
+      fs.m_edges.push_back(Edge{from, port, u, false});
+    }
+  }
+  for (std::size_t u = 0; u < n; ++u) {
+    const auto outs = fs.m_units[u]->outlets();
+    for (std::size_t k = 0; k < outs.size(); ++k)
+      if (fs.m_out[u][k] < 0 && outs[k] != "overflow")
+        items[u].fail("every outlet connected: some unit must take '" + names[u] + "." + outs[k] + "'",
+                      "no unit that takes it");
+  }
+
+  // links: neighbours and the blast furnace each bunker follows
+  for (std::size_t u = 0; u < n; ++u) {
+    std::vector<const Unit*> f, r;
+    for (std::size_t e : fs.m_in[u]) f.push_back(fs.m_units[fs.m_edges[e].from].get());
+    for (long e : fs.m_out[u])
+      if (e >= 0) r.push_back(fs.m_units[fs.m_edges[static_cast<std::size_t>(e)].to].get());
+    fs.m_units[u]->link(f, r);
+  }
+  for (std::size_t u = 0; u < n; ++u) {
+    if (fs.m_units[u]->type() != "bunker") continue;
+    std::vector<bool> seen(n, false);
+    std::deque<std::size_t> q{u};
+    while (!q.empty()) {
+      const std::size_t v = q.front();
+      q.pop_front();
+      for (long e : fs.m_out[v]) {
+        if (e < 0) continue;
+        const std::size_t w = fs.m_edges[static_cast<std::size_t>(e)].to;
+        if (seen[w] || fs.m_units[w]->type() == "bunker") continue;
+        seen[w] = true;
+        if (auto* d = dynamic_cast<const DemandSource*>(fs.m_units[w].get()); d && d->has_demand()) {
+          connect_bunker_demand(*fs.m_units[u], d);
+          q.clear();
+          break;
+        }
+        q.push_back(w);
+      }
+    }
+  }
+
+  // evaluation order: depth-first from the sources marks back edges as tears, then topological order
+  {
+    std::vector<int> state(n, 0);  // 0 new, 1 on stack, 2 done
+    std::function<void(std::size_t)> dfs = [&](std::size_t v) {
+      state[v] = 1;
+      for (long e : fs.m_out[v]) {
+        if (e < 0) continue;
+        Edge& ed = fs.m_edges[static_cast<std::size_t>(e)];
+        if (state[ed.to] == 1) ed.tear = true;
+        else if (state[ed.to] == 0) dfs(ed.to);
+      }
+      state[v] = 2;
+    };
+    for (std::size_t u = 0; u < n; ++u)
+      if (fs.m_units[u]->is_source() && state[u] == 0) dfs(u);
+    for (std::size_t u = 0; u < n; ++u)
+      if (state[u] == 0) dfs(u);
+    std::vector<int> indeg(n, 0);
+    for (const auto& e : fs.m_edges)
+      if (!e.tear) ++indeg[e.to];
+    std::deque<std::size_t> q;
+    for (std::size_t u = 0; u < n; ++u)
+      if (indeg[u] == 0) q.push_back(u);
+    while (!q.empty()) {
+      const std::size_t v = q.front();
+      q.pop_front();
+      fs.m_order.push_back(v);
+      for (long e : fs.m_out[v]) {
+        if (e < 0) continue;
+        const Edge& ed = fs.m_edges[static_cast<std::size_t>(e)];
+        if (!ed.tear && --indeg[ed.to] == 0) q.push_back(ed.to);
+      }
+    }
+    if (fs.m_order.size() != n) throw std::logic_error("flowsheet ordering failed");
+  }
+  return fs;
+}
+
+long Flowsheet::outlet_edge(std::size_t unit, std::size_t port) const { return m_out[unit][port]; }
+
+std::size_t Flowsheet::unit_index(const std::string& name) const {
+  for (std::size_t i = 0; i < m_units.size(); ++i)
+    if (m_units[i]->name() == name) return i;
+  throw std::out_of_range("no unit '" + name + "'");
+}
+
+SteadyState Flowsheet::solve_steady() {
+  SteadyState s;
+  const std::size_t n = m_units.size();
+  s.edge.assign(m_edges.size(), Stream::empty(*m_classes, n));
+  s.outlets.assign(n, {});
+  bool has_tear = std::any_of(m_edges.begin(), m_edges.end(), [](const Edge& e) { return e.tear; });
+  double scale = 0.0;
+  for (int it = 1; it <= m_steady.max_iterations; ++it) {
+    double change = 0.0;
+    for (std::size_t u : m_order) {
+      std::vector<Stream> in;
+      for (std::size_t e : m_in[u]) in.push_back(s.edge[e]);
+      s.outlets[u] = m_units[u]->steady(in);
+      if (m_units[u]->is_source()) scale = std::max(scale, s.outlets[u][0].total());
+      for (std::size_t k = 0; k < s.outlets[u].size(); ++k) {
+        const long e = m_out[u][k];
+        if (e < 0) continue;
+        Stream& old = s.edge[static_cast<std::size_t>(e)];
+        if (m_edges[static_cast<std::size_t>(e)].tear) change = std::max(change, (s.outlets[u][k].mass - old.mass).cwiseAbs().maxCoeff());
+        old = s.outlets[u][k];
+      }
+    }
+    s.iterations = it;
+    s.residual = scale > 0.0 ? change / scale : change;
+    if (!has_tear || s.residual <= m_steady.tolerance) return s;
+  }
+  throw std::runtime_error(fmt::format("{}: the recycle streams did not converge in {} sweeps (relative change {:.3g}); "
+                                       "raise steady.max_iterations or check for a recycle of 100 %",
+                                       m_path, m_steady.max_iterations, s.residual));
+}
+
+}  // namespace st::plant

@@ -1,0 +1,93 @@
+#pragma once
+/// The flowsheet: units and their connections read from YAML, materials resolved along the graph,
+/// the steady state solved sequential-modularly with recycle loops converged on tear streams.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/schema.hpp"
+#include "pbm/material.hpp"
+#include "plant/unit.hpp"
+
+namespace st::plant {
+
+/// One connection: outlet `port` of unit `from` feeds unit `to`.
+struct Edge {
+  std::size_t from = 0;  ///< unit index
+  std::size_t port = 0;  ///< outlet index of `from`
+  std::size_t to = 0;    ///< unit index
+  bool tear = false;     ///< a recycle stream torn for the sequential-modular solution
+};
+
+struct Economics {
+  double return_fines_cost = 0.02;        ///< [EUR/kg]
+  double resintering_energy = 2.265e6;    ///< [J/kg]
+  double operating_time = 8000.0 * 3600;  ///< per year [s]
+};
+
+struct SteadyOptions {
+  double tolerance = 1e-10;  ///< convergence of tear streams, relative to the source flow [-]
+  int max_iterations = 500;  ///< sweeps
+};
+
+struct DynamicOptions {
+  double output_interval = 600.0;  ///< [s]
+  double rtol = 1e-6;              ///< CVODE relative tolerance [-]
+};
+
+/// The steady solution: one stream per edge, plus the unconnected outlets (spills).
+struct SteadyState {
+  std::vector<Stream> edge;                      ///< per edge [kg/s]
+  std::vector<std::vector<Stream>> outlets;      ///< per unit, per outlet
+  int iterations = 0;                            ///< sweeps until the tear streams converged
+  double residual = 0.0;                         ///< last relative change of the tear streams
+};
+
+class Flowsheet {
+ public:
+  /// Loads a flowsheet file; `overrides` are "unit.key=value" or "section.key=value" (what-if runs).
+  static Flowsheet load(const std::string& path, const std::vector<std::string>& overrides = {});
+  static const core::Schema& schema();
+  static const core::Schema& economics_schema();
+  static const core::Schema& size_classes_schema();
+
+  Flowsheet(Flowsheet&&) = default;
+  Flowsheet& operator=(Flowsheet&&) = default;
+
+  const std::string& name() const { return m_name; }
+  const std::string& path() const { return m_path; }
+  const pbm::SizeClasses& classes() const { return *m_classes; }
+  const std::vector<std::unique_ptr<Unit>>& units() const { return m_units; }
+  const std::vector<Edge>& edges() const { return m_edges; }
+  const std::vector<std::size_t>& order() const { return m_order; }
+  /// Edges into / out of a unit.
+  const std::vector<std::size_t>& inlet_edges(std::size_t unit) const { return m_in[unit]; }
+  /// Edge index of an outlet, or -1 when the outlet is not connected.
+  long outlet_edge(std::size_t unit, std::size_t port) const;
+  std::size_t unit_index(const std::string& name) const;
+  const Economics& economics() const { return m_economics; }
+  const DynamicOptions& dynamic_options() const { return m_dynamic; }
+  const std::map<std::string, std::shared_ptr<const pbm::Material>>& materials() const { return m_materials; }
+  const pbm::Material& unit_material(std::size_t unit) const { return *m_unit_material[unit]; }
+
+  /// Solves the steady state (units keep their steady results for reports and dynamic start).
+  SteadyState solve_steady();
+
+ private:
+  Flowsheet() = default;
+  std::string m_name, m_path;
+  std::unique_ptr<pbm::SizeClasses> m_classes;
+  std::map<std::string, std::shared_ptr<const pbm::Material>> m_materials;
+  std::vector<const pbm::Material*> m_unit_material;
+  std::vector<std::unique_ptr<Unit>> m_units;
+  std::vector<Edge> m_edges;
+  std::vector<std::vector<std::size_t>> m_in;
+  std::vector<std::vector<long>> m_out;
+  std::vector<std::size_t> m_order;
+  Economics m_economics;
+  SteadyOptions m_steady;
+  DynamicOptions m_dynamic;
+};
+
+}  // namespace st::plant

@@ -1,0 +1,50 @@
+#pragma once
+/// The return-fines forecast of a steady state: per unit mass flows, fines made and returned, PSD;
+/// plant totals with cost and energy; and the writers for the console, CSV, JSON and HTML/SVG.
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "plant/flowsheet.hpp"
+
+namespace st::plant {
+
+struct UnitForecast {
+  std::string name, type;
+  double inflow = 0.0;          ///< [kg/s]
+  double outflow = 0.0;         ///< all outlets [kg/s]
+  double fines_made = 0.0;      ///< fines this unit made (or, for a source, brought) [kg/s]
+  double fines_returned = 0.0;  ///< of those, reaching a return-fines sink [kg/s]
+  double coarse_returned = 0.0; ///< screens: coarse material misplaced into the undersize [kg/s]
+  std::vector<double> psd;      ///< mass fractions of the first outlet (inlet for sinks)
+  std::vector<std::pair<std::string, std::string>> details;
+};
+
+struct Forecast {
+  std::string name;
+  std::vector<std::string> class_labels;
+  std::vector<UnitForecast> units;
+  double produced = 0.0;        ///< sinter from the sources [kg/s]
+  double charged = 0.0;         ///< charged into blast furnaces [kg/s]
+  double return_fines = 0.0;    ///< reaching return-fines sinks [kg/s]
+  double fines_charged = 0.0;   ///< fines in the charged sinter [kg/s]
+  double spilled = 0.0;         ///< bunker overflows [kg/s]
+  double degradation_fines = 0.0;  ///< fines made along the path, not brought by the sources [kg/s]
+  double mass_balance_error = 0.0; ///< |produced - charged - return_fines - spilled| / produced [-]
+  double cost_per_year = 0.0;      ///< [EUR/a]
+  double energy_per_year = 0.0;    ///< [J/a]
+  int iterations = 0;
+  std::vector<double> charged_psd;
+};
+
+Forecast make_forecast(const Flowsheet& fs, const SteadyState& s);
+
+void print_forecast(std::ostream& out, const Forecast& f);
+void write_forecast_csv(const std::string& path, const Forecast& f);
+void write_streams_csv(const std::string& path, const Flowsheet& fs, const SteadyState& s);
+void write_forecast_json(const std::string& path, const Forecast& f);
+void write_forecast_html(const std::string& path, const Forecast& f);
+/// Side-by-side table of several forecasts (sintertwin compare).
+void print_comparison(std::ostream& out, const std::vector<std::string>& labels, const std::vector<Forecast>& fs);
+
+}  // namespace st::plant

@@ -1,0 +1,338 @@
+/// Transfer points: a registered device turns the geometry into a sequence of impacts; the material's
+/// breakage function turns each impact into a breakage matrix; their product is the transfer point's
+/// matrix. A matrix may instead come from a file (and, with the DEM coupling, from a DEM run).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "plant/units.hpp"
+
+namespace st::plant {
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double g = 9.81;
+
+/// The geometry a device works with (SI).
+struct TransferGeometry {
+  double drop_height = 0.0;      ///< total height from the discharge pulley to the receiving surface [m]
+  double feed_speed = 0.0;       ///< speed of the discharging belt [m/s]
+  double receiving_speed = 0.0;  ///< speed of the receiving belt [m/s]
+  std::string surface;           ///< receiving surface
+};
+
+/// One impact: speeds normal and tangential to the surface hit.
+struct Impact {
+  std::string what;              ///< "baffle plate", "receiving belt", ...
+  double normal_speed = 0.0;     ///< [m/s]
+  double tangential_speed = 0.0; ///< [m/s]
+  std::string surface;           ///< material surface name
+};
+
+class TransferDevice {
+ public:
+  virtual ~TransferDevice() = default;
+  virtual std::vector<Impact> impacts(const TransferGeometry& g) const = 0;
+  /// Surfaces the device uses besides the receiving one (checked against the material).
+  virtual std::vector<std::string> surfaces() const { return {}; }
+};
+
+double fall_speed(double h) { return std::sqrt(2.0 * g * std::max(0.0, h)); }
+
+class FreeDrop final : public TransferDevice {
+ public:
+  explicit FreeDrop(const core::Params&) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override {
+    return {{"receiving surface", fall_speed(x.drop_height), std::abs(x.feed_speed - x.receiving_speed), x.surface}};
+  }
+};
+
+/// Conventional chute with a baffle plate (section 7.2): the stream hits an inclined steel plate,
+/// slides off it with a fraction of its tangential speed and falls the rest of the height.
+class ChuteBaffle final : public TransferDevice {
+ public:
+  explicit ChuteBaffle(const core::Params& p)
+      : m_h1(p.number("baffle_drop")), m_angle(p.number("baffle_angle")), m_keep(p.number("retained_speed")),
+        m_plate(p.text("plate_surface")) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override {
+    const double h1 = std::min(m_h1, x.drop_height);
+    const double vz = fall_speed(h1), vx = x.feed_speed;
+    // plate inclined at `angle` from the vertical, facing the stream
+    const double vn = vx * std::cos(m_angle) + vz * std::sin(m_angle);
+    const double vt = std::sqrt(std::max(0.0, vx * vx + vz * vz - vn * vn));
+    const double v_after = m_keep * vt;  // sliding down the plate
+    const double vz2 = std::sqrt(std::pow(v_after * std::cos(m_angle), 2) + 2.0 * g * std::max(0.0, x.drop_height - h1));
+    const double vx2 = v_after * std::sin(m_angle);
+    return {{"baffle plate", vn, vt, m_plate},
+            {"receiving surface", vz2, std::abs(x.receiving_speed - vx2), x.surface}};
+  }
+  std::vector<std::string> surfaces() const override { return {m_plate}; }
+
+ private:
+  double m_h1, m_angle, m_keep;
+  std::string m_plate;
+};
+
+/// Rock box: the stream falls onto its own material bed (sinter bed surface), then leaves the box
+/// through its outlet and drops onto the belt.
+class RockBox final : public TransferDevice {
+ public:
+  explicit RockBox(const core::Params& p)
+      : m_outlet(p.number("outlet_drop")), m_bed_impacts(static_cast<int>(p.integer("bed_impacts"))),
+        m_bed(p.text("bed_surface")) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override {
+    const double h1 = std::max(0.0, x.drop_height - m_outlet);
+    std::vector<Impact> out;
+    for (int k = 0; k < m_bed_impacts; ++k) out.push_back({"rock box bed", fall_speed(h1), x.feed_speed, m_bed});
+    out.push_back({"receiving surface", fall_speed(std::min(m_outlet, x.drop_height)), x.receiving_speed, x.surface});
+    return out;
+  }
+  std::vector<std::string> surfaces() const override { return {m_bed}; }
+
+ private:
+  double m_outlet;
+  int m_bed_impacts;
+  std::string m_bed;
+};
+
+/// Dynamic transfer chute (FlowScrape, section 7.1): a short drop onto rubber chains running with the
+/// receiving belt, directed transfer, and a small drop onto the belt at belt speed (soft loading).
+class DynamicChute final : public TransferDevice {
+ public:
+  explicit DynamicChute(const core::Params& p)
+      : m_entry(p.number("entry_drop")), m_exit(p.number("exit_drop")), m_chain(p.text("chain_surface")) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override {
+    return {{"chain entry", fall_speed(std::min(m_entry, x.drop_height)), std::abs(x.feed_speed - x.receiving_speed), m_chain},
+            {"receiving surface", fall_speed(m_exit), 0.0, x.surface}};
+  }
+  std::vector<std::string> surfaces() const override { return {m_chain}; }
+
+ private:
+  double m_entry, m_exit;
+  std::string m_chain;
+};
+
+/// Cross-flow turbine above a bunker (chapter 12): a short drop onto the blades moving at tip speed,
+/// flow through the turbine, then the remaining drop below it (reduced by the turbine diameter).
+class CrossFlowTurbine final : public TransferDevice {
+ public:
+  explicit CrossFlowTurbine(const core::Params& p)
+      : m_d(p.number("diameter")), m_omega(p.number("rotational_speed")), m_entry(p.number("entry_drop")),
+        m_internal(static_cast<int>(p.integer("internal_impacts"))), m_blade(p.text("blade_surface")) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override {
+    const double tip = 0.5 * m_d * m_omega;
+    std::vector<Impact> out;
+    out.push_back({"turbine blade", fall_speed(m_entry), std::abs(x.feed_speed - tip), m_blade});
+    for (int k = 0; k < m_internal; ++k)
+      out.push_back({"inside the turbine", fall_speed(0.5 * m_d), tip, "sinter_bed"});
+    out.push_back({"receiving surface", fall_speed(x.drop_height - m_entry - m_d), 0.0, x.surface});
+    return out;
+  }
+  std::vector<std::string> surfaces() const override { return {m_blade, "sinter_bed"}; }
+
+ private:
+  double m_d, m_omega, m_entry;
+  int m_internal;
+  std::string m_blade;
+};
+
+using DeviceRegistry = pbm::Registry<TransferDevice>;
+
+const DeviceRegistry& devices() {
+  static const DeviceRegistry registry = [] {
+    DeviceRegistry r("transfer device", "model", "free_drop");
+    r.add("free_drop", core::Schema("free_drop", "free fall from the discharge onto the receiving surface"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<FreeDrop>(p); });
+    r.add("chute_baffle",
+          core::Schema("chute_baffle", "conventional chute: baffle plate impact, then the receiving surface")
+              .number("baffle_drop", "length", "m", 0.5, 0.0, 100.0, "fall from the discharge to the baffle plate")
+              .number("baffle_angle", "angle", "deg", 20.0, 0.0, 80.0, "inclination of the plate from the vertical")
+              .number("retained_speed", "fraction", "", 0.5, 0.0, 1.0, "share of tangential speed kept sliding off the plate")
+              .text("plate_surface", "steel", "surface of the baffle plate"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<ChuteBaffle>(p); });
+    r.add("rock_box",
+          core::Schema("rock_box", "rock box: impact on its own material bed, then the outlet drop")
+              .number("outlet_drop", "length", "m", 0.5, 0.0, 100.0, "drop from the box outlet to the belt")
+              .integer("bed_impacts", 1, 0, 10, "impacts on the bed (material accumulation grinds)")
+              .text("bed_surface", "sinter_bed", "surface of the accumulated material"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<RockBox>(p); });
+    r.add("dynamic_chute",
+          core::Schema("dynamic_chute", "dynamic transfer chute (FlowScrape): soft loading at belt speed")
+              .number("entry_drop", "length", "m", 0.3, 0.0, 10.0, "drop onto the chains")
+              .number("exit_drop", "length", "m", 0.1, 0.0, 10.0, "drop from the chains onto the belt")
+              .text("chain_surface", "rubber", "surface of the chains"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<DynamicChute>(p); });
+    r.add("cross_flow_turbine",
+          core::Schema("cross_flow_turbine", "cross-flow turbine above a bunker (chapter 12)")
+              .number("diameter", "length", "m", 1.2, 0.1, 10.0, "turbine diameter (reduces the drop below it)")
+              .number("rotational_speed", "rotational_speed", "rpm", 5.0, 0.0, 200.0, "5 rpm against segregation, 30-40 rpm for energy recovery")
+              .number("entry_drop", "length", "m", 0.5, 0.0, 10.0, "drop from the discharge onto the blades")
+              .integer("internal_impacts", 1, 0, 10, "impacts inside the turbine (blades, material bed)")
+              .text("blade_surface", "steel", "surface of the blades"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<CrossFlowTurbine>(p); });
+    return r;
+  }();
+  return registry;
+}
+
+/// Reads a breakage matrix file: CSV, n rows of n numbers (coarsest class first), '#' comments.
+pbm::BreakageMatrix read_matrix_file(const std::string& path, const core::ConfigNode& where, std::size_t n) {
+  std::ifstream in(path);
+  if (!in) where.fail("a readable matrix file", "'" + path + "' (cannot open)");
+  Eigen::MatrixXd b(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  std::string line;
+  std::size_t row = 0, line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (row >= n) throw core::ConfigError({path, static_cast<int>(line_no), 1}, "", fmt::format("{} rows", n), "more rows");
+    std::stringstream ss(line);
+    std::string cell;
+    std::size_t col = 0;
+    int column_pos = 1;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || cell.find_first_not_of(" \t\r", static_cast<std::size_t>(end - cell.c_str())) != std::string::npos)
+        throw core::ConfigError({path, static_cast<int>(line_no), column_pos}, "", "a number", "'" + cell + "'");
+      if (col >= n) throw core::ConfigError({path, static_cast<int>(line_no), column_pos}, "", fmt::format("{} columns", n), "more");
+      b(static_cast<Eigen::Index>(row), static_cast<Eigen::Index>(col++)) = v;
+      column_pos += static_cast<int>(cell.size()) + 1;
+    }
+    if (col != n) throw core::ConfigError({path, static_cast<int>(line_no), 1}, "", fmt::format("{} columns", n), fmt::format("{}", col));
+    ++row;
+  }
+  if (row != n) throw core::ConfigError({path, static_cast<int>(line_no), 1}, "", fmt::format("{} rows", n), fmt::format("{}", row));
+  const std::string err = pbm::check_breakage_matrix(b, 1e-6);
+  if (!err.empty()) where.fail("a valid breakage matrix (lower triangular, >= 0, columns summing to 1)", "'" + path + "': " + err);
+  return pbm::BreakageMatrix(b, 1e-6);
+}
+
+class TransferPoint final : public Unit {
+ public:
+  TransferPoint(const core::Params& p, const core::ConfigNode& node, const BuildContext& ctx)
+      : Unit(ctx, "transfer"), m_material(ctx.material), m_params(p), m_count(static_cast<int>(p.integer("count"))),
+        m_w_t(p.number("tangential_weight")) {
+    m_geometry.drop_height = p.number("drop_height");
+    m_geometry.feed_speed = p.number("feed_speed");
+    m_geometry.receiving_speed = p.number("receiving_speed");
+    m_geometry.surface = p.text("surface");
+    m_device = devices().create(p.node("device"), {});
+    m_source = p.text("matrix");
+    auto check_surface = [&](const std::string& s, const core::ConfigNode& where) {
+      const auto all = m_material->surfaces();
+      if (std::find(all.begin(), all.end(), s) == all.end()) {
+        std::string list;
+        for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
+        where.fail("a surface of material '" + m_material->name() + "' (" + list + ")", "'" + s + "'");
+      }
+    };
+    check_surface(m_geometry.surface, p.node("surface").defined() ? p.node("surface") : node);
+    for (const auto& s : m_device->surfaces()) check_surface(s, p.node("device"));
+    if (m_source == "file") {
+      if (!p.given("matrix_file")) node.fail("the key 'matrix_file' (matrix: file)");
+      m_file_matrix = read_matrix_file(core::resolve_path(node.file(), p.text("matrix_file")), p.node("matrix_file"),
+                                       classes().size());
+    } else if (m_source == "dem") {
+      p.node("matrix").fail("'analytic' or 'file': the 'dem' matrix source needs the DEM coupling (coupling/), "
+                            "which this build does not have yet",
+                            "'dem'");
+    }
+  }
+
+  void link(const std::vector<const Unit*>& feeds, const std::vector<const Unit*>& receivers) override {
+    if (!m_params.given("feed_speed"))
+      for (const Unit* f : feeds)
+        if (belt_speed(*f) > 0.0) m_geometry.feed_speed = belt_speed(*f);
+    if (!m_params.given("receiving_speed"))
+      for (const Unit* r : receivers)
+        if (belt_speed(*r) > 0.0) m_geometry.receiving_speed = belt_speed(*r);
+  }
+
+  std::vector<std::string> outlets() const override { return {"out"}; }
+
+  const pbm::BreakageMatrix& matrix(double temperature) {
+    if (m_source == "file") return m_file_matrix;
+    const double key = std::round(temperature * 10.0) / 10.0;
+    if (m_cached && m_cached_t == key) return m_matrix;
+    m_impacts = m_device->impacts(m_geometry);
+    pbm::BreakageMatrix b = pbm::BreakageMatrix::identity(classes().size());
+    for (const auto& im : m_impacts) {
+      const double e = energy(im);
+      b = m_material->impact_matrix(classes(), e, m_material->surface_factor(im.surface), temperature).after(b);
+    }
+    m_matrix = b.power(m_count);
+    m_cached = true;
+    m_cached_t = key;
+    return m_matrix;
+  }
+  double energy(const Impact& im) const {
+    return 0.5 * (im.normal_speed * im.normal_speed + m_w_t * im.tangential_speed * im.tangential_speed);
+  }
+
+  std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
+    Stream s = mix(inlets);
+    const double before = s.fines();
+    s.apply(matrix(s.temperature), classes(), index());
+    m_fines_made = s.fines() - before;
+    return {s};
+  }
+  std::vector<std::pair<std::string, std::string>> details() const override {
+    std::vector<std::pair<std::string, std::string>> d;
+    d.emplace_back("drop height", fmt::format("{:.2f} m", m_geometry.drop_height));
+    if (m_source == "file") d.emplace_back("matrix", "from file");
+    for (const auto& im : m_impacts)
+      d.emplace_back(im.what, fmt::format("{:.1f} m/s normal, {:.1f} m/s tangential, E_cs {:.1f} J/kg on {}",
+                                          im.normal_speed, im.tangential_speed, energy(im), im.surface));
+    return d;
+  }
+
+ private:
+  const pbm::Material* m_material;
+  core::Params m_params;
+  int m_count;
+  double m_w_t;
+  TransferGeometry m_geometry;
+  std::unique_ptr<TransferDevice> m_device;
+  std::string m_source;
+  pbm::BreakageMatrix m_file_matrix, m_matrix;
+  std::vector<Impact> m_impacts;
+  bool m_cached = false;
+  double m_cached_t = 0.0;
+};
+
+}  // namespace
+
+void register_transfer_points(UnitRegistry& r) {
+  std::string device_names;
+  for (const auto& n : devices().names()) device_names += (device_names.empty() ? "" : ", ") + n;
+  r.add("transfer",
+        core::Schema("transfer", "transfer point: a device's impacts give the breakage matrix")
+            .node("device", false, "device: " + device_names + " (a name, or a map with 'model' and its keys); default free_drop")
+            .number("drop_height", "length", "m", std::nullopt, 0.0, 100.0, "height from the discharge to the receiving surface")
+            .number("feed_speed", "speed", "m/s", 0.0, 0.0, 20.0, "discharging belt speed (default: the feeding belt's)")
+            .number("receiving_speed", "speed", "m/s", 0.0, 0.0, 20.0, "receiving belt speed (default: the receiving belt's)")
+            .text("surface", "conveyor_belt", "receiving surface (a surface of the material)")
+            .number("tangential_weight", "fraction", "", 0.2, 0.0, 1.0,
+                    "weight of the tangential speed in E_cs = (v_n^2 + w v_t^2)/2 (tests were normal impacts)")
+            .integer("count", 1, 1, 100, "identical transfers in series (eq. 2.31: B^count)")
+            .choice("matrix", {"analytic", "file", "dem"}, "analytic", "source of the breakage matrix")
+            .text("matrix_file", "", "CSV breakage matrix (matrix: file), coarsest class first"),
+        [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
+          return std::make_unique<TransferPoint>(p, n, c);
+        });
+}
+
+std::vector<std::string> device_names() { return devices().names(); }
+void print_device_schemas(std::ostream& out) {
+  for (const auto& e : devices().entries()) {
+    out << "  device ";
+    e.schema.print(out);
+  }
+}
+
+}  // namespace st::plant

@@ -1,0 +1,119 @@
+#pragma once
+/// Flowsheet units. Each unit type owns its YAML schema (registered in unit_types()), computes its
+/// steady state from its inlet streams, and, when it holds material (belts, bunkers), its state
+/// derivative for the dynamic CVODE run. Algebraic units (screens, transfer points) are evaluated
+/// in topological order inside the dynamic right-hand side.
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/schema.hpp"
+#include "pbm/material.hpp"
+#include "pbm/registry.hpp"
+#include "pbm/stream.hpp"
+
+namespace st::plant {
+
+using pbm::Stream;
+
+/// What units may use while they are built: the class grid, attribution size, resolved material.
+struct BuildContext {
+  const pbm::SizeClasses* classes = nullptr;
+  std::size_t n_origins = 0;           ///< number of units (rows of Stream::fines_origin)
+  const pbm::Material* material = nullptr;  ///< the unit's material (resolved along the graph)
+  std::size_t index = 0;               ///< this unit's index (its attribution row)
+  std::string name;                    ///< this unit's name
+};
+
+/// A piecewise-constant schedule of one quantity over time (SI values).
+class Schedule {
+ public:
+  Schedule() = default;
+  explicit Schedule(double constant) { m_times = {0.0}; m_values = {constant}; }
+  /// Reads a list of {at: TIME, <value_key>: VALUE}; times strictly increasing from 0.
+  static Schedule read(const core::ConfigNode& list, const std::string& value_key, const std::string& dimension,
+                       const std::string& unit, double initial);
+  double at(double t) const;
+  const std::vector<double>& times() const { return m_times; }
+  bool empty() const { return m_times.empty(); }
+
+ private:
+  std::vector<double> m_times, m_values;
+};
+
+class Unit {
+ public:
+  Unit(const BuildContext& ctx, std::string type) : m_name(ctx.name), m_type(std::move(type)), m_index(ctx.index),
+                                                     m_classes(ctx.classes), m_n_origins(ctx.n_origins) {}
+  virtual ~Unit() = default;
+  const std::string& name() const { return m_name; }     ///< unique name in the flowsheet
+  const std::string& type() const { return m_type; }     ///< registered type name
+  std::size_t index() const { return m_index; }          ///< attribution row
+  const pbm::SizeClasses& classes() const { return *m_classes; }
+
+  /// Outlet port names; a feed that names only the unit takes the first.
+  virtual std::vector<std::string> outlets() const = 0;
+  virtual bool is_source() const { return false; }
+  /// True for units whose outlets do not depend on their inlets at the same instant (they hold mass).
+  virtual bool holds_material() const { return false; }
+
+  /// Called once the graph is built: the units feeding this one and those fed by it (for defaults such
+  /// as belt speeds at a transfer point, or the blast furnace whose demand a bunker follows).
+  virtual void link(const std::vector<const Unit*>& /*feeds*/, const std::vector<const Unit*>& /*receivers*/) {}
+
+  /// Steady state: one stream per outlet from the inlet streams. Records fines_made().
+  virtual std::vector<Stream> steady(const std::vector<Stream>& inlets) = 0;
+  /// Fines made by this unit in the last steady() call [kg/s].
+  double fines_made() const { return m_fines_made; }
+  /// Extra lines for the report (drop heights, impact energies, holdup) after steady().
+  virtual std::vector<std::pair<std::string, std::string>> details() const { return {}; }
+
+  // ----- dynamic run -----
+  /// Number of state variables (0 for algebraic units).
+  virtual std::size_t state_size() const { return 0; }
+  /// The state of the last steady() solution (initial condition of a dynamic run).
+  virtual void init_state(double* /*y*/) const {}
+  /// Algebraic units: outlets at time t; defaults to steady().
+  virtual std::vector<Stream> evaluate(double /*t*/, const std::vector<Stream>& inlets) { return steady(inlets); }
+  /// Units that hold material: outlets from the state alone.
+  virtual std::vector<Stream> outflow(double /*t*/, const double* /*y*/) const { return {}; }
+  /// Units that hold material: dy/dt from state and inlets.
+  virtual void derivative(double /*t*/, const double* /*y*/, const std::vector<Stream>& /*inlets*/, double* /*dydt*/) const {}
+  /// Event functions (CVODE root finding), evaluated with the current inlets.
+  virtual std::size_t n_roots() const { return 0; }
+  virtual void roots(double /*t*/, const double* /*y*/, const std::vector<Stream>& /*inlets*/, double* /*g*/) const {}
+  /// Called when root `which` was crossed; returns a description of the event (empty: none).
+  virtual std::string on_root(std::size_t /*which*/, double /*t*/, const double* /*y*/,
+                              const std::vector<Stream>& /*inlets*/) { return {}; }
+  /// Times at which inputs jump (schedules), so the integrator restarts there.
+  virtual std::vector<double> breakpoints() const { return {}; }
+  /// Named scalar outputs of the dynamic run (holdup, level, ...) at a state.
+  virtual std::vector<std::pair<std::string, double>> monitors(const double* /*y*/) const { return {}; }
+
+ protected:
+  /// Sum of inlet streams (an empty stream if there are none).
+  Stream mix(const std::vector<Stream>& inlets) const;
+  Stream empty_stream() const { return Stream::empty(*m_classes, m_n_origins); }
+  /// Size of one stream packed into a state vector.
+  std::size_t packed_size() const { return m_classes->size() + m_n_origins * m_classes->n_fines(); }
+  void pack(const Stream& s, double* y) const;
+  Stream unpack(const double* y, double temperature) const;
+
+  std::string m_name;
+  std::string m_type;
+  std::size_t m_index;
+  const pbm::SizeClasses* m_classes;
+  std::size_t m_n_origins;
+  double m_fines_made = 0.0;
+};
+
+/// Unit factories are registered with their schemas; the selector key is `type`.
+using UnitRegistry = pbm::Registry<Unit, const BuildContext&>;
+/// Keys every unit has besides its type's own (read by the flowsheet).
+const std::vector<std::string>& common_unit_keys();
+/// The built-in unit types.
+const UnitRegistry& unit_types();
+
+}  // namespace st::plant
