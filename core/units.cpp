@@ -124,9 +124,9 @@ double parse_quantity(std::string_view text, std::string_view dimension, std::st
   return value * u.factor + u.offset;
 }
 
-double from_si(double si_value, std::string_view dimension, std::string_view unit) {
+double from_si(double value_si, std::string_view dimension, std::string_view unit) {
   const auto& u = find_unit(dimension, unit);
-  return (si_value - u.offset) / u.factor;
+  return (value_si - u.offset) / u.factor;
 }
 
 }  // namespace st::core

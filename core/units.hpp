@@ -40,6 +40,6 @@ std::string accepted_units(std::string_view dimension);
 /// Parses "number [unit]" into SI. A bare number is read in `default_unit` (a symbol of `dimension`).
 double parse_quantity(std::string_view text, std::string_view dimension, std::string_view default_unit);
 /// Converts an SI value to `unit` of `dimension` (for printing defaults and reports).
-double from_si(double si_value, std::string_view dimension, std::string_view unit);
+double from_si(double value_si, std::string_view dimension, std::string_view unit);
 
 }  // namespace st::core

@@ -57,6 +57,7 @@ class FlowsheetOde final : public pbm::OdeSystem {
     m_outlets.assign(n, {});
     m_roots = 0;
     for (const auto& u : fs.units()) m_roots += u->n_roots();
+    m_size += 2;  // accumulators: mass produced, mass that left (charged, returned, spilled) [kg]
   }
 
   std::size_t size() const override { return m_size; }
@@ -83,6 +84,26 @@ class FlowsheetOde final : public pbm::OdeSystem {
     const auto& units = m_fs.units();
     for (std::size_t u = 0; u < units.size(); ++u)
       if (units[u]->state_size() > 0) units[u]->derivative(t, y + m_offset[u], inlets(u), ydot + m_offset[u]);
+    const Flows f = flows();
+    ydot[m_size - 2] = f.produced;
+    ydot[m_size - 1] = f.charged + f.returned + f.spilled;
+  }
+  struct Flows {
+    double produced = 0.0, charged = 0.0, returned = 0.0, spilled = 0.0;  ///< [kg/s]
+  };
+  /// Plant-level flows of the last evaluate().
+  Flows flows() const {
+    Flows f;
+    const auto& units = m_fs.units();
+    for (std::size_t u = 0; u < units.size(); ++u) {
+      const auto& outs = m_outlets[u];
+      if (units[u]->is_source() && !outs.empty()) f.produced += outs[0].total();
+      if (const Stream* c = charged_stream(*units[u])) f.charged += c->total();
+      if (const Stream* s = received_return_fines(*units[u])) f.returned += s->total();
+      for (std::size_t k = 0; k < outs.size(); ++k)
+        if (m_fs.outlet_edge(u, k) < 0) f.spilled += outs[k].total();
+    }
+    return f;
   }
   void roots(double t, const double* y, double* g) override {
     evaluate(t, y);
@@ -148,45 +169,28 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
         r.names.push_back(u->name() + "." + name);
   r.values.assign(r.names.size(), {});
 
-  double produced_int = 0.0, out_int = 0.0;  // integrated flows since t = 0 (trapezoid at output points)
-  double inv0 = 0.0, last_in = 0.0, last_out = 0.0, last_t = 0.0;
+  double inv0 = 0.0;
+  const std::size_t ps = fs.classes().size() + units.size() * fs.classes().n_fines();
   auto record = [&](double t, const Eigen::VectorXd& y) {
     ode.evaluate(t, y.data());
-    double produced = 0.0, charged = 0.0, rf = 0.0, spilled = 0.0, inventory = 0.0;
-    for (std::size_t u = 0; u < units.size(); ++u) {
-      const auto& outs = ode.outlets()[u];
-      if (units[u]->is_source() && !outs.empty()) produced += outs[0].total();
-      if (const Stream* c = charged_stream(*units[u])) charged += c->total();
-      if (const Stream* s = received_return_fines(*units[u])) rf += s->total();
-      for (std::size_t k = 0; k < outs.size(); ++k)
-        if (fs.outlet_edge(u, k) < 0) spilled += outs[k].total();
-      if (units[u]->state_size() > 0) {
-        // holdup of the unit: its packed class masses
-        const std::size_t ps = fs.classes().size() + units.size() * fs.classes().n_fines();
-        for (std::size_t cell = 0; cell < units[u]->state_size() / ps; ++cell)
-          for (std::size_t i = 0; i < fs.classes().size(); ++i) inventory += y(static_cast<Eigen::Index>(ode.offset(u) + cell * ps + i));
-      }
-    }
-    const double out = charged + rf + spilled;
+    const auto fl = ode.flows();
+    double inventory = 0.0;
+    for (std::size_t u = 0; u < units.size(); ++u)
+      for (std::size_t cell = 0; cell < units[u]->state_size() / ps; ++cell)
+        for (std::size_t i = 0; i < fs.classes().size(); ++i)
+          inventory += y(static_cast<Eigen::Index>(ode.offset(u) + cell * ps + i));
     if (r.time.empty()) inv0 = inventory;
-    else {
-      produced_int += 0.5 * (last_in + produced) * (t - last_t);
-      out_int += 0.5 * (last_out + out) * (t - last_t);
+    const double produced_total = y(y.size() - 2), left_total = y(y.size() - 1);
+    if (produced_total > 0.0) {
+      const double err = std::abs((inventory - inv0) - (produced_total - left_total)) / produced_total;
+      r.max_mass_balance_error = std::max(r.max_mass_balance_error, err);
     }
-    last_in = produced;
-    last_out = out;
-    last_t = t;
-    std::vector<double> row = {produced * 3.6, charged * 3.6, rf * 3.6, spilled * 3.6, inventory / 1e3};
+    std::vector<double> row = {fl.produced * 3.6, fl.charged * 3.6, fl.returned * 3.6, fl.spilled * 3.6, inventory / 1e3};
     for (std::size_t u = 0; u < units.size(); ++u)
       if (units[u]->state_size() > 0)
         for (const auto& [name, v] : units[u]->monitors(y.data() + ode.offset(u))) row.push_back(v);
     for (std::size_t i = 0; i < row.size(); ++i) r.values[i].push_back(row[i]);
     r.time.push_back(t);
-    if (!r.time.empty() && produced_int > 0.0) {
-      // trapezoid quadrature of the flows is only accurate to O(dt^2); report the relative balance anyway
-      const double err = std::abs((inventory - inv0) - (produced_int - out_int)) / std::max(produced_int, 1.0);
-      r.max_mass_balance_error = std::max(r.max_mass_balance_error, err);
-    }
   };
 
   pbm::CvodeOptions opt;

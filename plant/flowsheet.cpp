@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <set>
@@ -165,6 +166,7 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     mats.require_map("a map material name -> material file");
     for (const auto& [k, v] : mats.entries()) {
       const std::string file = core::resolve_path(path, v.scalar("a material file path"));
+      if (!std::filesystem::exists(file)) v.fail("a readable material file", "'" + file + "' (no such file)");
       auto m = std::make_shared<const pbm::Material>(pbm::Material::load(file));
       fs.m_materials[k.scalar()] = m;
     }

@@ -1,1 +1,132 @@
+// Units, located configuration errors, schemas and atomic output.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/schema.hpp"
+#include "core/units.hpp"
+
+using namespace st::core;
+
+struct QuantityCase {
+  const char* text;
+  const char* dimension;
+  const char* unit;
+  double si;
+};
+
+class Quantities : public ::testing::TestWithParam<QuantityCase> {};
+
+TEST_P(Quantities, ParseToSi) {
+  const auto& c = GetParam();
+  EXPECT_NEAR(parse_quantity(c.text, c.dimension, c.unit), c.si, 1e-12 * std::max(1.0, std::abs(c.si))) << c.text;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Units, Quantities,
+    ::testing::Values(QuantityCase{"40 mm", "length", "m", 0.04}, QuantityCase{"1.6 m", "length", "mm", 1.6},
+                      QuantityCase{"1.6", "length", "mm", 0.0016}, QuantityCase{"300 t/h", "mass_flow", "t/h", 300.0 / 3.6},
+                      QuantityCase{"300", "mass_flow", "t/h", 300.0 / 3.6},
+                      QuantityCase{"30 rpm", "rotational_speed", "rpm", M_PI},
+                      QuantityCase{"25 degC", "temperature", "degC", 298.15}, QuantityCase{"25", "temperature", "degC", 298.15},
+                      QuantityCase{"300 K", "temperature", "degC", 300.0}, QuantityCase{"6 %", "fraction", "", 0.06},
+                      QuantityCase{"2265 MJ/t", "specific_energy", "J/kg", 2.265e6},
+                      QuantityCase{"20 EUR/t", "cost_per_mass", "EUR/t", 0.02}, QuantityCase{"8000 h", "time", "h", 2.88e7},
+                      QuantityCase{"1e-3 1/s", "rate", "1/s", 1e-3}, QuantityCase{"0.5 J/kg/mm2", "scaled_energy", "J/kg/mm2", 5e5}));
+
+TEST(Quantities, BadUnitNamesTheAcceptedOnes) {
+  try {
+    parse_quantity("40 furlongs", "length", "m");
+    FAIL() << "no error";
+  } catch (const UnitError& e) {
+    EXPECT_NE(std::string(e.what()).find("mm"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_quantity("abc", "length", "m"), UnitError);
+  EXPECT_THROW(parse_quantity("", "length", "m"), UnitError);
+}
+
+TEST(Config, UnknownKeyNamesClosestAndLocation) {
+  const auto root = load_yaml_string("a: 1\nb:\n  drop_heigth: 3 m\n", "mem.yaml");
+  const Schema s = Schema("s", "test").number("drop_height", "length", "m", 1.0, 0.0, 10.0, "drop");
+  try {
+    read_params(root.child("b"), s);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(e.where().line, 3);
+    EXPECT_EQ(e.where().column, 3);
+    EXPECT_EQ(e.key_path(), "b.drop_heigth");
+    EXPECT_NE(m.find("did you mean 'drop_height'"), std::string::npos) << m;
+    EXPECT_NE(m.find("mem.yaml:3:3"), std::string::npos) << m;
+  }
+}
+
+TEST(Config, BoundsAndTypesAreLocated) {
+  const auto root = load_yaml_string("x: 300 m\ny: abc\n", "mem.yaml");
+  const Schema s = Schema("s", "t").number("x", "length", "m", 1.0, 0.0, 100.0, "x").number("y", "length", "m", 1.0, 0.0, 100.0, "y");
+  try {
+    read_params(root, s);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().line, 1);
+    EXPECT_EQ(e.key_path(), "x");
+    EXPECT_NE(std::string(e.what()).find("[0, 100] m"), std::string::npos) << e.what();
+  }
+  const auto root2 = load_yaml_string("x: 3 m\ny: abc\n", "mem.yaml");
+  try {
+    read_params(root2, s);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().line, 2);
+    EXPECT_NE(std::string(e.what()).find("'abc'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, MissingRequiredKeyAndDefaults) {
+  const Schema s = Schema("s", "t").number("need", "length", "m", std::nullopt, 0.0, 1.0, "needed").number("opt", "length", "mm", 40.0, 0.0, 100.0, "opt");
+  const auto root = load_yaml_string("other: 1\n", "m.yaml");
+  EXPECT_THROW(read_params(root, s, {"other"}), ConfigError);
+  const auto ok = load_yaml_string("need: 0.5\n", "m.yaml");
+  const Params p = read_params(ok, s);
+  EXPECT_DOUBLE_EQ(p.number("need"), 0.5);
+  EXPECT_DOUBLE_EQ(p.number("opt"), 0.04);
+  EXPECT_FALSE(p.given("opt"));
+}
+
+TEST(Config, SyntaxErrorIsLocated) {
+  try {
+    load_yaml_string("a: [1, 2\nb: 3\n", "bad.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_GT(e.where().line, 0);
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos);
+  }
+}
+
+TEST(Config, ClosestAndEditDistance) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(closest("belt_speed", {"speed", "length", "belt_sped"}), "belt_sped");
+}
+
+TEST(AtomicFile, FailedWriteLeavesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / "sintertwin_atomic_test";
+  std::filesystem::remove_all(dir);
+  const std::string path = (dir / "out.csv").string();
+  EXPECT_THROW(write_file_atomically(path, [](std::ostream& o) {
+                 o << "half";
+                 throw std::runtime_error("boom");
+               }),
+               std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  write_file_atomically(path, [](std::ostream& o) { o << "whole\n"; });
+  std::ifstream in(path);
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "whole");
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,8 @@
+# expect: 6:5 some unit must take 'sc.undersize'
+name: bad
+materials: {sinter_A: ../../configs/materials/sinter_A.yaml}
+units:
+  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {100 mm: 9.393 %, 50 mm: 6.404 %, 40 mm: 17.033 %, 25 mm: 14.925 %, 16 mm: 17.560 %, 10 mm: 22.043 %, 6.3 mm: 12.642 %}}
+  - {name: sc, type: screen, feed: src}
+  - {name: bf, type: blast_furnace, feed: sc.oversize}
+  - {name: rf, type: return_fines, feed: bf.undersize}

@@ -1,0 +1,4 @@
+# expect: 4:10 valid YAML
+name: bad
+units: [ {name: a
+materials: x

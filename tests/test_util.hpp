@@ -1,0 +1,24 @@
+#pragma once
+#include <string>
+
+#include "core/config.hpp"
+#include "pbm/material.hpp"
+
+namespace st::test {
+
+inline std::string source_path(const std::string& rel) { return std::string(SINTERTWIN_SOURCE_DIR) + "/" + rel; }
+
+/// A minimal material; `function` replaces the breakage function block, `continuous` the continuous block.
+inline pbm::Material material(const std::string& function = "", const std::string& continuous = "") {
+  std::string y =
+      "name: test\n"
+      "breakage_threshold: {passing_size: [10 mm, 100 mm], min_energy: [2 J/kg, 0.2 J/kg]}\n"
+      "surfaces: {steel: 1.0, sinter_bed: 0.34, conveyor_belt: 0.92, rubber: 0.8}\n";
+  y += function.empty() ? "breakage_function: {model: logistic_fines, final_fines: 0.6, turning_point: 3 J/kg/mm2, power: 1.0,"
+                          " probability: {model: weibull, characteristic_energy: 60 J/kg, shape: 1.2}}\n"
+                        : function;
+  y += continuous;
+  return pbm::Material::from_node(core::load_yaml_string(y, "test-material.yaml"));
+}
+
+}  // namespace st::test
