@@ -3,4 +3,4 @@
 add_library(pbm size_classes.cpp breakage_matrix.cpp stream.cpp probability.cpp breakage_function.cpp
             material.cpp cvode.cpp degradation.cpp special.cpp)
 target_link_libraries(pbm PUBLIC core Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial
-                      SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+                      SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense SUNDIALS::sunlinsolspgmr)

@@ -4,6 +4,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cstring>
@@ -64,13 +65,20 @@ Cvode::Cvode(OdeSystem& system, double t0, const Eigen::VectorXd& y0, const Cvod
     check(CVodeSStolerances(m_mem, opt.rtol, opt.atol), "CVodeSStolerances");
     check(CVodeSetMaxNumSteps(m_mem, opt.max_steps), "CVodeSetMaxNumSteps");
     if (opt.max_step > 0.0) check(CVodeSetMaxStep(m_mem, opt.max_step), "CVodeSetMaxStep");
-    SUNMatrix A = SUNDenseMatrix(n, n, ctx);
-    if (!A) throw SundialsError("SUNDenseMatrix failed");
-    m_A = A;
-    SUNLinearSolver LS = SUNLinSol_Dense(y, A, ctx);
-    if (!LS) throw SundialsError("SUNLinSol_Dense failed");
-    m_LS = LS;
-    check(CVodeSetLinearSolver(m_mem, LS, A), "CVodeSetLinearSolver");
+    if (opt.linear == CvodeOptions::Linear::dense) {
+      SUNMatrix A = SUNDenseMatrix(n, n, ctx);
+      if (!A) throw SundialsError("SUNDenseMatrix failed");
+      m_A = A;
+      SUNLinearSolver LS = SUNLinSol_Dense(y, A, ctx);
+      if (!LS) throw SundialsError("SUNLinSol_Dense failed");
+      m_LS = LS;
+      check(CVodeSetLinearSolver(m_mem, LS, A), "CVodeSetLinearSolver");
+    } else {
+      SUNLinearSolver LS = SUNLinSol_SPGMR(y, SUN_PREC_NONE, 0, ctx);
+      if (!LS) throw SundialsError("SUNLinSol_SPGMR failed");
+      m_LS = LS;
+      check(CVodeSetLinearSolver(m_mem, LS, nullptr), "CVodeSetLinearSolver");
+    }
     if (system.n_roots() > 0) {
       check(CVodeRootInit(m_mem, static_cast<int>(system.n_roots()), reinterpret_cast<CVRootFn>(&Cvode::root_callback)),
             "CVodeRootInit");

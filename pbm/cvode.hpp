@@ -29,6 +29,9 @@ struct CvodeOptions {
   double atol = 1e-12;       ///< absolute tolerance, in the unit of y
   long max_steps = 200000;   ///< per advance() call
   double max_step = 0.0;     ///< largest internal step [s]; 0 = unlimited
+  /// Newton linear solver: dense (finite-difference Jacobian) for small systems, or matrix-free
+  /// GMRES for large ones (a dynamic flowsheet), where a dense Jacobian costs one RHS per state.
+  enum class Linear { dense, gmres } linear = Linear::dense;
 };
 
 class Cvode {

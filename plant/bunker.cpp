@@ -100,6 +100,7 @@ class Bunker final : public Unit {
   void init_state(double* y) const override {
     const double holdup = m_initial_level * m_capacity;
     pack(m_steady_out.total() > 0.0 ? m_steady_out.scaled(holdup / m_steady_out.total()) : empty_stream(), y);
+    m_empty_at = empty_threshold();
     m_mode = holdup >= m_capacity ? Mode::full : (holdup <= empty_threshold() ? Mode::empty : Mode::normal);
   }
   double rate(double t) const {
@@ -157,7 +158,7 @@ class Bunker final : public Unit {
     switch (m_mode) {
       case Mode::normal:
         gv[0] = m - m_capacity;        // rises through zero: full
-        gv[1] = m - empty_threshold(); // falls through zero: empty
+        gv[1] = m - m_empty_at;        // falls through zero: empty
         break;
       case Mode::empty:
         gv[0] = in - rate(t);          // inflow exceeds discharge: fills again
@@ -174,8 +175,11 @@ class Bunker final : public Unit {
     const double in = mix(inlets).total();
     const Mode old = m_mode;
     if (m_mode == Mode::normal && which == 0 && m >= m_capacity * (1.0 - 1e-6)) m_mode = Mode::full;
-    else if (m_mode == Mode::normal && which == 1 && m <= empty_threshold() * (1.0 + 1e-6)) m_mode = Mode::empty;
-    else if (m_mode == Mode::empty && which == 0 && in > rate(t)) m_mode = Mode::normal;
+    else if (m_mode == Mode::normal && which == 1 && m <= m_empty_at * (1.0 + 1e-6)) m_mode = Mode::empty;
+    else if (m_mode == Mode::empty && which == 0 && in > rate(t)) {
+      m_mode = Mode::normal;
+      m_empty_at = 0.5 * m;  // hysteresis: the resumed holdup must not re-trigger the empty event at once
+    }
     else if (m_mode == Mode::full && which == 0 && rate(t) > in) m_mode = Mode::normal;
     if (m_mode == old) return {};
     const char* names[] = {"normal", "empty", "full"};
@@ -201,6 +205,7 @@ class Bunker final : public Unit {
   Stream m_steady_out;
   double m_steady_inflow = 0.0, m_temperature = 298.15, m_tau = 0.0, m_steady_e = 0.0;
   mutable Mode m_mode = Mode::normal;
+  mutable double m_empty_at = 0.0;  ///< holdup that counts as empty [kg]
   mutable Stream m_last_inlet_broken;
 };
 

@@ -200,6 +200,7 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
     if (units[u]->is_source()) throughput += units[u]->evaluate(0.0, {})[0].total();
   opt.atol = 1e-8 * std::max(1.0, throughput);
   opt.max_step = fs.dynamic_options().output_interval;
+  opt.linear = pbm::CvodeOptions::Linear::gmres;
   pbm::Cvode cv(ode, 0.0, y0, opt);
 
   std::set<double> breaks;

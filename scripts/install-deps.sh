@@ -6,7 +6,6 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev       # dense linear algebra (breakage matrices, fits)
   libsundials-dev     # CVODE: continuous degradation and dynamic flowsheet
-  libcgal-dev         # convex hulls / polyhedra for the DEM (dem/)
   libhdf5-dev         # time series and DEM snapshots readable by h5py / ParaView
   libyaml-cpp-dev     # flowsheet, material and scenario files with line/column marks
   libgtest-dev        # test suite
