@@ -14,12 +14,7 @@ using namespace st;
 namespace fs = std::filesystem;
 
 namespace {
-std::string write_temp(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "sintertwin_dyn_tests";
-  fs::create_directories(dir);
-  std::ofstream(dir / name) << text;
-  return (dir / name).string();
-}
+std::string write_temp(const std::string& name, const std::string& text) { return test::write_temp("sintertwin_dyn_tests", name, text); }
 
 /// src (schedule) -> bunker (100 t, discharge 200 t/h) -> bf -> rf; no degradation, so flows are exact.
 std::string bunker_case(const std::string& src_extra, double level) {

@@ -15,13 +15,7 @@ using namespace st;
 namespace fs = std::filesystem;
 
 namespace {
-std::string write_temp(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "sintertwin_tests";
-  fs::create_directories(dir);
-  const fs::path p = dir / name;
-  std::ofstream(p) << text;
-  return p.string();
-}
+std::string write_temp(const std::string& name, const std::string& text) { return test::write_temp("sintertwin_tests", name, text); }
 
 std::string header(const std::string& material = "sinter_A") {
   return "name: test\nmaterials: {" + material + ": " + test::source_path("configs/materials/" + material + ".yaml") + "}\n";

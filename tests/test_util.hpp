@@ -1,10 +1,20 @@
 #pragma once
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/config.hpp"
 #include "pbm/material.hpp"
 
 namespace st::test {
+
+/// Writes `text` to `name` in a per-suite temporary folder and returns its path.
+inline std::string write_temp(const std::string& folder, const std::string& name, const std::string& text) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
+}
 
 inline std::string source_path(const std::string& rel) { return std::string(SINTERTWIN_SOURCE_DIR) + "/" + rel; }
 

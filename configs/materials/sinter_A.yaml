@@ -7,9 +7,11 @@
 #     25-40: 0.025 J / 42.2 g = 0.59 J/kg;  40-50: 0.035 J / 116.3 g = 0.30 J/kg;  >50: 0.045 J / 301 g = 0.15 J/kg.
 # - breakage_function: the general return-fines curve (eq. 6.6 over E_cs/x^2, Figure 6.41) is a figure
 #   whose data are lost. The parameters below are a documented, plausible set chosen to agree with the
-#   text: the turning point for sinter A is low (section 6.5.2), smaller fractions give more relative
-#   fines, and single impacts at 10-50 J/kg on 25-40 mm give a few percent of fines. They are NOT fitted
-#   to measurements; calibrate them with `sintertwin fit-material` (issue 5) when test data exist.
+#   text: power 1 gives a curve that rises from zero energy without a turning point above it (sinter A's
+#   per-fraction fits have E_t close to 0, section 6.5.2), smaller fractions give more relative fines
+#   (the 1/x^2 size factor), and the default plant's blast-furnace screen then returns about 6 % of its
+#   feed (the EU average of section 2.3). They are NOT fitted to measurements; calibrate them with
+#   `sintertwin fit-material` (issue 5) when test data exist.
 # - probability: Weibull (section 6.5.3 found it slightly better than lognormal for sinter A); plausible
 #   parameters, larger particles break more easily (25-40 mm most fragile, section 6.5.3).
 # - surfaces: sinter bed 0.34 (66 % less degradation than steel, section 2.4.3); conveyor belt 0.92 and
