@@ -327,7 +327,6 @@ void register_transfer_points(UnitRegistry& r) {
         });
 }
 
-std::vector<std::string> device_names() { return devices().names(); }
 void print_device_schemas(std::ostream& out) {
   for (const auto& e : devices().entries()) {
     out << "  device ";

@@ -17,11 +17,10 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 /// The sinter plant discharge: a source of given mass flow, PSD and temperature.
 class SinterPlant final : public Unit {
  public:
-  SinterPlant(const core::Params& p, const core::ConfigNode& node, const BuildContext& ctx)
+  SinterPlant(const core::Params& p, const BuildContext& ctx)
       : Unit(ctx, "sinter_plant"), m_temperature(p.number("temperature")) {
     m_flow = Schedule::read(p.node("schedule"), "mass_flow", "mass_flow", "t/h", p.number("mass_flow"));
     m_psd = read_psd(p.node("psd"), classes());
-    (void)node;
   }
   std::vector<std::string> outlets() const override { return {"out"}; }
   bool is_source() const override { return true; }
@@ -323,8 +322,8 @@ void register_basic_units(UnitRegistry& r) {
             .node("psd", true, "map passing size -> mass fraction over the flowsheet classes")
             .number("temperature", "temperature", "degC", 25.0, -50.0, 1200.0, "sinter temperature")
             .node("schedule", false, "dynamic runs: list of {at: TIME, mass_flow: FLOW}"),
-        [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
-          return std::make_unique<SinterPlant>(p, n, c);
+        [](const core::Params& p, const core::ConfigNode&, const BuildContext& c) {
+          return std::make_unique<SinterPlant>(p, c);
         });
   r.add("screen", screen_schema("screen", "screen: oversize continues, undersize is return fines", 6.3, 20.0),
         [](const core::Params& p, const core::ConfigNode&, const BuildContext& c) {
