@@ -1,5 +1,7 @@
 #include "pbm/degradation.hpp"
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <algorithm>
 #include <cmath>
 
@@ -21,15 +23,25 @@ DegradationKinetics::DegradationKinetics(const SizeClasses& c, const Material& m
   m_active = m_s0.maxCoeff() > 0.0;
 }
 
-void DegradationKinetics::rate(const double* m, double age, double* dmdt) const {
-  const auto n = m_s0.size();
+double DegradationKinetics::factor(const double* m, double age) const {
   double total = 0.0, fines = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; i < m_s0.size(); ++i) {
     total += m[i];
     if (static_cast<std::size_t>(i) >= m_first_fines) fines += m[i];
   }
   const double wf = total > 0.0 ? fines / total : 0.0;
-  const double factor = std::max(0.0, 1.0 - m_cushion * wf) / (1.0 + std::max(0.0, age) / m_t0);
+  return std::max(0.0, 1.0 - m_cushion * wf) / (1.0 + std::max(0.0, age) / m_t0);
+}
+
+Eigen::MatrixXd DegradationKinetics::generator() const {
+  Eigen::MatrixXd k = m_b * m_s0.asDiagonal();
+  k.diagonal() = -m_s0;
+  return k;
+}
+
+void DegradationKinetics::rate(const double* m, double age, double* dmdt) const {
+  const auto n = m_s0.size();
+  const double factor = this->factor(m, age);
   for (Eigen::Index i = 0; i < n; ++i) dmdt[i] = 0.0;
   for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(m_first_fines); ++j) {
     const double loss = factor * m_s0(j) * std::max(0.0, m[j]);
@@ -41,26 +53,36 @@ void DegradationKinetics::rate(const double* m, double age, double* dmdt) const 
 namespace {
 class PlugFlow final : public OdeSystem {
  public:
-  explicit PlugFlow(const DegradationKinetics& k) : m_k(k) {}
-  std::size_t size() const override { return m_k.size(); }
-  void rhs(double t, const double* y, double* ydot) override { m_k.rate(y, t, ydot); }
+  PlugFlow(const DegradationKinetics& k, bool with_exposure) : m_k(k), m_exposure(with_exposure) {}
+  /// class masses, then (optionally) the exposure integral
+  std::size_t size() const override { return m_k.size() + (m_exposure ? 1 : 0); }
+  void rhs(double t, const double* y, double* ydot) override {
+    m_k.rate(y, t, ydot);
+    if (m_exposure) ydot[m_k.size()] = m_k.factor(y, t);
+  }
 
  private:
   const DegradationKinetics& m_k;
+  bool m_exposure;
 };
 }  // namespace
 
 double degrade_plug_flow(Stream& s, const SizeClasses& c, const DegradationKinetics& k, double tau,
-                         std::size_t origin) {
+                         std::size_t origin, double* exposure) {
+  if (exposure) *exposure = 0.0;
   if (!k.active() || tau <= 0.0 || s.total() <= 0.0) return 0.0;
-  PlugFlow system(k);
+  PlugFlow system(k, exposure != nullptr);
   CvodeOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-14 * std::max(1.0, s.total());
   const Eigen::VectorXd m0 = s.mass;
-  Cvode cv(system, 0.0, m0, opt);
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(system.size()));
+  y0.head(m0.size()) = m0;
+  Cvode cv(system, 0.0, y0, opt);
   cv.advance(tau);
-  Eigen::VectorXd m = cv.state().cwiseMax(0.0);
+  const Eigen::VectorXd y = cv.state();
+  if (exposure) *exposure = y(m0.size());
+  Eigen::VectorXd m = y.head(m0.size()).cwiseMax(0.0);
   const auto nc = static_cast<Eigen::Index>(c.n_coarse());
   const auto nf = static_cast<Eigen::Index>(c.n_fines());
   // fines made in this unit (fines are not broken further, so every gain is new fines)
@@ -77,6 +99,12 @@ double degrade_plug_flow(Stream& s, const SizeClasses& c, const DegradationKinet
   s.mass = m;
   s.fines_origin.row(static_cast<Eigen::Index>(origin)) += made.transpose();
   return correction;
+}
+
+BreakageMatrix plug_flow_operator(const DegradationKinetics& k, double exposure) {
+  if (!k.active() || exposure <= 0.0) return BreakageMatrix::identity(k.size());
+  const Eigen::MatrixXd a = exposure * k.generator();
+  return BreakageMatrix(a.exp(), 1e-10);
 }
 
 }  // namespace st::pbm

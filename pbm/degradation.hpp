@@ -20,6 +20,10 @@ class DegradationKinetics {
   /// dm/dt [kg/s per s] of class masses `m` [kg or kg/s] of material aged `age` [s]. Fines entries
   /// of dmdt are the fines made (fines are not broken further).
   void rate(const double* m, double age, double* dmdt) const;
+  /// The scalar that multiplies the base rates: cushioning by the fines of `m` over the age trend [-].
+  double factor(const double* m, double age) const;
+  /// The rate matrix K (dm/dt = factor * K m): K_jj = -S0_j, K_ij = b_ij S0_j [1/s].
+  Eigen::MatrixXd generator() const;
   const Eigen::VectorXd& base_rates() const { return m_s0; }
   const Eigen::MatrixXd& daughters() const { return m_b; }
 
@@ -35,7 +39,14 @@ class DegradationKinetics {
 /// attributes the fines made to `origin`. Mass is conserved to round-off (the CVODE result is
 /// projected onto the mass invariant; the correction is below the tolerance). Returns the
 /// relative correction applied (a diagnostic).
+/// `exposure`, when given, receives the integral of factor() over the residence time [s]: the
+/// exposure that plug_flow_operator() turns into the unit's transfer matrix.
 double degrade_plug_flow(Stream& stream, const SizeClasses& classes, const DegradationKinetics& kinetics,
-                         double residence_time, std::size_t origin);
+                         double residence_time, std::size_t origin, double* exposure = nullptr);
+
+/// The transfer matrix exp(exposure K) of plug flow with the cushioning frozen along a known trajectory:
+/// exact without cushioning, the linearisation around that trajectory with it. A valid breakage matrix
+/// (lower triangular, columns summing to one), so dynamic runs apply it like an impact.
+BreakageMatrix plug_flow_operator(const DegradationKinetics& kinetics, double exposure);
 
 }  // namespace st::pbm

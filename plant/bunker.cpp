@@ -43,14 +43,7 @@ class Bunker final : public Unit {
     m_height = m_capacity / (m_rho * m_area);
   }
 
-  void link(const std::vector<const Unit*>&, const std::vector<const Unit*>& receivers) override {
-    // follow the demand of a blast furnace downstream (searched through algebraic units)
-    for (const Unit* r : receivers)
-      if (auto* d = dynamic_cast<const DemandSource*>(r); d && d->has_demand()) m_demand = d;
-  }
-  void set_demand_source(const DemandSource* d) {
-    if (!m_demand) m_demand = d;
-  }
+  void follow_demand(const DemandSource* d) override { m_demand = d; }
 
   std::vector<std::string> outlets() const override { return {"out", "overflow"}; }
   bool holds_material() const override { return true; }
@@ -115,21 +108,26 @@ class Bunker final : public Unit {
   }
   double empty_threshold() const { return 1e-4 * m_capacity; }
 
+  /// Normal mode: discharge at the rate from the mixed holdup. (Empty and full modes pass their inflow
+  /// on: pass_through() completes their outlets once the inlets are known.)
   std::vector<Stream> outflow(double t, const double* y) const override {
+    if (m_mode == Mode::empty) return {empty_stream(), empty_stream()};
     const Stream h = unpack(y, m_temperature);
-    const double r = rate(t);
-    if (m_mode == Mode::empty) return {m_last_inlet_broken.scaled(m_last_inlet_broken.total() > 0.0 ? std::min(1.0, r / m_last_inlet_broken.total()) : 0.0), empty_stream()};
-    Stream out = h.total() > 0.0 ? h.scaled(r / h.total()) : empty_stream();
-    Stream overflow = empty_stream();
-    if (m_mode == Mode::full && m_last_inlet_broken.total() > r)
-      overflow = m_last_inlet_broken.scaled((m_last_inlet_broken.total() - r) / m_last_inlet_broken.total());
-    return {out, overflow};
+    return {h.total() > 0.0 ? h.scaled(rate(t) / h.total()) : empty_stream(), empty_stream()};
+  }
+  bool passes_through() const override { return m_mode != Mode::normal; }
+  std::vector<Stream> pass_through(double t, const double* y, const std::vector<Stream>& inlets) const override {
+    const Stream in = broken_inlet(inlets, holdup(y));
+    const double r = rate(t), q = in.total();
+    if (m_mode == Mode::empty) return {in.scaled(q > 0.0 ? std::min(1.0, r / q) : 0.0), empty_stream()};
+    auto outs = outflow(t, y);
+    if (m_mode == Mode::full && q > r) outs[1] = in.scaled((q - r) / q);
+    return outs;
   }
   void derivative(double t, const double* y, const std::vector<Stream>& inlets, double* dydt) const override {
     const std::size_t ps = packed_size(), n = classes().size(), nf = classes().n_fines();
     const double m = holdup(y);
     const Stream in = broken_inlet(inlets, m);
-    m_last_inlet_broken = in;
     const double r = rate(t);
     std::vector<double> pin(ps, 0.0), pout(ps, 0.0);
     if (m_mode == Mode::empty) {
@@ -206,7 +204,6 @@ class Bunker final : public Unit {
   double m_steady_inflow = 0.0, m_temperature = 298.15, m_tau = 0.0, m_steady_e = 0.0;
   mutable Mode m_mode = Mode::normal;
   mutable double m_empty_at = 0.0;  ///< holdup that counts as empty [kg]
-  mutable Stream m_last_inlet_broken;
 };
 
 }  // namespace
@@ -230,10 +227,6 @@ void register_bunkers(UnitRegistry& r) {
         [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
           return std::make_unique<Bunker>(p, n, c);
         });
-}
-
-void connect_bunker_demand(Unit& bunker, const DemandSource* d) {
-  if (auto* b = dynamic_cast<Bunker*>(&bunker)) b->set_demand_source(d);
 }
 
 }  // namespace st::plant

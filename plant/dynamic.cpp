@@ -69,10 +69,20 @@ class FlowsheetOde final : public pbm::OdeSystem {
     const auto& units = m_fs.units();
     for (std::size_t u = 0; u < units.size(); ++u)
       if (units[u]->holds_material()) store(u, units[u]->outflow(t, y + m_offset[u]));
-    for (std::size_t u : m_order) {
-      if (units[u]->holds_material()) continue;
-      store(u, units[u]->evaluate(t, inlets(u)));
+    algebraic_pass(t);
+    // holders that pass their inflow on (full or empty bunkers) complete their outlets now that their
+    // inlets are known; downstream units are evaluated again (once per such holder in a chain)
+    std::size_t passing = 0;
+    for (const auto& u : units) passing += u->passes_through() ? 1 : 0;
+    for (std::size_t round = 0; round < passing; ++round) {
+      for (std::size_t u = 0; u < units.size(); ++u)
+        if (units[u]->passes_through()) store(u, units[u]->pass_through(t, y + m_offset[u], inlets(u)));
+      algebraic_pass(t);
     }
+  }
+  void algebraic_pass(double t) {
+    for (std::size_t u : m_order)
+      if (!m_fs.units()[u]->holds_material()) store(u, m_fs.units()[u]->evaluate(t, inlets(u)));
   }
   std::vector<Stream> inlets(std::size_t u) const {
     std::vector<Stream> in;
@@ -98,8 +108,8 @@ class FlowsheetOde final : public pbm::OdeSystem {
     for (std::size_t u = 0; u < units.size(); ++u) {
       const auto& outs = m_outlets[u];
       if (units[u]->is_source() && !outs.empty()) f.produced += outs[0].total();
-      if (const Stream* c = charged_stream(*units[u])) f.charged += c->total();
-      if (const Stream* s = received_return_fines(*units[u])) f.returned += s->total();
+      if (const Stream* c = units[u]->charged()) f.charged += c->total();
+      if (const Stream* s = units[u]->received_return_fines()) f.returned += s->total();
       for (std::size_t k = 0; k < outs.size(); ++k)
         if (m_fs.outlet_edge(u, k) < 0) f.spilled += outs[k].total();
     }

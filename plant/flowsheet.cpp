@@ -14,8 +14,6 @@
 
 namespace st::plant {
 
-void connect_bunker_demand(Unit& bunker, const DemandSource* d);
-
 namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 
@@ -295,7 +293,7 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     fs.m_units[u]->link(f, r);
   }
   for (std::size_t u = 0; u < n; ++u) {
-    if (fs.m_units[u]->type() != "bunker") continue;
+    // the first unit with a demand downstream of each unit (searched through non-bunker units)
     std::vector<bool> seen(n, false);
     std::deque<std::size_t> q{u};
     while (!q.empty()) {
@@ -306,8 +304,8 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
         const std::size_t w = fs.m_edges[static_cast<std::size_t>(e)].to;
         if (seen[w] || fs.m_units[w]->type() == "bunker") continue;
         seen[w] = true;
-        if (auto* d = dynamic_cast<const DemandSource*>(fs.m_units[w].get()); d && d->has_demand()) {
-          connect_bunker_demand(*fs.m_units[u], d);
+        if (const DemandSource* d = fs.m_units[w]->demand_source()) {
+          fs.m_units[u]->follow_demand(d);
           q.clear();
           break;
         }

@@ -49,11 +49,11 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
   Eigen::VectorXd charged_mass = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c.size()));
   for (std::size_t u = 0; u < n; ++u) {
     const Unit& unit = *fs.units()[u];
-    if (const Stream* rf = received_return_fines(unit)) {
+    if (const Stream* rf = unit.received_return_fines()) {
       f.return_fines += rf->total();
       returned_by_origin += rf->fines_origin.rowwise().sum();
     }
-    if (const Stream* ch = charged_stream(unit)) {
+    if (const Stream* ch = unit.charged()) {
       f.charged += ch->total();
       f.fines_charged += ch->fines();
       charged_mass += ch->mass;
@@ -73,12 +73,12 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
     else f.degradation_fines += unit.fines_made();
     uf.fines_made = unit.fines_made();
     uf.fines_returned = returned_by_origin(static_cast<Eigen::Index>(u));
-    uf.coarse_returned = coarse_to_undersize(unit);
+    uf.coarse_returned = unit.coarse_to_undersize();
     Stream shown = Stream::empty(c, n);
     if (!s.outlets[u].empty()) shown = s.outlets[u][0];
     else
       for (std::size_t e : fs.inlet_edges(u)) shown.add(s.edge[e]);
-    if (const Stream* ch = charged_stream(unit)) shown = *ch;
+    if (const Stream* ch = unit.charged()) shown = *ch;
     const Eigen::VectorXd psd = shown.psd();
     uf.psd.assign(psd.data(), psd.data() + psd.size());
     uf.details = unit.details();

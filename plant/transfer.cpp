@@ -247,10 +247,10 @@ class TransferPoint final : public Unit {
   void link(const std::vector<const Unit*>& feeds, const std::vector<const Unit*>& receivers) override {
     if (!m_params.given("feed_speed"))
       for (const Unit* f : feeds)
-        if (belt_speed(*f) > 0.0) m_geometry.feed_speed = belt_speed(*f);
+        if (f->belt_speed() > 0.0) m_geometry.feed_speed = f->belt_speed();
     if (!m_params.given("receiving_speed"))
       for (const Unit* r : receivers)
-        if (belt_speed(*r) > 0.0) m_geometry.receiving_speed = belt_speed(*r);
+        if (r->belt_speed() > 0.0) m_geometry.receiving_speed = r->belt_speed();
   }
 
   std::vector<std::string> outlets() const override { return {"out"}; }

@@ -43,6 +43,14 @@ class Schedule {
   std::vector<double> m_times, m_values;
 };
 
+/// Units that set a demand for the bunkers feeding them (the blast furnace).
+class DemandSource {
+ public:
+  virtual ~DemandSource() = default;
+  virtual double demand(double t) const = 0;  ///< [kg/s] at time t [s]
+  virtual bool has_demand() const = 0;        ///< false: takes what comes
+};
+
 class Unit {
  public:
   Unit(const BuildContext& ctx, std::string type) : m_name(ctx.name), m_type(std::move(type)), m_index(ctx.index),
@@ -70,6 +78,20 @@ class Unit {
   /// Extra lines for the report (drop heights, impact energies, holdup) after steady().
   virtual std::vector<std::pair<std::string, std::string>> details() const { return {}; }
 
+  // ----- roles that reports and neighbouring units ask for (defaults: the unit has no such role) -----
+  /// Sinter charged by a blast furnace in the last evaluation [kg/s].
+  virtual const Stream* charged() const { return nullptr; }
+  /// Return fines received by a return-fines sink in the last evaluation [kg/s].
+  virtual const Stream* received_return_fines() const { return nullptr; }
+  /// Coarse material a screen misplaced into its undersize in the last evaluation [kg/s].
+  virtual double coarse_to_undersize() const { return 0.0; }
+  /// Speed of a belt [m/s] (transfer points take their default belt speeds from it); 0: not a belt.
+  virtual double belt_speed() const { return 0.0; }
+  /// The demand this unit sets for the bunkers upstream of it.
+  virtual const DemandSource* demand_source() const { return nullptr; }
+  /// Bunkers: follow this demand unless a discharge rate is given.
+  virtual void follow_demand(const DemandSource* /*demand*/) {}
+
   // ----- dynamic run -----
   /// Number of state variables (0 for algebraic units).
   virtual std::size_t state_size() const { return 0; }
@@ -79,6 +101,13 @@ class Unit {
   virtual std::vector<Stream> evaluate(double /*t*/, const std::vector<Stream>& inlets) { return steady(inlets); }
   /// Units that hold material: outlets from the state alone.
   virtual std::vector<Stream> outflow(double /*t*/, const double* /*y*/) const { return {}; }
+  /// Units that hold material but, in their current mode, pass their inflow on (a full or empty bunker):
+  /// their outlets also depend on the inlets at the same instant.
+  virtual bool passes_through() const { return false; }
+  /// Outlets of such a unit from state and inlets; the flowsheet calls it once the inlets are known.
+  virtual std::vector<Stream> pass_through(double t, const double* y, const std::vector<Stream>& /*inlets*/) const {
+    return outflow(t, y);
+  }
   /// Units that hold material: dy/dt from state and inlets.
   virtual void derivative(double /*t*/, const double* /*y*/, const std::vector<Stream>& /*inlets*/, double* /*dydt*/) const {}
   /// Event functions (CVODE root finding), evaluated with the current inlets.

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "pbm/degradation.hpp"
 #include "plant/partition.hpp"
@@ -43,6 +44,8 @@ class SinterPlant final : public Unit {
 
 // ---------------------------------------------------------------------------------------------
 /// Degradation inside a unit that holds material for a residence time (screens, cooler, belts).
+/// Steady state integrates the kinetics with CVODE; dynamic runs apply the transfer matrix linearised
+/// around the last steady solution (exact without cushioning), so no ODE is solved inside the dynamic RHS.
 struct Residence {
   pbm::DegradationKinetics kinetics;
   double residence_time = 0.0;
@@ -50,11 +53,30 @@ struct Residence {
     kinetics = pbm::DegradationKinetics(*ctx.classes, *ctx.material, intensity);
     residence_time = tau;
   }
-  double apply(Stream& s, const pbm::SizeClasses& c, std::size_t origin) const {
+  /// Degrades `s` exactly (CVODE); returns the fines made [kg/s].
+  double apply(Stream& s, const pbm::SizeClasses& c, std::size_t origin) {
+    m_steady_feed = s;
+    m_linearised.reset();
     const double before = s.fines();
     pbm::degrade_plug_flow(s, c, kinetics, residence_time, origin);
     return s.fines() - before;
   }
+  /// Degrades `s` with the operator linearised around the last steady solution; returns the fines made [kg/s].
+  double apply_linearised(Stream& s, const pbm::SizeClasses& c, std::size_t origin) const {
+    if (!m_linearised) {  // once per steady solution: its exposure along the steady trajectory
+      double exposure = 0.0;
+      Stream feed = m_steady_feed;
+      if (feed.mass.size() > 0) pbm::degrade_plug_flow(feed, c, kinetics, residence_time, origin, &exposure);
+      m_linearised = pbm::plug_flow_operator(kinetics, exposure);
+    }
+    const double before = s.fines();
+    s.apply(*m_linearised, c, origin);
+    return s.fines() - before;
+  }
+
+ private:
+  Stream m_steady_feed;
+  mutable std::optional<pbm::BreakageMatrix> m_linearised;
 };
 
 /// A screen deck: vibration degradation over its residence time, then separation by a partition curve.
@@ -73,20 +95,30 @@ class Screen : public Unit {
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
     Stream s = mix(inlets);
     m_fines_made = m_residence.apply(s, classes(), index());
-    Stream under;
-    Stream over = s.split(m_to_over, classes(), under);
-    m_coarse_to_undersize = under.total() - under.fines();
-    m_fines_to_oversize = over.fines();
-    return {over, under};
+    return separate(s);
+  }
+  std::vector<Stream> evaluate(double, const std::vector<Stream>& inlets) override {
+    Stream s = mix(inlets);
+    m_fines_made = m_residence.apply_linearised(s, classes(), index());
+    return separate(s);
   }
   std::vector<std::pair<std::string, std::string>> details() const override {
     return {{"aperture", fmt::format("{:g} mm", m_aperture * 1e3)},
             {"coarse in undersize", fmt::format("{:.2f} t/h", m_coarse_to_undersize * 3.6)},
             {"fines in oversize", fmt::format("{:.2f} t/h", m_fines_to_oversize * 3.6)}};
   }
-  double coarse_to_undersize() const { return m_coarse_to_undersize; }
+  double coarse_to_undersize() const override { return m_coarse_to_undersize; }
 
  protected:
+  /// Splits the degraded feed into the outlets {oversize, undersize}.
+  virtual std::vector<Stream> separate(const Stream& s) {
+    Stream under;
+    Stream over = s.split(m_to_over, classes(), under);
+    m_coarse_to_undersize = under.total() - under.fines();
+    m_fines_to_oversize = over.fines();
+    return {over, under};
+  }
+
   double m_aperture;
   std::unique_ptr<PartitionCurve> m_curve;
   Residence m_residence;
@@ -117,6 +149,12 @@ class Cooler final : public Unit {
     s.temperature = m_out_t;
     return {s};
   }
+  std::vector<Stream> evaluate(double, const std::vector<Stream>& inlets) override {
+    Stream s = mix(inlets);
+    m_fines_made = m_residence.apply_linearised(s, classes(), index());
+    s.temperature = m_out_t;
+    return {s};
+  }
 
  private:
   double m_out_t;
@@ -134,7 +172,7 @@ class Belt final : public Unit {
     m_tau = m_length / m_speed;
     m_residence.init(ctx, p.number("degradation_intensity"), m_tau);
   }
-  double speed() const { return m_speed; }
+  double belt_speed() const override { return m_speed; }
   std::vector<std::string> outlets() const override { return {"out"}; }
   bool holds_material() const override { return true; }
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
@@ -257,17 +295,20 @@ class BlastFurnace final : public Screen, public DemandSource {
     m_demand = Schedule::read(p.node("demand_schedule"), "demand", "mass_flow", "t/h", p.number("demand"));
   }
   std::vector<std::string> outlets() const override { return {"undersize"}; }
-  std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
-    auto both = Screen::steady(inlets);
-    m_charged = both[0];
-    return {both[1]};
-  }
-  const Stream& charged() const { return m_charged; }
+  const Stream* charged() const override { return &m_charged; }
+  const DemandSource* demand_source() const override { return has_demand() ? this : nullptr; }
   double demand(double t) const override { return m_demand.at(t); }
   bool has_demand() const override { return m_demand.at(0.0) > 0.0 || m_demand.times().size() > 1; }
   std::vector<double> breakpoints() const override { return m_demand.times(); }
 
  private:
+  /// The oversize is charged; the only outlet is the undersize.
+  std::vector<Stream> separate(const Stream& s) override {
+    auto both = Screen::separate(s);
+    m_charged = both[0];
+    return {both[1]};
+  }
+
   Schedule m_demand;
   Stream m_charged;
 };
@@ -281,7 +322,7 @@ class ReturnFines final : public Unit {
     m_received = mix(inlets);
     return {};
   }
-  const Stream& received() const { return m_received; }
+  const Stream* received_return_fines() const override { return &m_received; }
 
  private:
   Stream m_received;
@@ -364,23 +405,6 @@ void register_basic_units(UnitRegistry& r) {
         [](const core::Params& p, const core::ConfigNode&, const BuildContext& c) {
           return std::make_unique<ReturnFines>(p, c);
         });
-}
-
-const Stream* charged_stream(const Unit& u) {
-  if (auto* bf = dynamic_cast<const BlastFurnace*>(&u)) return &bf->charged();
-  return nullptr;
-}
-const Stream* received_return_fines(const Unit& u) {
-  if (auto* rf = dynamic_cast<const ReturnFines*>(&u)) return &rf->received();
-  return nullptr;
-}
-double coarse_to_undersize(const Unit& u) {
-  if (auto* s = dynamic_cast<const Screen*>(&u)) return s->coarse_to_undersize();
-  return 0.0;
-}
-double belt_speed(const Unit& u) {
-  if (auto* b = dynamic_cast<const Belt*>(&u)) return b->speed();
-  return 0.0;
 }
 
 }  // namespace st::plant

@@ -193,3 +193,25 @@ TEST(Degradation, CushioningSlowsBreakage) {
   for (double v : d1) sum += v;
   EXPECT_NEAR(sum, 0.0, 1e-18);  // rates conserve mass
 }
+
+TEST(Degradation, LinearisedOperatorIsExactOnItsOwnTrajectory) {
+  // dm/dt = f(t, m) K m with a scalar f: along the trajectory the solution is exp(int f dt K) m0, so
+  // the operator built from the exposure reproduces the CVODE result for that feed, cushioning included
+  const pbm::Material m = test::material("", "continuous: {rate: 1e-3 1/s, cushioning: 1.33, log_time: 20 s}\n");
+  const SizeClasses c = SizeClasses::standard();
+  const pbm::DegradationKinetics k(c, m, 3.0);
+  Eigen::VectorXd psd(7);
+  psd << 0.1, 0.1, 0.2, 0.2, 0.2, 0.1, 0.1;
+  pbm::Stream exact = pbm::Stream::from_psd(c, 2, 50.0, psd, 0, 298.15);
+  pbm::Stream linear = exact;
+  double exposure = 0.0;
+  pbm::degrade_plug_flow(exact, c, k, 600.0, 1, &exposure);
+  EXPECT_GT(exposure, 0.0);
+  EXPECT_LT(exposure, 600.0);  // cushioning and ageing slow the rates down
+  const BreakageMatrix op = pbm::plug_flow_operator(k, exposure);
+  EXPECT_TRUE(pbm::check_breakage_matrix(op.matrix(), 1e-14).empty());
+  linear.apply(op, c, 1);
+  EXPECT_LT((linear.mass - exact.mass).cwiseAbs().maxCoeff(), 1e-7 * 50.0);
+  EXPECT_NEAR(linear.total(), 50.0, 1e-12);
+  EXPECT_LT(linear.attribution_error(c), 1e-12);
+}
