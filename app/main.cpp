@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <regex>
 
 #include "pbm/breakage_function.hpp"
 #include "pbm/material.hpp"
@@ -118,15 +119,11 @@ int cmd_compare(const std::vector<std::string>& files, const std::vector<std::st
   for (const auto& v : variants) {
     const auto colon = v.find(':');
     if (colon == std::string::npos) throw std::invalid_argument("--variant takes LABEL:unit.key=value[,unit.key=value]");
+    // split at commas that start the next "unit.key=" (values may hold commas: "[1 m, 2 m]")
     std::vector<std::string> sets;
-    std::string rest = v.substr(colon + 1);
-    std::size_t start = 0;
-    while (start <= rest.size()) {
-      const auto comma = rest.find(',', start);
-      sets.push_back(rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::string rest = v.substr(colon + 1);
+    const std::regex next_key(",(?=\\s*[A-Za-z_][A-Za-z0-9_]*\\.[A-Za-z0-9_.]+=)");
+    for (std::sregex_token_iterator it(rest.begin(), rest.end(), next_key, -1), end; it != end; ++it) sets.push_back(*it);
     plant::Flowsheet fs = plant::Flowsheet::load(files.front(), sets);
     fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
     labels.push_back(v.substr(0, colon));

@@ -23,20 +23,9 @@ class Bunker final : public Unit {
         m_area(p.number("cross_section")), m_above_rim(p.number("drop_above_rim")),
         m_initial_level(p.number("initial_level")), m_bed_depth(p.number("bed_depth")) {
     m_rho = p.given("bulk_density") ? p.number("bulk_density") : m_material->bulk_density();
-    m_empty_surface = p.text("empty_surface");
-    m_bed_surface = p.text("bed_surface");
-    try {
-      m_f_empty = m_material->surface_factor(m_empty_surface);
-    } catch (const std::out_of_range&) {
-      p.node("empty_surface").defined() ? p.node("empty_surface").fail("a surface of material '" + m_material->name() + "'")
-                                        : node.fail("a material with the surface '" + m_empty_surface + "'");
-    }
-    try {
-      m_f_bed = m_material->surface_factor(m_bed_surface);
-    } catch (const std::out_of_range&) {
-      p.node("bed_surface").defined() ? p.node("bed_surface").fail("a surface of material '" + m_material->name() + "'")
-                                      : node.fail("a material with the surface '" + m_bed_surface + "'");
-    }
+    auto where = [&](const char* key) { return p.given(key) ? p.node(key) : node; };
+    m_f_empty = surface_factor(*m_material, p.text("empty_surface"), where("empty_surface"));
+    m_f_bed = surface_factor(*m_material, p.text("bed_surface"), where("bed_surface"));
     m_kinetics = pbm::DegradationKinetics(classes(), *m_material, p.number("degradation_intensity"));
     m_rate_given = p.given("discharge_rate") || p.given("discharge_schedule");
     m_rate = Schedule::read(p.node("discharge_schedule"), "discharge_rate", "mass_flow", "t/h", p.number("discharge_rate"));
@@ -50,7 +39,7 @@ class Bunker final : public Unit {
 
   double level_height(double holdup) const { return holdup / (m_rho * m_area); }
   double drop_height(double holdup) const { return std::max(0.0, m_height + m_above_rim - level_height(holdup)); }
-  double surface_factor(double holdup) const {
+  double surface_factor_at(double holdup) const {
     const double w = m_bed_depth > 0.0 ? std::min(1.0, level_height(holdup) / m_bed_depth) : 1.0;
     return (1.0 - w) * m_f_empty + w * m_f_bed;
   }
@@ -58,9 +47,8 @@ class Bunker final : public Unit {
   Stream broken_inlet(const std::vector<Stream>& inlets, double holdup) const {
     Stream s = mix(inlets);
     if (s.total() <= 0.0) return s;
-    const double h = drop_height(holdup);
-    const double e = 0.5 * (2.0 * g * h);
-    s.apply(m_material->impact_matrix(classes(), e, surface_factor(holdup), s.temperature), classes(), index());
+    const double e = g * drop_height(holdup);  // E_cs = v^2 / 2 with v^2 = 2 g h
+    s.apply(m_material->impact_matrix(classes(), e, surface_factor_at(holdup), s.temperature), classes(), index());
     return s;
   }
 
@@ -70,7 +58,7 @@ class Bunker final : public Unit {
     const double before = in.fines();
     Stream s = broken_inlet(inlets, holdup);
     const double tau = in.total() > 0.0 ? holdup / in.total() : 0.0;
-    m_steady_e = 0.5 * 2.0 * g * drop_height(holdup);
+    m_steady_e = g * drop_height(holdup);
     // storage: first-order degradation over the mean residence time
     pbm::degrade_plug_flow(s, classes(), m_kinetics, tau, index());
     m_fines_made = s.fines() - before;
@@ -90,7 +78,7 @@ class Bunker final : public Unit {
 
   // ----- dynamic -----
   std::size_t state_size() const override { return packed_size(); }
-  void init_state(double* y) const override {
+  void init_state(double* y) override {
     const double holdup = m_initial_level * m_capacity;
     pack(m_steady_out.total() > 0.0 ? m_steady_out.scaled(holdup / m_steady_out.total()) : empty_stream(), y);
     m_empty_at = empty_threshold();
@@ -101,7 +89,7 @@ class Bunker final : public Unit {
     if (m_demand) return m_demand->demand(t);
     return m_steady_inflow;
   }
-  double holdup(const double* y) const {
+  double holdup(const double* y) const override {
     double m = 0.0;
     for (std::size_t i = 0; i < classes().size(); ++i) m += y[i];
     return m;
@@ -194,7 +182,6 @@ class Bunker final : public Unit {
   const pbm::Material* m_material;
   double m_capacity, m_area, m_above_rim, m_initial_level, m_bed_depth;
   double m_rho = 1642.0, m_height = 0.0;
-  std::string m_empty_surface, m_bed_surface;
   double m_f_empty = 1.0, m_f_bed = 0.34;
   pbm::DegradationKinetics m_kinetics;
   bool m_rate_given = false;
@@ -202,8 +189,8 @@ class Bunker final : public Unit {
   const DemandSource* m_demand = nullptr;
   Stream m_steady_out;
   double m_steady_inflow = 0.0, m_temperature = 298.15, m_tau = 0.0, m_steady_e = 0.0;
-  mutable Mode m_mode = Mode::normal;
-  mutable double m_empty_at = 0.0;  ///< holdup that counts as empty [kg]
+  Mode m_mode = Mode::normal;
+  double m_empty_at = 0.0;  ///< holdup that counts as empty [kg]
 };
 
 }  // namespace

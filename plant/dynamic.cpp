@@ -173,22 +173,16 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
   r.state_size = ode.size();
   // series
   r.names = {"produced_t_per_h", "charged_t_per_h", "return_fines_t_per_h", "spilled_t_per_h", "inventory_t"};
-  for (const auto& u : units)
-    if (u->state_size() > 0)
-      for (const auto& [name, v] : u->monitors(y0.data() + ode.offset(static_cast<std::size_t>(&u - &units[0]))))
-        r.names.push_back(u->name() + "." + name);
+  for (std::size_t u = 0; u < units.size(); ++u)
+    for (const auto& [name, v] : units[u]->monitors(y0.data() + ode.offset(u))) r.names.push_back(units[u]->name() + "." + name);
   r.values.assign(r.names.size(), {});
 
   double inv0 = 0.0;
-  const std::size_t ps = fs.classes().size() + units.size() * fs.classes().n_fines();
   auto record = [&](double t, const Eigen::VectorXd& y) {
     ode.evaluate(t, y.data());
     const auto fl = ode.flows();
     double inventory = 0.0;
-    for (std::size_t u = 0; u < units.size(); ++u)
-      for (std::size_t cell = 0; cell < units[u]->state_size() / ps; ++cell)
-        for (std::size_t i = 0; i < fs.classes().size(); ++i)
-          inventory += y(static_cast<Eigen::Index>(ode.offset(u) + cell * ps + i));
+    for (std::size_t u = 0; u < units.size(); ++u) inventory += units[u]->holdup(y.data() + ode.offset(u));
     if (r.time.empty()) inv0 = inventory;
     const double produced_total = y(y.size() - 2), left_total = y(y.size() - 1);
     if (produced_total > 0.0) {
@@ -197,8 +191,7 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
     }
     std::vector<double> row = {fl.produced * 3.6, fl.charged * 3.6, fl.returned * 3.6, fl.spilled * 3.6, inventory / 1e3};
     for (std::size_t u = 0; u < units.size(); ++u)
-      if (units[u]->state_size() > 0)
-        for (const auto& [name, v] : units[u]->monitors(y.data() + ode.offset(u))) row.push_back(v);
+      for (const auto& [name, v] : units[u]->monitors(y.data() + ode.offset(u))) row.push_back(v);
     for (std::size_t i = 0; i < row.size(); ++i) r.values[i].push_back(row[i]);
     r.time.push_back(t);
   };

@@ -223,16 +223,8 @@ class TransferPoint final : public Unit {
     m_geometry.surface = p.text("surface");
     m_device = devices().create(p.node("device"), {});
     m_source = p.text("matrix");
-    auto check_surface = [&](const std::string& s, const core::ConfigNode& where) {
-      const auto all = m_material->surfaces();
-      if (std::find(all.begin(), all.end(), s) == all.end()) {
-        std::string list;
-        for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
-        where.fail("a surface of material '" + m_material->name() + "' (" + list + ")", "'" + s + "'");
-      }
-    };
-    check_surface(m_geometry.surface, p.node("surface").defined() ? p.node("surface") : node);
-    for (const auto& s : m_device->surfaces()) check_surface(s, p.node("device"));
+    surface_factor(*m_material, m_geometry.surface, p.given("surface") ? p.node("surface") : node);
+    for (const auto& s : m_device->surfaces()) surface_factor(*m_material, s, p.given("device") ? p.node("device") : node);
     if (m_source == "file") {
       if (!p.given("matrix_file")) node.fail("the key 'matrix_file' (matrix: file)");
       m_file_matrix = read_matrix_file(core::resolve_path(node.file(), p.text("matrix_file")), p.node("matrix_file"),

@@ -1,5 +1,6 @@
 #include "plant/unit.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace st::plant {
@@ -71,6 +72,16 @@ Stream Unit::unpack(const double* y, double temperature) const {
     for (Eigen::Index f = 0; f < nf; ++f) s.fines_origin(o, f) = y[k++];
   s.temperature = temperature;
   return s;
+}
+
+double surface_factor(const pbm::Material& material, const std::string& surface, const core::ConfigNode& where) {
+  const auto all = material.surfaces();
+  if (std::find(all.begin(), all.end(), surface) == all.end()) {
+    std::string list;
+    for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
+    where.fail("a surface of material '" + material.name() + "' (" + list + ")", "'" + surface + "'");
+  }
+  return material.surface_factor(surface);
 }
 
 const std::vector<std::string>& common_unit_keys() {

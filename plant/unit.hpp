@@ -96,7 +96,7 @@ class Unit {
   /// Number of state variables (0 for algebraic units).
   virtual std::size_t state_size() const { return 0; }
   /// The state of the last steady() solution (initial condition of a dynamic run).
-  virtual void init_state(double* /*y*/) const {}
+  virtual void init_state(double* /*y*/) {}
   /// Algebraic units: outlets at time t; defaults to steady().
   virtual std::vector<Stream> evaluate(double /*t*/, const std::vector<Stream>& inlets) { return steady(inlets); }
   /// Units that hold material: outlets from the state alone.
@@ -118,6 +118,8 @@ class Unit {
                               const std::vector<Stream>& /*inlets*/) { return {}; }
   /// Times at which inputs jump (schedules), so the integrator restarts there.
   virtual std::vector<double> breakpoints() const { return {}; }
+  /// Mass held in the unit at a state [kg] (0 for algebraic units).
+  virtual double holdup(const double* /*y*/) const { return 0.0; }
   /// Named scalar outputs of the dynamic run (holdup, level, ...) at a state.
   virtual std::vector<std::pair<std::string, double>> monitors(const double* /*y*/) const { return {}; }
 
@@ -137,6 +139,9 @@ class Unit {
   std::size_t m_n_origins;
   double m_fines_made = 0.0;
 };
+
+/// The degradation factor of `surface` for `material`; fails at `where` naming the material's surfaces.
+double surface_factor(const pbm::Material& material, const std::string& surface, const core::ConfigNode& where);
 
 /// Unit factories are registered with their schemas; the selector key is `type`.
 using UnitRegistry = pbm::Registry<Unit, const BuildContext&>;

@@ -188,7 +188,7 @@ class Belt final : public Unit {
   }
 
   std::size_t state_size() const override { return m_cells * packed_size(); }
-  void init_state(double* y) const override {
+  void init_state(double* y) override {
     // cell k holds the steady plug-flow stream degraded to the cell's mean age, times the cell time
     const double dt = m_tau / static_cast<double>(m_cells);
     for (std::size_t k = 0; k < m_cells; ++k) {
@@ -220,11 +220,14 @@ class Belt final : public Unit {
       }
     }
   }
-  std::vector<std::pair<std::string, double>> monitors(const double* y) const override {
+  double holdup(const double* y) const override {
     double m = 0.0;
     for (std::size_t k = 0; k < m_cells; ++k)
       for (std::size_t i = 0; i < classes().size(); ++i) m += y[k * packed_size() + i];
-    return {{"holdup_t", m / 1000.0}};
+    return m;
+  }
+  std::vector<std::pair<std::string, double>> monitors(const double* y) const override {
+    return {{"holdup_t", holdup(y) / 1000.0}};
   }
 
  private:
