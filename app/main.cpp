@@ -34,6 +34,8 @@ void print_schemas(std::ostream& out, const std::string& only) {
     plant::Flowsheet::schema().print(out);
     plant::Flowsheet::size_classes_schema().print(out);
     plant::Flowsheet::economics_schema().print(out);
+    plant::Flowsheet::steady_schema().print(out);
+    plant::Flowsheet::dynamic_schema().print(out);
   }
   if (want("units")) {
     section("unit types (every unit also takes: name, type, feed, material, doc)");
@@ -46,6 +48,7 @@ void print_schemas(std::ostream& out, const std::string& only) {
   if (want("material")) {
     section("material file");
     pbm::Material::schema().print(out);
+    pbm::Material::threshold_schema().print(out);
     pbm::Material::continuous_schema().print(out);
     pbm::Material::temperature_schema().print(out);
     section("breakage functions (key 'breakage_function', selector 'model')");

@@ -41,6 +41,14 @@ const core::Schema& Material::continuous_schema() {
   return s;
 }
 
+const core::Schema& Material::threshold_schema() {
+  static const core::Schema s =
+      core::Schema("breakage_threshold", "E_min over passing size, interpolated log-log (Table 6.1)")
+          .number_list("passing_size", "length", "mm", true, 1e-3, 1e4, "passing sizes, increasing")
+          .number_list("min_energy", "specific_energy", "J/kg", true, 0.0, inf, "E_min at each size");
+  return s;
+}
+
 const core::Schema& Material::temperature_schema() {
   static const core::Schema s =
       core::Schema("temperature_effect", "breakage multiplier 1 + k (T - T_ref) above T_ref")
@@ -60,10 +68,7 @@ Material Material::from_node(const core::ConfigNode& root) {
 
   // breakage threshold table
   const core::ConfigNode& th = p.node("breakage_threshold");
-  const core::Params tp = core::read_params(
-      th, core::Schema("breakage_threshold", "E_min over passing size, interpolated log-log")
-              .number_list("passing_size", "length", "mm", true, 1e-3, 1e4, "passing sizes, increasing")
-              .number_list("min_energy", "specific_energy", "J/kg", true, 0.0, inf, "E_min at each size"));
+  const core::Params tp = core::read_params(th, threshold_schema());
   m.m_threshold_size = tp.number_list("passing_size");
   m.m_threshold_energy = tp.number_list("min_energy");
   if (m.m_threshold_size.empty() || m.m_threshold_size.size() != m.m_threshold_energy.size())

@@ -37,6 +37,7 @@ class Material {
   static const core::Schema& schema();
   static const core::Schema& continuous_schema();
   static const core::Schema& temperature_schema();
+  static const core::Schema& threshold_schema();
 
   const std::string& name() const { return m_name; }
   double density() const { return m_density; }            ///< particle density [kg/m3]

@@ -107,6 +107,22 @@ const core::Schema& Flowsheet::economics_schema() {
   return s;
 }
 
+const core::Schema& Flowsheet::steady_schema() {
+  static const core::Schema s =
+      core::Schema("steady", "steady-state solver")
+          .number("tolerance", "dimensionless", "", 1e-10, 1e-15, 1e-2, "tear-stream convergence (relative)")
+          .integer("max_iterations", 500, 1, 100000, "sweeps at most");
+  return s;
+}
+
+const core::Schema& Flowsheet::dynamic_schema() {
+  static const core::Schema s =
+      core::Schema("dynamic", "dynamic run")
+          .number("output_interval", "time", "min", 10.0, 1e-3, 1e6, "time between recorded points")
+          .number("rtol", "dimensionless", "", 1e-6, 1e-12, 1e-2, "CVODE relative tolerance");
+  return s;
+}
+
 const core::Schema& Flowsheet::size_classes_schema() {
   static const core::Schema s =
       core::Schema("size_classes", "class edges and the return-fines cut")
@@ -145,16 +161,10 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     fs.m_economics.return_fines_cost = e.number("return_fines_cost");
     fs.m_economics.resintering_energy = e.number("resintering_energy");
     fs.m_economics.operating_time = e.number("operating_hours");
-    const core::Params st = core::read_params(
-        p.node("steady"), core::Schema("steady", "steady-state solver")
-                              .number("tolerance", "dimensionless", "", 1e-10, 1e-15, 1e-2, "tear-stream convergence (relative)")
-                              .integer("max_iterations", 500, 1, 100000, "sweeps at most"));
+    const core::Params st = core::read_params(p.node("steady"), steady_schema());
     fs.m_steady.tolerance = st.number("tolerance");
     fs.m_steady.max_iterations = static_cast<int>(st.integer("max_iterations"));
-    const core::Params dy = core::read_params(
-        p.node("dynamic"), core::Schema("dynamic", "dynamic run")
-                               .number("output_interval", "time", "min", 10.0, 1e-3, 1e6, "time between recorded points")
-                               .number("rtol", "dimensionless", "", 1e-6, 1e-12, 1e-2, "CVODE relative tolerance"));
+    const core::Params dy = core::read_params(p.node("dynamic"), dynamic_schema());
     fs.m_dynamic.output_interval = dy.number("output_interval");
     fs.m_dynamic.rtol = dy.number("rtol");
   }

@@ -51,6 +51,8 @@ class Flowsheet {
   static const core::Schema& schema();
   static const core::Schema& economics_schema();
   static const core::Schema& size_classes_schema();
+  static const core::Schema& steady_schema();
+  static const core::Schema& dynamic_schema();
 
   Flowsheet(Flowsheet&&) = default;
   Flowsheet& operator=(Flowsheet&&) = default;

@@ -5,6 +5,7 @@
 #include "core/units.hpp"
 #include "pbm/breakage_function.hpp"
 #include "pbm/material.hpp"
+#include "plant/flowsheet.hpp"
 #include "plant/partition.hpp"
 #include "plant/unit.hpp"
 
@@ -30,6 +31,13 @@ TEST(Schemas, EveryRegisteredStrategyIsDocumented) {
   for (const auto& e : pbm::probability_models().entries()) { check(e.schema); ++n; }
   check(pbm::Material::schema());
   check(pbm::Material::continuous_schema());
+  check(pbm::Material::temperature_schema());
+  check(pbm::Material::threshold_schema());
+  check(plant::Flowsheet::schema());
+  check(plant::Flowsheet::size_classes_schema());
+  check(plant::Flowsheet::economics_schema());
+  check(plant::Flowsheet::steady_schema());
+  check(plant::Flowsheet::dynamic_schema());
   EXPECT_GE(n, 16u);
   for (const char* t : {"sinter_plant", "screen", "cooler", "belt", "transfer", "bunker", "splitter", "mixer",
                         "blast_furnace", "return_fines"})
