@@ -34,22 +34,7 @@ class FlowsheetOde final : public pbm::OdeSystem {
       m_size += fs.units()[u]->state_size();
     }
     // order of algebraic units: edges leaving units that hold material are known first
-    std::vector<int> indeg(n, 0);
-    for (const auto& e : fs.edges())
-      if (!fs.units()[e.from]->holds_material()) ++indeg[e.to];
-    std::deque<std::size_t> q;
-    for (std::size_t u = 0; u < n; ++u)
-      if (indeg[u] == 0) q.push_back(u);
-    while (!q.empty()) {
-      const std::size_t v = q.front();
-      q.pop_front();
-      m_order.push_back(v);
-      if (fs.units()[v]->holds_material()) continue;
-      for (std::size_t k = 0; k < fs.units()[v]->outlets().size(); ++k) {
-        const long e = fs.outlet_edge(v, k);
-        if (e >= 0 && --indeg[fs.edges()[static_cast<std::size_t>(e)].to] == 0) q.push_back(fs.edges()[static_cast<std::size_t>(e)].to);
-      }
-    }
+    m_order = fs.topological_order([&](const Edge& e) { return !fs.units()[e.from]->holds_material(); });
     if (m_order.size() != n)
       throw std::runtime_error(fs.path() + ": a recycle loop without a belt or bunker (an algebraic loop) cannot be run "
                                            "dynamically; put a belt or a bunker into the loop");

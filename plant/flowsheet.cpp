@@ -341,25 +341,32 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
       if (fs.m_units[u]->is_source() && state[u] == 0) dfs(u);
     for (std::size_t u = 0; u < n; ++u)
       if (state[u] == 0) dfs(u);
-    std::vector<int> indeg(n, 0);
-    for (const auto& e : fs.m_edges)
-      if (!e.tear) ++indeg[e.to];
-    std::deque<std::size_t> q;
-    for (std::size_t u = 0; u < n; ++u)
-      if (indeg[u] == 0) q.push_back(u);
-    while (!q.empty()) {
-      const std::size_t v = q.front();
-      q.pop_front();
-      fs.m_order.push_back(v);
-      for (long e : fs.m_out[v]) {
-        if (e < 0) continue;
-        const Edge& ed = fs.m_edges[static_cast<std::size_t>(e)];
-        if (!ed.tear && --indeg[ed.to] == 0) q.push_back(ed.to);
-      }
-    }
+    fs.m_order = fs.topological_order([](const Edge& e) { return !e.tear; });
     if (fs.m_order.size() != n) throw std::logic_error("flowsheet ordering failed");
   }
   return fs;
+}
+
+std::vector<std::size_t> Flowsheet::topological_order(const std::function<bool(const Edge&)>& binds) const {
+  const std::size_t n = m_units.size();
+  std::vector<int> indeg(n, 0);
+  for (const auto& e : m_edges)
+    if (binds(e)) ++indeg[e.to];
+  std::deque<std::size_t> q;
+  for (std::size_t u = 0; u < n; ++u)
+    if (indeg[u] == 0) q.push_back(u);
+  std::vector<std::size_t> order;
+  while (!q.empty()) {
+    const std::size_t v = q.front();
+    q.pop_front();
+    order.push_back(v);
+    for (long e : m_out[v]) {
+      if (e < 0) continue;
+      const Edge& ed = m_edges[static_cast<std::size_t>(e)];
+      if (binds(ed) && --indeg[ed.to] == 0) q.push_back(ed.to);
+    }
+  }
+  return order;
 }
 
 long Flowsheet::outlet_edge(std::size_t unit, std::size_t port) const { return m_out[unit][port]; }

@@ -1,6 +1,7 @@
 #pragma once
 /// The flowsheet: units and their connections read from YAML, materials resolved along the graph,
 /// the steady state solved sequential-modularly with recycle loops converged on tear streams.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -68,6 +69,9 @@ class Flowsheet {
   /// Edge index of an outlet, or -1 when the outlet is not connected.
   long outlet_edge(std::size_t unit, std::size_t port) const;
   std::size_t unit_index(const std::string& name) const;
+  /// Units in an order where every edge for which `binds` holds runs forwards (Kahn); shorter than
+  /// the unit count when those edges form a loop.
+  std::vector<std::size_t> topological_order(const std::function<bool(const Edge&)>& binds) const;
   const Economics& economics() const { return m_economics; }
   const DynamicOptions& dynamic_options() const { return m_dynamic; }
   const std::map<std::string, std::shared_ptr<const pbm::Material>>& materials() const { return m_materials; }

@@ -126,3 +126,21 @@ TEST(Dynamic, CsvAndHdf5RoundTrip) {
   EXPECT_EQ(lines, r.time.size() + 1);
   fs::remove_all(dir);
 }
+
+TEST(Dynamic, AlgebraicRecycleIsRefusedWithAReason) {
+  const std::string file = write_temp("loop.yaml",
+      "name: loop\nmaterials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+      "units:\n"
+      "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {100 mm: 50 %, 6.3 mm: 50 %}}\n"
+      "  - {name: mix, type: mixer, feed: [src, split.back]}\n"
+      "  - {name: split, type: splitter, feed: mix, outlets: [on, back], fractions: [0.7, 0.3]}\n"
+      "  - {name: bf, type: blast_furnace, feed: split.on}\n"
+      "  - {name: rf, type: return_fines, feed: bf.undersize}\n");
+  plant::Flowsheet f = plant::Flowsheet::load(file);
+  try {
+    plant::run_dynamic(f, 3600.0);
+    FAIL() << "an algebraic loop was run";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("algebraic loop"), std::string::npos) << e.what();
+  }
+}
