@@ -32,6 +32,7 @@ find_package(fmt REQUIRED)
 add_subdirectory(core)
 add_subdirectory(pbm)
 add_subdirectory(plant)
+add_subdirectory(calibration)
 add_subdirectory(app)
 
 enable_testing()

@@ -3,6 +3,8 @@
 ///   sintertwin validate FILE...
 ///   sintertwin schema [NAME]
 ///   sintertwin compare FILE [FILE...] [--variant "label:unit.key=value[,unit.key=value]" ...]
+///   sintertwin fit-material TESTS.csv --out MATERIAL.yaml [options]
+///   sintertwin generate-impact-tests SPEC.yaml --out TESTS.csv
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -11,6 +13,8 @@
 #include <iostream>
 #include <regex>
 
+#include "app/commands.hpp"
+#include "calibration/generator.hpp"
 #include "pbm/breakage_function.hpp"
 #include "pbm/material.hpp"
 #include "pbm/probability.hpp"
@@ -55,6 +59,12 @@ void print_schemas(std::ostream& out, const std::string& only) {
     for (const auto& e : pbm::breakage_functions().entries()) e.schema.print(out);
     section("breakage probability models (key 'probability', selector 'model')");
     for (const auto& e : pbm::probability_models().entries()) e.schema.print(out);
+  }
+  if (want("impact-tests")) {
+    section("impact-test generator file (sintertwin generate-impact-tests)");
+    calibration::GeneratorSpec::schema().print(out);
+    calibration::GeneratorSpec::fraction_schema().print(out);
+    calibration::GeneratorSpec::scatter_schema().print(out);
   }
 }
 
@@ -158,16 +168,20 @@ int main(int argc, char** argv) {
 
   std::string schema_name;
   auto* schema = app.add_subcommand("schema", "print every key of every file type, unit, device and model");
-  schema->add_option("section", schema_name, "flowsheet, units or material (default: all)")
-      ->check(CLI::IsMember({"flowsheet", "units", "material"}));
+  schema->add_option("section", schema_name, "flowsheet, units, material or impact-tests (default: all)")
+      ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests"}));
 
   std::vector<std::string> compare_files, variants;
   auto* compare = app.add_subcommand("compare", "compare the forecasts of flowsheets or what-if variants side by side");
   compare->add_option("files", compare_files, "flowsheet YAML files")->required();
   compare->add_option("--variant", variants, "LABEL:unit.key=value[,...] applied to the first file (repeatable)");
 
+  std::function<int()> action;
+  app::add_fit_material(app, action);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (action) return action();
     if (*run) return cmd_run(run_file, run_out, hours, sets, quiet);
     if (*validate) {
       for (const auto& f : validate_files) {

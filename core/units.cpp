@@ -15,7 +15,7 @@ const std::vector<Dimension>& dimensions() {
       {"temperature", "K"},    {"density", "kg/m3"},      {"specific_energy", "J/kg"},
       {"scaled_energy", "J/kg/m2"}, {"cost_per_mass", "EUR/kg"}, {"angle", "rad"},
       {"rate", "1/s"},         {"acceleration", "m/s2"},  {"energy", "J"},
-      {"per_kelvin", "1/K"}, {"breakage_parameter", "kg/J/m"},
+      {"per_kelvin", "1/K"}, {"breakage_parameter", "kg/J/m"}, {"pressure", "Pa"},
   };
   return dims;
 }
@@ -81,6 +81,10 @@ const std::vector<UnitSymbol>& unit_symbols() {
       {"per_kelvin", "1/K", 1.0, 0.0},
       {"breakage_parameter", "kg/J/m", 1.0, 0.0},
       {"breakage_parameter", "kg/J/mm", 1e3, 0.0},
+      {"pressure", "Pa", 1.0, 0.0},
+      {"pressure", "kPa", 1e3, 0.0},
+      {"pressure", "MPa", 1e6, 0.0},
+      {"pressure", "bar", 1e5, 0.0},
   };
   return units;
 }

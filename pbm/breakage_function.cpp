@@ -20,6 +20,32 @@ double BreakageFunction::relative_fines(const SizeClasses& classes, std::size_t 
   return c.tail(nf).sum();
 }
 
+double BreakageFunction::breakage_probability(const SizeClasses& classes, std::size_t parent, double e_cs,
+                                              double e_min) const {
+  if (classes.is_fines(parent)) return 0.0;
+  const Eigen::VectorXd c = column(classes, parent, e_cs, e_min);
+  const double coarse = 1.0 - c.tail(static_cast<Eigen::Index>(classes.n_fines())).sum();
+  return coarse > 0.0 ? std::clamp(1.0 - c(static_cast<Eigen::Index>(parent)) / coarse, 0.0, 1.0) : 1.0;
+}
+
+Eigen::VectorXd BreakageFunction::broken_progeny(const SizeClasses& classes, std::size_t parent, double e_cs,
+                                                 double e_min) const {
+  const auto n = static_cast<Eigen::Index>(classes.size());
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+  const auto j = static_cast<Eigen::Index>(parent);
+  const auto ff = static_cast<Eigen::Index>(classes.first_fines());
+  if (j >= ff) return out;
+  const Eigen::VectorXd c = column(classes, parent, e_cs, e_min);
+  double below = 0.0;
+  for (Eigen::Index i = j + 1; i < ff; ++i) below += c(i);
+  if (below <= 0.0) {
+    out(j < ff - 1 ? j + 1 : j) = 1.0;
+    return out;
+  }
+  for (Eigen::Index i = j + 1; i < ff; ++i) out(i) = c(i) / below;
+  return out;
+}
+
 void spread_gaudin_schuhmann(const SizeClasses& classes, std::size_t first, std::size_t last, double d_top,
                              double d_bottom, double q, double mass, Eigen::VectorXd& column) {
   if (mass == 0.0) return;
@@ -76,6 +102,18 @@ class LogisticFines final : public BreakageFunction {
     col(static_cast<Eigen::Index>(j)) += (1.0 - pb) * coarse;
     spread_gaudin_schuhmann(c, j, c.first_fines() - 1, x, c.fines_cut(), m_q, pb * coarse, col);
     place_fines(c, m_qf, rf, col);
+    return col;
+  }
+
+  double breakage_probability(const SizeClasses& c, std::size_t j, double e, double e_min) const override {
+    if (c.is_fines(j)) return 0.0;
+    return std::clamp(m_probability->probability(e, c.passing_size(j), e_min), 0.0, 1.0);
+  }
+
+  Eigen::VectorXd broken_progeny(const SizeClasses& c, std::size_t j, double, double) const override {
+    Eigen::VectorXd col = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c.size()));
+    if (c.is_fines(j)) return col;
+    spread_gaudin_schuhmann(c, j, c.first_fines() - 1, c.passing_size(j), c.fines_cut(), m_q, 1.0, col);
     return col;
   }
 

@@ -23,6 +23,14 @@ class BreakageFunction {
   virtual Eigen::VectorXd column(const SizeClasses& classes, std::size_t parent, double e_cs, double e_min) const = 0;
   /// Mean relative return fines [-] of one impact (for reports and calibration plots).
   virtual double relative_fines(const SizeClasses& classes, std::size_t parent, double e_cs, double e_min) const;
+  /// Probability [-] that one impact breaks the particle in the sense of eq. 6.7 (it loses 10 % or
+  /// more of its mass from its own class); used by the impact-test generator. Default: the share of
+  /// the non-fines mass that leaves the parent class (breakage taken as all or nothing).
+  virtual double breakage_probability(const SizeClasses& classes, std::size_t parent, double e_cs, double e_min) const;
+  /// Mass fractions [-] over the coarse classes (summing to one) of the non-fines mass of a particle
+  /// that broke. Default: the column's non-fines mass below the parent class, renormalised.
+  virtual Eigen::VectorXd broken_progeny(const SizeClasses& classes, std::size_t parent, double e_cs,
+                                         double e_min) const;
 };
 
 using BreakageFunctionRegistry = Registry<BreakageFunction>;

@@ -1,5 +1,7 @@
 #include "pbm/material.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -23,7 +25,10 @@ const core::Schema& Material::schema() {
           .node("breakage_function", true, "registered breakage function (a map with 'model')")
           .node("surfaces", true, "map surface name -> degradation factor relative to steel (section 2.4.3)")
           .node("temperature_effect", false, "hot sinter breaks more (Figure 2.14)")
-          .node("continuous", false, "continuous degradation by vibration and abrasion (section 2.4.8)");
+          .node("continuous", false, "continuous degradation by vibration and abrasion (section 2.4.8)")
+          .node("replacement_probabilities", false,
+                "list of replacement-probability tables of the DEM breakage model (section 10.1), "
+                "written by 'sintertwin fit-material'");
   return s;
 }
 
@@ -102,6 +107,16 @@ Material Material::from_node(const core::ConfigNode& root) {
   m.m_continuous.abrasion_share = c.number("abrasion_share");
   m.m_continuous.progeny_exponent = c.number("progeny_exponent");
   m.m_continuous.fines_exponent = c.number("fines_exponent");
+  if (p.given("replacement_probabilities")) {
+    const core::ConfigNode& list = p.node("replacement_probabilities");
+    list.require_list("a list of tables, one per parent fraction");
+    for (const auto& e : list.elements()) {
+      ReplacementTable t = ReplacementTable::from_node(e);
+      if (m.replacement_table(t.parent_upper()))
+        e.fail("one table per parent fraction", fmt::format("a second table for {:g} mm", t.parent_upper() * 1e3));
+      m.m_replacement.push_back(std::move(t));
+    }
+  }
   return m;
 }
 
@@ -115,6 +130,12 @@ double Material::breakage_threshold(double x) const {
   const double w = (std::log(x) - std::log(xs[k - 1])) / (std::log(xs[k]) - std::log(xs[k - 1]));
   if (es[k - 1] > 0.0 && es[k] > 0.0) return std::exp(std::log(es[k - 1]) + w * (std::log(es[k]) - std::log(es[k - 1])));
   return es[k - 1] + w * (es[k] - es[k - 1]);
+}
+
+const ReplacementTable* Material::replacement_table(double parent_upper) const {
+  for (const auto& t : m_replacement)
+    if (std::abs(t.parent_upper() - parent_upper) <= 1e-9 * parent_upper) return &t;
+  return nullptr;
 }
 
 double Material::surface_factor(const std::string& surface) const {

@@ -12,6 +12,7 @@
 #include "core/schema.hpp"
 #include "pbm/breakage_function.hpp"
 #include "pbm/breakage_matrix.hpp"
+#include "pbm/replacement.hpp"
 #include "pbm/size_classes.hpp"
 
 namespace st::pbm {
@@ -51,6 +52,11 @@ class Material {
   double temperature_factor(double temperature) const;
   const BreakageFunction& breakage_function() const { return *m_function; }
   const ContinuousDegradation& continuous() const { return m_continuous; }
+  /// Replacement probabilities of the DEM breakage model, one table per breakable parent fraction
+  /// (optional key `replacement_probabilities`, written by `sintertwin fit-material`).
+  const std::vector<ReplacementTable>& replacement_tables() const { return m_replacement; }
+  /// The table whose parent fraction has upper edge `parent_upper` [m]; nullptr if there is none.
+  const ReplacementTable* replacement_table(double parent_upper) const;
 
   /// The breakage matrix of one impact at `e_cs` [J/kg] on a surface of factor `surface_factor`
   /// for material at `temperature` [K].
@@ -69,6 +75,7 @@ class Material {
   std::map<std::string, double> m_surfaces;
   double m_t_ref = 298.15, m_t_coeff = 0.0;
   ContinuousDegradation m_continuous;
+  std::vector<ReplacementTable> m_replacement;
 };
 
 }  // namespace st::pbm

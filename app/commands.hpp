@@ -1,0 +1,12 @@
+#pragma once
+/// Subcommands defined outside main.cpp register themselves on the CLI11 app and set `action`.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace st::app {
+
+/// fit-material and generate-impact-tests.
+void add_fit_material(CLI::App& app, std::function<int()>& action);
+
+}  // namespace st::app
