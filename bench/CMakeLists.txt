@@ -1,3 +1,3 @@
-add_executable(sintertwin_bench bench_plant.cpp)
-target_link_libraries(sintertwin_bench PRIVATE plant benchmark::benchmark)
+add_executable(sintertwin_bench bench_plant.cpp bench_calibration.cpp)
+target_link_libraries(sintertwin_bench PRIVATE plant calibration benchmark::benchmark)
 target_compile_definitions(sintertwin_bench PRIVATE SINTERTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,3 +14,29 @@ file(GLOB SHIPPED_FLOWSHEETS ${PROJECT_SOURCE_DIR}/configs/plant/*.yaml)
 add_test(NAME cli_validate_shipped COMMAND sintertwin validate ${SHIPPED_FLOWSHEETS})
 add_test(NAME cli_bad_input_fails COMMAND sintertwin validate ${PROJECT_SOURCE_DIR}/tests/data/bad_unknown_key.yaml)
 set_tests_properties(cli_bad_input_fails PROPERTIES WILL_FAIL TRUE)
+
+# material calibration end to end: the shipped synthetic series is reproduced bit for bit by its spec
+# (same seed, same shots), fitted, and a malformed CSV fails with a location and writes nothing
+add_test(NAME cli_generate_impact_tests
+         COMMAND sintertwin generate-impact-tests ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.yaml
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/sinter_A_synthetic.csv)
+set_tests_properties(cli_generate_impact_tests PROPERTIES FIXTURES_SETUP generated_series)
+add_test(NAME cli_generated_series_matches_shipped
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/sinter_A_synthetic.csv)
+set_tests_properties(cli_generated_series_matches_shipped PROPERTIES FIXTURES_REQUIRED generated_series)
+add_test(NAME cli_fit_material_shipped
+         COMMAND sintertwin fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv --to-sieve --quiet
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/sinter_A_fitted.yaml)
+add_test(NAME cli_fit_material_bad_csv
+         COMMAND sintertwin fit-material ${PROJECT_SOURCE_DIR}/tests/data/bad_impact_negative_mass.csv
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml)
+set_tests_properties(cli_fit_material_bad_csv PROPERTIES WILL_FAIL TRUE FIXTURES_SETUP bad_csv)
+add_test(NAME cli_fit_material_bad_csv_message
+         COMMAND sintertwin fit-material ${PROJECT_SOURCE_DIR}/tests/data/bad_impact_negative_mass.csv
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml)
+set_tests_properties(cli_fit_material_bad_csv_message PROPERTIES
+                     PASS_REGULAR_EXPRESSION "bad_impact_negative_mass.csv:4:25: 'column 'm4'': expected a non-negative")
+add_test(NAME cli_fit_material_bad_csv_writes_nothing
+         COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml && ! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.html")
+set_tests_properties(cli_fit_material_bad_csv_writes_nothing PROPERTIES FIXTURES_REQUIRED bad_csv)

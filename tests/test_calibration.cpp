@@ -6,11 +6,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "calibration/calibrate.hpp"
 #include "calibration/generator.hpp"
 #include "core/config.hpp"
+#include "plant/forecast.hpp"
 #include "test_util.hpp"
 
 using namespace st;
@@ -416,6 +418,30 @@ TEST(FitMaterial, WrittenFileLoadsAndReproducesTheFit) {
   }
   EXPECT_GT(std::filesystem::file_size(html), 10000u);
   EXPECT_TRUE(std::filesystem::exists(lv));
+}
+
+TEST(FitMaterial, FittedMaterialRunsTheDefaultFlowsheet) {
+  // the shipped synthetic series, fitted, replaces sinter A in the default plant
+  const std::string csv = test::source_path("configs/impact_tests/sinter_A_synthetic.csv");
+  CalibrationOptions o;
+  o.evaluation.to_sieve = true;
+  const core::ConfigNode base = core::load_yaml_file(test::source_path("configs/materials/sinter_A.yaml"));
+  const Calibration c = calibrate(read_impact_csv(csv, SorterBoxes::standard()), SorterBoxes::standard(), o,
+                                  SorterConversion::table_6_6(SorterBoxes::standard()), pbm::Material::from_node(base));
+  const std::string dir = (std::filesystem::temp_directory_path() / "st_calibration" / "plant").string();
+  std::filesystem::create_directories(dir);
+  write_calibration(c, base, dir + "/fitted.yaml", "", "");
+  std::ifstream in(test::source_path("configs/plant/default.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "sinter_A: ../materials/sinter_A.yaml";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "sinter_A: fitted.yaml");
+  std::ofstream(dir + "/plant.yaml") << text;
+  plant::Flowsheet fs = plant::Flowsheet::load(dir + "/plant.yaml");
+  const plant::SteadyState st = fs.solve_steady();
+  const plant::Forecast f = plant::make_forecast(fs, st);
+  EXPECT_GT(f.return_fines, 0.0);
+  EXPECT_LT(std::abs(f.mass_balance_error), 1e-9);
 }
 
 }  // namespace
