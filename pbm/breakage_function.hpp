@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "pbm/probability.hpp"
-#include "pbm/registry.hpp"
+#include "core/registry.hpp"
 #include "pbm/size_classes.hpp"
 
 namespace st::pbm {
@@ -33,7 +33,7 @@ class BreakageFunction {
                                          double e_min) const;
 };
 
-using BreakageFunctionRegistry = Registry<BreakageFunction>;
+using BreakageFunctionRegistry = core::Registry<BreakageFunction>;
 const BreakageFunctionRegistry& breakage_functions();
 
 /// Spreads `mass` over classes first..last (inclusive, coarse to fine) by a Gaudin-Schuhmann

@@ -3,7 +3,7 @@
 /// weibull (eq. 2.35 in energy form), lognormal (Tavares, eqs. 2.40-2.42), vogel_peukert (eq. 2.36).
 #include <memory>
 
-#include "pbm/registry.hpp"
+#include "core/registry.hpp"
 
 namespace st::pbm {
 
@@ -15,7 +15,7 @@ class BreakageProbability {
   virtual double probability(double e_cs, double x, double e_min) const = 0;
 };
 
-using ProbabilityRegistry = Registry<BreakageProbability>;
+using ProbabilityRegistry = core::Registry<BreakageProbability>;
 /// The built-in probability models (constructed on first use).
 const ProbabilityRegistry& probability_models();
 

@@ -2,7 +2,7 @@
 /// Screen partition curves as registered strategies (selector key `partition`).
 #include <memory>
 
-#include "pbm/registry.hpp"
+#include "core/registry.hpp"
 
 namespace st::plant {
 
@@ -13,7 +13,7 @@ class PartitionCurve {
   virtual double to_oversize(double d, double aperture) const = 0;
 };
 
-using PartitionRegistry = pbm::Registry<PartitionCurve>;
+using PartitionRegistry = core::Registry<PartitionCurve>;
 const PartitionRegistry& partition_curves();
 
 }  // namespace st::plant

@@ -139,7 +139,7 @@ class CrossFlowTurbine final : public TransferDevice {
   std::string m_blade;
 };
 
-using DeviceRegistry = pbm::Registry<TransferDevice>;
+using DeviceRegistry = core::Registry<TransferDevice>;
 
 const DeviceRegistry& devices() {
   static const DeviceRegistry registry = [] {

@@ -11,7 +11,7 @@
 
 #include "core/schema.hpp"
 #include "pbm/material.hpp"
-#include "pbm/registry.hpp"
+#include "core/registry.hpp"
 #include "pbm/stream.hpp"
 
 namespace st::plant {
@@ -144,7 +144,7 @@ class Unit {
 double surface_factor(const pbm::Material& material, const std::string& surface, const core::ConfigNode& where);
 
 /// Unit factories are registered with their schemas; the selector key is `type`.
-using UnitRegistry = pbm::Registry<Unit, const BuildContext&>;
+using UnitRegistry = core::Registry<Unit, const BuildContext&>;
 /// Keys every unit has besides its type's own (read by the flowsheet).
 const std::vector<std::string>& common_unit_keys();
 /// The built-in unit types.

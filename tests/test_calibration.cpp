@@ -154,6 +154,7 @@ TEST(ImpactCsv, ReadsUnitsCommentsAndFractions) {
 struct BadCsv {
   std::string name, body, where, what;
 };
+void PrintTo(const BadCsv& c, std::ostream* os) { *os << c.name; }
 class ImpactCsvErrors : public ::testing::TestWithParam<BadCsv> {};
 
 TEST_P(ImpactCsvErrors, AreLocatedAndWriteNothing) {
@@ -323,6 +324,7 @@ struct Recovery {
   bool to_sieve;
   std::uint32_t seed;
 };
+void PrintTo(const Recovery& r, std::ostream* os) { *os << r.name; }
 class FitRecovers : public ::testing::TestWithParam<Recovery> {};
 
 TEST_P(FitRecovers, TheGeneratingParameters) {

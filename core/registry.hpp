@@ -10,15 +10,15 @@
 
 #include "core/schema.hpp"
 
-namespace st::pbm {
+namespace st::core {
 
 template <class Interface, class... Extra>
 class Registry {
  public:
-  using Factory = std::function<std::unique_ptr<Interface>(const core::Params&, const core::ConfigNode&, Extra...)>;
+  using Factory = std::function<std::unique_ptr<Interface>(const Params&, const ConfigNode&, Extra...)>;
   struct Entry {
     std::string name;
-    core::Schema schema;
+    Schema schema;
     Factory make;
   };
 
@@ -26,7 +26,7 @@ class Registry {
   explicit Registry(std::string what, std::string selector_key = "model", std::string default_name = "")
       : m_what(std::move(what)), m_key(std::move(selector_key)), m_default(std::move(default_name)) {}
 
-  void add(std::string name, core::Schema schema, Factory make) {
+  void add(std::string name, Schema schema, Factory make) {
     for (const auto& e : m_entries)
       if (e.name == name) throw std::logic_error(m_what + " '" + name + "' registered twice");
     m_entries.push_back(Entry{std::move(name), std::move(schema), std::move(make)});
@@ -50,24 +50,24 @@ class Registry {
   /// Reads `node` (a map whose selector key names the strategy, or just the name for all defaults),
   /// validates its keys against the strategy's schema and builds it. `extra_keys` are keys of the
   /// map that the caller reads itself.
-  std::unique_ptr<Interface> create(const core::ConfigNode& node, const std::vector<std::string>& extra_keys,
+  std::unique_ptr<Interface> create(const ConfigNode& node, const std::vector<std::string>& extra_keys,
                                     Extra... extra) const {
     if (!node.defined() && !m_default.empty()) {
       const Entry* e = find(m_default);
       if (!e) throw std::logic_error(m_what + ": default '" + m_default + "' is not registered");
-      return e->make(core::read_params(core::ConfigNode(), e->schema), core::ConfigNode(), extra...);
+      return e->make(read_params(ConfigNode(), e->schema), ConfigNode(), extra...);
     }
     const bool shorthand = node.is_scalar();
     if (!shorthand) node.require_map("a " + m_what + ": its name, or a map with '" + m_key + "' and its keys");
-    const core::ConfigNode sel = shorthand ? node : node.child(m_key);
+    const ConfigNode sel = shorthand ? node : node.child(m_key);
     const std::string name = sel.scalar("the name of a " + m_what + " (one of: " + joined() + ")");
     const Entry* e = find(name);
-    if (!e) sel.fail("a " + m_what + " (one of: " + joined() + "; closest: '" + core::closest(name, names()) + "')",
+    if (!e) sel.fail("a " + m_what + " (one of: " + joined() + "; closest: '" + closest(name, names()) + "')",
                      "'" + name + "'");
     std::vector<std::string> extra_allowed = extra_keys;
     extra_allowed.push_back(m_key);
-    const core::ConfigNode params_node = shorthand ? core::ConfigNode() : node;
-    core::Params p = core::read_params(params_node, e->schema, extra_allowed);
+    const ConfigNode params_node = shorthand ? ConfigNode() : node;
+    Params p = read_params(params_node, e->schema, extra_allowed);
     return e->make(p, params_node, extra...);
   }
 
@@ -84,4 +84,4 @@ class Registry {
   std::vector<Entry> m_entries;
 };
 
-}  // namespace st::pbm
+}  // namespace st::core
