@@ -33,6 +33,7 @@ add_subdirectory(core)
 add_subdirectory(pbm)
 add_subdirectory(plant)
 add_subdirectory(calibration)
+add_subdirectory(dem)
 add_subdirectory(app)
 
 enable_testing()

@@ -1,0 +1,262 @@
+#include "dem/contact_law.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace st::dem {
+
+namespace {
+
+class Hooke final : public ElasticLaw {
+ public:
+  Stiffness stiffness(const ContactGeometry& g, const PairParameters& p) const override {
+    Stiffness s;
+    const double sr = std::sqrt(g.radius);
+    s.k_n = 4.0 / 3.0 * p.youngs_modulus * sr;
+    s.k_t = 8.0 * p.shear_modulus * sr;
+    s.s_n = 2.0 * p.youngs_modulus * sr;
+    s.s_t = 8.0 * p.shear_modulus * sr;
+    s.normal_force = s.k_n * g.overlap;
+    s.energy = 0.5 * s.k_n * g.overlap * g.overlap;
+    return s;
+  }
+  const char* name() const override { return "hooke"; }
+  double contact_time(double r, double m, const PairParameters& p, double) const override {
+    return M_PI * std::sqrt(m / (4.0 / 3.0 * p.youngs_modulus * std::sqrt(r)));
+  }
+};
+
+class HertzMindlin final : public ElasticLaw {
+ public:
+  Stiffness stiffness(const ContactGeometry& g, const PairParameters& p) const override {
+    Stiffness s;
+    const double srd = std::sqrt(g.radius * g.overlap);
+    s.k_n = 4.0 / 3.0 * p.youngs_modulus * srd;
+    s.k_t = 8.0 * p.shear_modulus * srd;
+    s.s_n = 2.0 * p.youngs_modulus * srd;
+    s.s_t = 8.0 * p.shear_modulus * srd;
+    s.normal_force = s.k_n * g.overlap;
+    s.energy = 0.4 * s.normal_force * g.overlap;  // integral of K d^1.5 = 2/5 K d^2.5
+    s.exponent = 1.5;
+    return s;
+  }
+  const char* name() const override { return "hertz_mindlin"; }
+  double contact_time(double r, double m, const PairParameters& p, double v) const override {
+    // Hertz: t = 2.868 (m^2 / (K^2 v))^(1/5) with K = 4/3 E* sqrt(R*)
+    const double k = 4.0 / 3.0 * p.youngs_modulus * std::sqrt(r);
+    return 2.868 * std::pow(m * m / (k * k * std::max(v, 1e-6)), 0.2);
+  }
+};
+
+/// Viscous damping from restitution; `exact`: zeta from the tabulated inverse, `thesis`: eq. 2.59-2.61.
+class RestitutionDamping final : public DampingLaw {
+ public:
+  explicit RestitutionDamping(bool exact) : m_exact(exact) {}
+  Damping damping(const ContactGeometry& g, const PairParameters& p, const Stiffness& s) const override {
+    Damping d;
+    if (p.restitution >= 1.0) return d;
+    if (m_exact) {
+      // gamma_n = 2 zeta sqrt(k_n m*): the dimensionless damping number of the law (see restitution_of_damping)
+      const double zeta = s.exponent > 1.0 ? p.zeta_hertz : p.zeta_linear;
+      d.gamma_n = 2.0 * zeta * std::sqrt(s.k_n * g.mass);
+      d.gamma_t = d.gamma_n * std::sqrt(s.s_t / s.s_n);
+      return d;
+    }
+    const double beta = std::abs(p.beta);
+    const double f = 2.0 * std::sqrt(5.0 / 6.0) * beta;
+    d.gamma_n = f * std::sqrt(s.s_n * g.mass);
+    d.gamma_t = f * std::sqrt(s.s_t * g.mass);
+    return d;
+  }
+
+ private:
+  bool m_exact;
+};
+
+class CoulombSpring final : public TangentialLaw {
+ public:
+  TangentialResult force(const ContactGeometry& g, const PairParameters& p, const Stiffness& s, const Damping& d,
+                         double dt, ContactHistory& h) const override {
+    TangentialResult r;
+    const Vec3 vt = g.velocity - g.velocity.dot(g.normal) * g.normal;
+    // keep the spring in the tangent plane of the current normal (rotate with the contact)
+    Vec3& dt_vec = h.tangential_displacement;
+    dt_vec -= dt_vec.dot(g.normal) * g.normal;
+    dt_vec += vt * dt;
+    Vec3 f = -s.k_t * dt_vec - d.gamma_t * vt;
+    const double limit = p.static_friction * s.normal_force;
+    const double fm = f.norm();
+    if (fm > limit) {
+      // sliding: force at the Coulomb limit, spring reset to what that force stretches
+      f *= limit / fm;
+      r.dissipated = -f.dot(vt) * dt;
+      dt_vec = s.k_t > 0.0 ? Vec3(-f / s.k_t) : Vec3::Zero();
+    } else {
+      r.dissipated = d.gamma_t * vt.squaredNorm() * dt;
+    }
+    r.force = f;
+    r.elastic = s.k_t > 0.0 ? 0.5 * s.k_t * dt_vec.squaredNorm() : 0.0;
+    return r;
+  }
+};
+
+class ConstantDirectionalTorque final : public RollingLaw {
+ public:
+  Vec3 torque(double fn, const Vec3& lever, const Vec3& omega, const PairParameters& p) const override {
+    const double w = omega.norm();
+    if (w < 1e-12 || p.rolling_friction <= 0.0) return Vec3::Zero();
+    return -p.rolling_friction * fn * lever.norm() * omega / w;
+  }
+};
+
+class NoRolling final : public RollingLaw {
+ public:
+  Vec3 torque(double, const Vec3&, const Vec3&, const PairParameters&) const override { return Vec3::Zero(); }
+};
+
+}  // namespace
+
+double beta_of_restitution(double e) {
+  if (e <= 0.0) return -1.0;
+  if (e >= 1.0) return 0.0;
+  const double l = std::log(e);
+  return l / std::sqrt(l * l + M_PI * M_PI);
+}
+
+double restitution_of_damping(bool hertz, double zeta) {
+  // dimensionless impact x(0) = 0, x'(0) = 1; the contact ends when x returns to 0 or the force would pull
+  auto acc = [&](double x, double v) {
+    const double xp = std::max(x, 0.0);
+    const double f = hertz ? -std::pow(xp, 1.5) - 2.0 * zeta * std::pow(xp, 0.25) * v : -xp - 2.0 * zeta * v;
+    return std::min(f, 0.0);  // never attractive
+  };
+  double x = 0.0, v = 1.0;
+  const double h = 5e-4;
+  for (int step = 0; step < 10000000; ++step) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (xn <= 0.0 && step > 0) {
+      // interpolate to x = 0
+      const double w = x / (x - xn);
+      return -(v + w * (vn - v));
+    }
+    if (vn < 0.0 && acc(xn, vn) >= 0.0) {
+      // the force would pull: the body leaves with its current velocity
+      return -vn;
+    }
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+
+double damping_for_restitution(bool hertz, double e) {
+  if (!(e > 0.0 && e <= 1.0)) throw std::invalid_argument("restitution must be in (0, 1]");
+  if (e >= 1.0) return 0.0;
+  double lo = std::log(1e-9), hi = std::log(20.0);  // restitution falls monotonically with zeta
+  if (restitution_of_damping(hertz, std::exp(hi)) > e) throw std::invalid_argument("restitution too low to reach");
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (restitution_of_damping(hertz, std::exp(mid)) > e) lo = mid;
+    else hi = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
+PairParameters PairParameters::from_targets(double youngs, double shear, double e, double mu_s, double mu_r) {
+  if (!(youngs > 0.0) || !(shear > 0.0)) throw std::invalid_argument("pair parameters: moduli must be positive");
+  if (!(e > 0.0 && e <= 1.0)) throw std::invalid_argument("pair parameters: restitution in (0, 1]");
+  if (mu_s < 0.0 || mu_r < 0.0) throw std::invalid_argument("pair parameters: friction coefficients >= 0");
+  PairParameters p;
+  p.youngs_modulus = youngs;
+  p.shear_modulus = shear;
+  p.restitution = e;
+  p.static_friction = mu_s;
+  p.rolling_friction = mu_r;
+  p.beta = beta_of_restitution(e);
+  p.zeta_linear = damping_for_restitution(false, e);
+  p.zeta_hertz = damping_for_restitution(true, e);
+  return p;
+}
+
+double youngs_from_shear(double g, double nu) { return 2.0 * g * (1.0 + nu); }
+
+double effective_youngs(double e_i, double nu_i, double e_j, double nu_j) {
+  const double inv = (1.0 - nu_i * nu_i) / e_i + (std::isinf(e_j) ? 0.0 : (1.0 - nu_j * nu_j) / e_j);
+  return 1.0 / inv;
+}
+
+double rayleigh_time_step(double r, double rho, double g, double nu) {
+  return M_PI * r * std::sqrt(rho / g) / (0.1631 * nu + 0.8766);
+}
+
+std::string ContactModel::description() const {
+  return std::string(elastic ? elastic->name() : "?");
+}
+
+const ElasticRegistry& elastic_laws() {
+  static const ElasticRegistry r = [] {
+    ElasticRegistry reg("elastic contact law");
+    reg.add("hooke", core::Schema("hooke", "k_n = 4/3 E* sqrt(R*), k_t = 8 G* sqrt(R*): force linear in overlap (eq. 2.63)"),
+            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<Hooke>(); });
+    reg.add("hertz_mindlin",
+            core::Schema("hertz_mindlin", "k_n = 4/3 E* sqrt(R* d), k_t = 8 G* sqrt(R* d): force ~ d^1.5 (eq. 2.58)"),
+            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<HertzMindlin>(); });
+    return reg;
+  }();
+  return r;
+}
+
+const DampingRegistry& damping_laws() {
+  static const DampingRegistry r = [] {
+    DampingRegistry reg("damping law");
+    reg.add("restitution",
+            core::Schema("restitution", "viscous damping from the coefficient of restitution")
+                .choice("calibration", {"exact", "thesis"}, "exact",
+                        "exact: rebound with exactly e; thesis: eqs. 2.59-2.61 verbatim"),
+            [](const core::Params& p, const core::ConfigNode&) {
+              return std::make_unique<RestitutionDamping>(p.text("calibration") == "exact");
+            });
+    return reg;
+  }();
+  return r;
+}
+
+const TangentialRegistry& tangential_laws() {
+  static const TangentialRegistry r = [] {
+    TangentialRegistry reg("tangential contact law");
+    reg.add("coulomb_spring", core::Schema("coulomb_spring", "tangential spring with history, |F_t| <= mu_s F_n (eq. 2.57)"),
+            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<CoulombSpring>(); });
+    return reg;
+  }();
+  return r;
+}
+
+const RollingRegistry& rolling_laws() {
+  static const RollingRegistry r = [] {
+    RollingRegistry reg("rolling friction law");
+    reg.add("cdt", core::Schema("cdt", "constant directional torque M = -mu_r F_n |R| omega/|omega| (eq. 2.62)"),
+            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<ConstantDirectionalTorque>(); });
+    reg.add("none", core::Schema("none", "no rolling friction"),
+            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<NoRolling>(); });
+    return reg;
+  }();
+  return r;
+}
+
+ContactModel make_contact_model(const std::string& elastic, const std::string& calibration, const std::string& rolling) {
+  auto node = [](const std::string& text) { return core::load_yaml_string(text, "<contact model>"); };
+  ContactModel m;
+  m.elastic = elastic_laws().create(node(elastic), {});
+  m.damping = damping_laws().create(node("{model: restitution, calibration: " + calibration + "}"), {});
+  m.tangential = tangential_laws().create(node("coulomb_spring"), {});
+  m.rolling = rolling_laws().create(node(rolling), {});
+  return m;
+}
+
+}  // namespace st::dem

@@ -1,0 +1,312 @@
+#include "dem/geometry.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/atomic_file.hpp"
+
+namespace st::dem {
+
+MassProperties mass_properties(const TriMesh& mesh) {
+  // Integrals of 1, x, x x^T over the solid as sums over signed tetrahedra (0, a, b, c).
+  double vol = 0.0;
+  Vec3 first = Vec3::Zero();
+  Mat3 second = Mat3::Zero();
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const double v6 = a.dot(b.cross(c));  // 6 x signed volume
+    vol += v6 / 6.0;
+    first += v6 / 24.0 * (a + b + c);
+    // integral of x x^T over the tetrahedron: V/20 (sum_i x_i x_i^T + (sum x_i)(sum x_i)^T), with x_0 = 0
+    const Vec3 s = a + b + c;
+    second += v6 / 120.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  if (!(vol > 0.0)) throw std::invalid_argument(fmt::format("mesh encloses a non-positive volume ({:.3g} m3): open or inward-oriented", vol));
+  MassProperties mp;
+  mp.volume = vol;
+  mp.centroid = first / vol;
+  const Mat3 cov = second - vol * mp.centroid * mp.centroid.transpose();  // about the centroid
+  mp.inertia = cov.trace() * Mat3::Identity() - cov;
+  return mp;
+}
+
+ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out, Vec3* off_out) {
+  const MassProperties mp = mass_properties(mesh);
+  Eigen::SelfAdjointEigenSolver<Mat3> es(mp.inertia);
+  Mat3 r = es.eigenvectors();
+  if (r.determinant() < 0.0) r.col(2) *= -1.0;
+  ConvexPolyhedron p;
+  p.m_mesh.triangles = mesh.triangles;
+  for (const Vec3& v : mesh.vertices) p.m_mesh.vertices.push_back(r.transpose() * (v - mp.centroid));
+  p.m_volume = mp.volume;
+  p.m_inertia = es.eigenvalues();
+  for (const Vec3& v : p.m_mesh.vertices) p.m_radius = std::max(p.m_radius, v.norm());
+  std::set<std::pair<int, int>> edges;
+  for (const auto& t : p.m_mesh.triangles) {
+    const Vec3 &a = p.m_mesh.vertices[static_cast<std::size_t>(t[0])], &b = p.m_mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = p.m_mesh.vertices[static_cast<std::size_t>(t[2])];
+    const Vec3 n = (b - a).cross(c - a);
+    if (!(n.norm() > 0.0)) throw std::invalid_argument("polyhedron mesh has a degenerate triangle");
+    p.m_normals.push_back(n.normalized());
+    for (int k = 0; k < 3; ++k) {
+      const int i = t[static_cast<std::size_t>(k)], j = t[static_cast<std::size_t>((k + 1) % 3)];
+      edges.insert({std::min(i, j), std::max(i, j)});
+    }
+    // convexity: every vertex on the inner side of every face plane
+  }
+  const double tol = 1e-9 * p.m_radius;
+  for (std::size_t f = 0; f < p.m_normals.size(); ++f) {
+    const double d = p.m_normals[f].dot(p.m_mesh.vertices[static_cast<std::size_t>(p.m_mesh.triangles[f][0])]);
+    for (const Vec3& v : p.m_mesh.vertices)
+      if (p.m_normals[f].dot(v) > d + tol) throw std::invalid_argument("polyhedron mesh is not convex");
+  }
+  for (const auto& e : edges) p.m_edges.push_back({e.first, e.second});
+  if (rot_out) *rot_out = Quat(r);
+  if (off_out) *off_out = mp.centroid;
+  return p;
+}
+
+double ConvexPolyhedron::equivalent_radius() const { return std::cbrt(3.0 * m_volume / (4.0 * M_PI)); }
+
+int ConvexPolyhedron::support(const Vec3& d) const {
+  int best = 0;
+  double bd = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < m_mesh.vertices.size(); ++i) {
+    const double s = m_mesh.vertices[i].dot(d);
+    if (s > bd) {
+      bd = s;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+TriMesh ellipsoid(double a, double b, double c, int n_phi, int n_theta) {
+  if (n_phi < 3 || n_theta < 2) throw std::invalid_argument("uv sphere: at least 3 segments and 2 rings");
+  if (!(a > 0 && b > 0 && c > 0)) throw std::invalid_argument("ellipsoid: positive diameters");
+  TriMesh m;
+  m.vertices.push_back(Vec3(0, 0, 0.5 * c));  // north pole
+  for (int i = 1; i < n_theta; ++i) {
+    const double th = M_PI * i / n_theta;
+    for (int j = 0; j < n_phi; ++j) {
+      const double ph = 2.0 * M_PI * j / n_phi;
+      m.vertices.push_back(Vec3(0.5 * a * std::sin(th) * std::cos(ph), 0.5 * b * std::sin(th) * std::sin(ph), 0.5 * c * std::cos(th)));
+    }
+  }
+  m.vertices.push_back(Vec3(0, 0, -0.5 * c));  // south pole
+  const int south = static_cast<int>(m.vertices.size()) - 1;
+  auto ring = [&](int i, int j) { return 1 + (i - 1) * n_phi + (j % n_phi); };
+  for (int j = 0; j < n_phi; ++j) m.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+  for (int i = 1; i + 1 < n_theta; ++i)
+    for (int j = 0; j < n_phi; ++j) {
+      m.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      m.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  for (int j = 0; j < n_phi; ++j) m.triangles.push_back({south, ring(n_theta - 1, j + 1), ring(n_theta - 1, j)});
+  return m;
+}
+
+TriMesh uv_sphere(double d, int n_phi, int n_theta) { return ellipsoid(d, d, d, n_phi, n_theta); }
+
+TriMesh box(double a, double b, double c) {
+  TriMesh m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.push_back(Vec3((k & 1 ? 0.5 : -0.5) * a, (k & 2 ? 0.5 : -0.5) * b, (k & 4 ? 0.5 : -0.5) * c));
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : q) {
+    m.triangles.push_back({f[0], f[1], f[2]});
+    m.triangles.push_back({f[0], f[2], f[3]});
+  }
+  return m;
+}
+
+TriMesh convex_hull(const std::vector<Vec3>& pts) {
+  const std::size_t n = pts.size();
+  if (n < 4) throw std::invalid_argument("convex hull: at least 4 points");
+  double scale = 0.0;
+  for (const Vec3& p : pts) scale = std::max(scale, (p - pts[0]).norm());
+  const double eps = 1e-10 * std::max(scale, 1e-300);
+  // initial tetrahedron from extreme points
+  std::size_t i0 = 0, i1 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (pts[i].x() < pts[i0].x()) i0 = i;
+    if (pts[i].x() > pts[i1].x()) i1 = i;
+  }
+  if ((pts[i1] - pts[i0]).norm() <= eps)
+    for (std::size_t i = 0; i < n; ++i)
+      if ((pts[i] - pts[i0]).norm() > (pts[i1] - pts[i0]).norm()) i1 = i;
+  std::size_t i2 = i0;
+  double best = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = (pts[i1] - pts[i0]).cross(pts[i] - pts[i0]).norm();
+    if (a > best) {
+      best = a;
+      i2 = i;
+    }
+  }
+  if (best <= eps * scale) throw std::invalid_argument("convex hull: points are collinear");
+  const Vec3 nrm = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]);
+  std::size_t i3 = i0;
+  best = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = std::abs(nrm.dot(pts[i] - pts[i0]));
+    if (v > best) {
+      best = v;
+      i3 = i;
+    }
+  }
+  if (best <= eps * scale * scale) throw std::invalid_argument("convex hull: points are coplanar");
+  struct Face {
+    std::array<int, 3> v;
+    Vec3 n;
+    double d;
+    bool alive = true;
+  };
+  std::vector<Face> faces;
+  auto make = [&](int a, int b, int c) {
+    Face f;
+    f.v = {a, b, c};
+    f.n = (pts[static_cast<std::size_t>(b)] - pts[static_cast<std::size_t>(a)])
+              .cross(pts[static_cast<std::size_t>(c)] - pts[static_cast<std::size_t>(a)])
+              .normalized();
+    f.d = f.n.dot(pts[static_cast<std::size_t>(a)]);
+    faces.push_back(f);
+  };
+  const Vec3 inside = 0.25 * (pts[i0] + pts[i1] + pts[i2] + pts[i3]);
+  const int t[4] = {static_cast<int>(i0), static_cast<int>(i1), static_cast<int>(i2), static_cast<int>(i3)};
+  const int tf[4][3] = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  for (const auto& f : tf) {
+    make(t[f[0]], t[f[1]], t[f[2]]);
+    if (faces.back().n.dot(inside) > faces.back().d) {  // flip to point outward
+      faces.back() = Face{};
+      faces.pop_back();
+      make(t[f[0]], t[f[2]], t[f[1]]);
+    }
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (p == i0 || p == i1 || p == i2 || p == i3) continue;
+    std::vector<std::size_t> visible;
+    for (std::size_t f = 0; f < faces.size(); ++f)
+      if (faces[f].alive && faces[f].n.dot(pts[p]) - faces[f].d > eps) visible.push_back(f);
+    if (visible.empty()) continue;
+    // horizon: edges of visible faces not shared with another visible face
+    std::map<std::pair<int, int>, int> count;
+    for (std::size_t f : visible)
+      for (int k = 0; k < 3; ++k) {
+        const int a = faces[f].v[static_cast<std::size_t>(k)], b = faces[f].v[static_cast<std::size_t>((k + 1) % 3)];
+        count[{a, b}] += 1;
+      }
+    std::vector<std::pair<int, int>> horizon;
+    for (const auto& [e, c] : count)
+      if (!count.count({e.second, e.first})) horizon.push_back(e);
+    for (std::size_t f : visible) faces[f].alive = false;
+    for (const auto& [a, b] : horizon) make(a, b, static_cast<int>(p));
+  }
+  // compact: used vertices only
+  TriMesh m;
+  std::map<int, int> remap;
+  for (const Face& f : faces) {
+    if (!f.alive) continue;
+    std::array<int, 3> tri{};
+    for (int k = 0; k < 3; ++k) {
+      const int v = f.v[static_cast<std::size_t>(k)];
+      auto it = remap.find(v);
+      if (it == remap.end()) {
+        it = remap.emplace(v, static_cast<int>(m.vertices.size())).first;
+        m.vertices.push_back(pts[static_cast<std::size_t>(v)]);
+      }
+      tri[static_cast<std::size_t>(k)] = it->second;
+    }
+    m.triangles.push_back(tri);
+  }
+  return m;
+}
+
+TriMesh read_stl(const std::string& path, double scale) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open STL file '" + path + "'");
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<Vec3> soup;
+  bool binary = true;
+  if (data.size() >= 84) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, data.data() + 80, 4);
+    binary = data.size() == 84 + 50ull * count;
+  } else {
+    binary = false;
+  }
+  if (binary) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, data.data() + 80, 4);
+    for (std::uint32_t t = 0; t < count; ++t)
+      for (int k = 0; k < 3; ++k) {
+        float xyz[3];
+        std::memcpy(xyz, data.data() + 84 + 50ull * t + 12 + 12ull * static_cast<unsigned>(k), 12);
+        soup.push_back(scale * Vec3(xyz[0], xyz[1], xyz[2]));
+      }
+  } else {
+    std::istringstream ss(data);
+    std::string word;
+    while (ss >> word)
+      if (word == "vertex") {
+        double x, y, z;
+        if (!(ss >> x >> y >> z)) throw std::runtime_error("STL file '" + path + "': a vertex without three numbers");
+        soup.push_back(scale * Vec3(x, y, z));
+      }
+    if (soup.empty() || soup.size() % 3) throw std::runtime_error("STL file '" + path + "': no triangles (ASCII or binary)");
+  }
+  Vec3 lo = soup.front(), hi = soup.front();
+  for (const Vec3& v : soup) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double tol = 1e-9 * std::max((hi - lo).norm(), 1e-300);
+  TriMesh m;
+  std::map<std::array<long long, 3>, int> index;
+  auto key = [&](const Vec3& v) {
+    return std::array<long long, 3>{std::llround(v.x() / tol), std::llround(v.y() / tol), std::llround(v.z() / tol)};
+  };
+  for (std::size_t t = 0; t + 2 < soup.size(); t += 3) {
+    std::array<int, 3> tri{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& v = soup[t + static_cast<std::size_t>(k)];
+      auto [it, fresh] = index.emplace(key(v), static_cast<int>(m.vertices.size()));
+      if (fresh) m.vertices.push_back(v);
+      tri[static_cast<std::size_t>(k)] = it->second;
+    }
+    if (tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2]) m.triangles.push_back(tri);
+  }
+  return m;
+}
+
+void write_stl(const std::string& path, const TriMesh& mesh) {
+  core::write_file_atomically(path, [&](std::ostream& o) {
+    char header[80] = {};
+    std::snprintf(header, sizeof header, "sintertwin dem mesh");
+    o.write(header, 80);
+    const auto count = static_cast<std::uint32_t>(mesh.triangles.size());
+    o.write(reinterpret_cast<const char*>(&count), 4);
+    for (const auto& t : mesh.triangles) {
+      const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+                 &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+      const Vec3 n = (b - a).cross(c - a).normalized();
+      float buf[12] = {float(n.x()), float(n.y()), float(n.z()), float(a.x()), float(a.y()), float(a.z()),
+                       float(b.x()), float(b.y()), float(b.z()), float(c.x()), float(c.y()), float(c.z())};
+      o.write(reinterpret_cast<const char*>(buf), 48);
+      const std::uint16_t attr = 0;
+      o.write(reinterpret_cast<const char*>(&attr), 2);
+    }
+  });
+}
+
+}  // namespace st::dem

@@ -1,0 +1,81 @@
+#pragma once
+/// Shapes of the DEM: closed triangle meshes, their mass properties from the surface (divergence
+/// theorem over signed tetrahedra), convex polyhedra in their principal frame, and the generators the
+/// thesis uses: the UV sphere (section 10.1, phi = theta = 18), ellipsoid-like polyhedra from
+/// d_min / d_med / d_max (Table 5.1), boxes, the convex hull of a point set, and STL files.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace st::dem {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+/// A closed, outward-oriented triangle mesh.
+struct TriMesh {
+  std::vector<Vec3> vertices;                 ///< [m]
+  std::vector<std::array<int, 3>> triangles;  ///< vertex indices, counter-clockwise seen from outside
+};
+
+/// Volume, centre of mass and inertia of a solid of unit density enclosed by a mesh.
+struct MassProperties {
+  double volume = 0.0;              ///< [m3]
+  Vec3 centroid = Vec3::Zero();     ///< [m]
+  Mat3 inertia = Mat3::Zero();      ///< about the centroid, for density 1 [m5]; times density -> [kg m2]
+};
+
+/// Exact for any closed mesh (signed tetrahedra from the origin); throws if the volume is not positive
+/// (open or inward-oriented mesh).
+MassProperties mass_properties(const TriMesh& mesh);
+
+/// A rigid convex polyhedron in its body frame: centroid at the origin, axes along the principal axes
+/// of inertia (so the inertia tensor is diagonal).
+class ConvexPolyhedron {
+ public:
+  /// From a closed convex mesh in any frame; `placement` receives the rotation R and translation c with
+  /// x_input = R x_body + c, so that a caller can put the body where the input mesh was.
+  static ConvexPolyhedron from_mesh(const TriMesh& mesh, Quat* placement_rotation = nullptr, Vec3* placement_offset = nullptr);
+
+  const std::vector<Vec3>& vertices() const { return m_mesh.vertices; }  ///< body frame [m]
+  const TriMesh& mesh() const { return m_mesh; }
+  const std::vector<Vec3>& face_normals() const { return m_normals; }  ///< one per triangle, outward
+  double volume() const { return m_volume; }                            ///< [m3]
+  /// Principal moments of inertia for density 1 [m5].
+  const Vec3& principal_inertia() const { return m_inertia; }
+  double bounding_radius() const { return m_radius; }                   ///< max |vertex| [m]
+  /// Radius of the sphere of the same volume [m]: the R of the contact laws for a polyhedron (R*).
+  double equivalent_radius() const;
+  /// The vertex farthest along `direction` (body frame) and its index.
+  int support(const Vec3& direction) const;
+  /// Edges as vertex index pairs (each once).
+  const std::vector<std::array<int, 2>>& edges() const { return m_edges; }
+
+ private:
+  TriMesh m_mesh;
+  std::vector<Vec3> m_normals;
+  std::vector<std::array<int, 2>> m_edges;
+  double m_volume = 0.0;
+  Vec3 m_inertia = Vec3::Zero();
+  double m_radius = 0.0;
+};
+
+/// UV sphere of diameter `d` with `n_phi` segments around and `n_theta` rings from pole to pole
+/// (ParaView's Sphere source; the thesis uses 18 x 18, section 10.1).
+TriMesh uv_sphere(double d, int n_phi = 18, int n_theta = 18);
+/// The same grid scaled to an ellipsoid with axes d_min, d_med, d_max (Table 5.1 shapes).
+TriMesh ellipsoid(double d_min, double d_med, double d_max, int n_phi = 18, int n_theta = 18);
+/// A box with edge lengths a, b, c centred at the origin.
+TriMesh box(double a, double b, double c);
+/// Convex hull of a point set (incremental; points within 1e-12 of the scale of a face are dropped).
+/// Throws if the points are (nearly) coplanar.
+TriMesh convex_hull(const std::vector<Vec3>& points);
+
+/// Reads an ASCII or binary STL file; `scale` converts its unit to m (e.g. 1e-3 for mm). Vertices
+/// shared by triangles are merged (relative tolerance 1e-9 of the bounding box).
+TriMesh read_stl(const std::string& path, double scale = 1.0);
+/// Writes a binary STL in m.
+void write_stl(const std::string& path, const TriMesh& mesh);
+
+}  // namespace st::dem

@@ -1,0 +1,58 @@
+#pragma once
+/// Narrow phase: from two shapes in their world poses to a contact (overlap, normal, contact point).
+///   sphere-sphere      exact;
+///   sphere-triangle    closest point on the triangle; a particle touching several triangles of one mesh
+///                      keeps one contact per touched point (an edge or vertex shared by triangles that
+///                      all reach it counts once, the deepest), so flat and convex meshes never count twice;
+///   polyhedron-plane   a smooth support depth: with the depths d_v of the penetrating vertices, the
+///                      overlap is their p-norm D = (sum d_v^p)^(1/p) (p = 4), the law's elastic energy
+///                      U(D) is the contact potential, so the normal force is exactly -grad U: F(D) times
+///                      lambda = sum (d_v / D)^(p-1), applied at the point sum w_v x_v / sum w_v with
+///                      w_v = d_v^(p-1). One vertex gives the law itself (lambda = 1); a face of N vertices
+///                      lying flat gives its centroid and N^(1/p) times the stiffness. Every vertex force
+///                      starts from zero (no jumps when vertices enter or leave), a tilted face feels a
+///                      restoring torque (no rocking, no jitter), and an elastic impact conserves energy.
+///                      The depth-max alternative (p = infinity) makes the contact point jump between
+///                      corners of a resting face and pumps energy into it; tested and rejected.
+///   polyhedron-triangle the same per triangle for the vertices whose projection falls inside it, with
+///                      coplanar triangles of one mesh merged into one plane contact.
+#include <vector>
+
+#include "dem/geometry.hpp"
+
+namespace st::dem {
+
+/// One contact found by the narrow phase. `normal` points from body j (or the wall) to body i.
+struct ContactPoint {
+  double overlap = 0.0;        ///< [m]
+  Vec3 normal = Vec3::UnitZ(); ///< unit
+  Vec3 point = Vec3::Zero();   ///< world contact point [m]
+  int feature = 0;             ///< which sub-contact (for history keys): triangle or plane group index
+  double stiffness_scale = 1.0;  ///< lambda: the normal force is lambda F(overlap) (polyhedra; 1 otherwise)
+};
+
+/// The p of the smooth support depth of polyhedron contacts.
+constexpr double support_norm = 4.0;
+
+/// Combines penetration depths `depth` at projected points `points` (all along one normal) into one
+/// contact by the smooth support depth; false if none penetrates.
+bool combine_vertex_depths(const std::vector<std::pair<Vec3, double>>& hits, const Vec3& normal, ContactPoint& c);
+
+/// Sphere i at `xi`, radius `ri` against sphere j; false if apart.
+bool sphere_sphere(const Vec3& xi, double ri, const Vec3& xj, double rj, ContactPoint& c);
+
+/// Closest point on triangle abc to p; `feature` receives 0 (face), 1-3 (edges ab, bc, ca), 4-6 (vertices a, b, c).
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature);
+
+/// A sphere against the triangles of a mesh (world vertices); appends contacts.
+void sphere_mesh(const Vec3& x, double r, const TriMesh& mesh, const std::vector<Vec3>& normals, std::vector<ContactPoint>& out);
+
+/// Vertices (world) of a polyhedron against the plane n.x = d (n outward from the wall). False if no
+/// vertex is below the plane.
+bool polyhedron_plane(const std::vector<Vec3>& vertices, const Vec3& n, double d, ContactPoint& c);
+
+/// A polyhedron (world vertices, bounding radius) against the triangles of a mesh; appends contacts.
+void polyhedron_mesh(const std::vector<Vec3>& vertices, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
+                     std::vector<ContactPoint>& out);
+
+}  // namespace st::dem

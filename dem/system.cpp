@@ -1,0 +1,513 @@
+#include "dem/system.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+namespace st::dem {
+
+// ------------------------------------------------------------------------------------------ materials
+
+int MaterialTable::add(const std::string& name, double density, double shear, double nu) {
+  if (find(name) >= 0) throw std::invalid_argument("material '" + name + "' defined twice");
+  if (!(shear > 0.0) || !(nu > -1.0 && nu < 0.5)) throw std::invalid_argument("material '" + name + "': G > 0 and -1 < nu < 0.5");
+  Material m;
+  m.name = name;
+  m.density = density;
+  m.shear = shear;
+  m.poisson = nu;
+  m.youngs = youngs_from_shear(shear, nu);
+  m_materials.push_back(m);
+  return static_cast<int>(m_materials.size()) - 1;
+}
+
+int MaterialTable::find(const std::string& name) const {
+  for (std::size_t i = 0; i < m_materials.size(); ++i)
+    if (m_materials[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+void MaterialTable::set_pair(int a, int b, double e, double mu_s, double mu_r) {
+  const Material &ma = material(a), &mb = material(b);
+  const double es = effective_youngs(ma.youngs, ma.poisson, mb.youngs, mb.poisson);
+  // eq. 2.55 with the mean Poisson's ratio of the pair
+  const double gs = es / (2.0 * (1.0 + 0.5 * (ma.poisson + mb.poisson)));
+  const PairParameters p = PairParameters::from_targets(es, gs, e, mu_s, mu_r);
+  m_pairs[{std::min(a, b), std::max(a, b)}] = p;
+}
+
+const PairParameters& MaterialTable::pair(int a, int b) const {
+  const auto it = m_pairs.find({std::min(a, b), std::max(a, b)});
+  if (it == m_pairs.end())
+    throw std::out_of_range("no interaction parameters for the pair " + material(a).name + " - " + material(b).name);
+  return it->second;
+}
+
+// ------------------------------------------------------------------------------------------ templates
+
+ParticleTemplate ParticleTemplate::make(std::string name, int material, Shape shape, double density, const MaterialTable& mats) {
+  ParticleTemplate t;
+  t.name = std::move(name);
+  t.material = material;
+  t.shape = std::move(shape);
+  t.density = density > 0.0 ? density : mats.material(material).density;
+  if (!(t.density > 0.0)) throw std::invalid_argument("template '" + t.name + "': no density");
+  if (t.shape.is_sphere()) {
+    if (!(t.shape.sphere_radius > 0.0)) throw std::invalid_argument("template '" + t.name + "': sphere radius must be positive");
+    t.mass = t.density * t.shape.volume();
+    const double i = 0.4 * t.mass * t.shape.sphere_radius * t.shape.sphere_radius;
+    t.inertia = Vec3(i, i, i);
+  } else {
+    t.mass = t.density * t.shape.polyhedron->volume();
+    t.inertia = t.density * t.shape.polyhedron->principal_inertia();
+  }
+  return t;
+}
+
+double ParticleTemplate::density_for_mass(const Shape& shape, double mass) { return mass / shape.volume(); }
+
+// ------------------------------------------------------------------------------------------ walls
+
+Vec3 Wall::velocity_at(const Vec3& p) const {
+  switch (motion.kind) {
+    case WallMotion::Kind::fixed: return Vec3::Zero();
+    case WallMotion::Kind::conveyor:
+    case WallMotion::Kind::translation: return motion.velocity;
+    case WallMotion::Kind::rotation: return motion.omega * motion.axis.cross(p - motion.axis_point);
+  }
+  return Vec3::Zero();
+}
+
+Wall System::plane(std::string name, int material, const Vec3& point, const Vec3& n) {
+  Wall w;
+  w.name = std::move(name);
+  w.material = material;
+  w.is_plane = true;
+  w.plane_normal = n.normalized();
+  w.plane_offset = w.plane_normal.dot(point);
+  return w;
+}
+
+Wall System::mesh_wall(std::string name, int material, TriMesh mesh) {
+  Wall w;
+  w.name = std::move(name);
+  w.material = material;
+  w.mesh = std::move(mesh);
+  for (const auto& t : w.mesh.triangles) {
+    const Vec3 &a = w.mesh.vertices[static_cast<std::size_t>(t[0])], &b = w.mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = w.mesh.vertices[static_cast<std::size_t>(t[2])];
+    w.normals.push_back((b - a).cross(c - a).normalized());
+  }
+  return w;
+}
+
+// ------------------------------------------------------------------------------------------ system
+
+System::System(MaterialTable materials, ContactModel model) : m_materials(std::move(materials)), m_model(std::move(model)) {
+  if (!m_model.elastic || !m_model.damping || !m_model.tangential || !m_model.rolling)
+    throw std::invalid_argument("contact model: every part (elastic, damping, tangential, rolling) is required");
+}
+
+int System::add_template(ParticleTemplate t) {
+  m_templates.push_back(std::move(t));
+  return static_cast<int>(m_templates.size()) - 1;
+}
+
+std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const Quat& q, const Vec3& omega) {
+  const ParticleTemplate& t = m_templates.at(static_cast<std::size_t>(tmpl));
+  // polyhedron-polyhedron and polyhedron-sphere contacts are not implemented yet: refuse up front
+  const bool poly = !t.shape.is_sphere();
+  for (int k : m_tmpl)
+    if (poly || !m_templates[static_cast<std::size_t>(k)].shape.is_sphere())
+      throw std::logic_error("a polyhedral particle beside other particles needs polyhedron-particle contacts, "
+                             "which this version of the engine does not have yet (walls only)");
+  const std::uint64_t id = m_next_id++;
+  m_index[id] = m_id.size();
+  m_id.push_back(id);
+  m_tmpl.push_back(tmpl);
+  m_x.push_back(x);
+  m_v.push_back(v);
+  m_q.push_back(q.normalized());
+  const Mat3 r = q.normalized().toRotationMatrix();
+  m_l.push_back(r * t.inertia.asDiagonal() * r.transpose() * omega);
+  m_f.push_back(Vec3::Zero());
+  m_t.push_back(Vec3::Zero());
+  m_cf.push_back(0.0);
+  m_x_at_build.push_back(x);
+  m_pairs_valid = false;
+  m_have_last = false;
+  return id;
+}
+
+bool System::remove_particle(std::uint64_t id) {
+  const auto it = m_index.find(id);
+  if (it == m_index.end()) return false;
+  const std::size_t i = it->second, last = m_id.size() - 1;
+  auto move = [&](auto& vec) {
+    vec[i] = vec[last];
+    vec.pop_back();
+  };
+  move(m_id);
+  move(m_tmpl);
+  move(m_x);
+  move(m_v);
+  move(m_q);
+  move(m_l);
+  move(m_f);
+  move(m_t);
+  move(m_cf);
+  move(m_x_at_build);
+  m_index.erase(it);
+  if (i < m_id.size()) m_index[m_id[i]] = i;
+  for (auto c = m_contacts.begin(); c != m_contacts.end();)
+    c = (c->first.a == id || c->first.b == id) ? m_contacts.erase(c) : std::next(c);
+  m_pairs_valid = false;
+  m_have_last = false;
+  return true;
+}
+
+int System::add_wall(Wall w) {
+  if (w.material < 0 || static_cast<std::size_t>(w.material) >= m_materials.size())
+    throw std::invalid_argument("wall '" + w.name + "': unknown material");
+  if (w.is_plane && w.motion.kind == WallMotion::Kind::rotation)
+    throw std::invalid_argument("wall '" + w.name + "': an infinite plane cannot rotate (use a mesh)");
+  m_walls.push_back(std::move(w));
+  return static_cast<int>(m_walls.size()) - 1;
+}
+
+std::size_t System::index_of(std::uint64_t id) const {
+  const auto it = m_index.find(id);
+  if (it == m_index.end()) throw std::out_of_range(fmt::format("no particle with id {}", id));
+  return it->second;
+}
+
+Vec3 System::angular_velocity(std::size_t i) const {
+  const Mat3 r = m_q[i].toRotationMatrix();
+  const Vec3& in = m_templates[static_cast<std::size_t>(m_tmpl[i])].inertia;
+  return r * (r.transpose() * m_l[i]).cwiseQuotient(in);
+}
+
+std::vector<Vec3> System::world_vertices(std::size_t i) const {
+  const auto& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  std::vector<Vec3> out;
+  if (!t.shape.polyhedron) return out;
+  const Mat3 r = m_q[i].toRotationMatrix();
+  for (const Vec3& v : t.shape.polyhedron->vertices()) out.push_back(m_x[i] + r * v);
+  return out;
+}
+
+std::vector<std::string> System::set_time_step(double dt, double max_speed) {
+  if (!(dt > 0.0)) throw std::invalid_argument("time step must be positive");
+  std::vector<std::string> warnings;
+  double t_contact = std::numeric_limits<double>::infinity(), t_rayleigh = t_contact;
+  std::string which;
+  auto consider = [&](double r, double m, int ma, int mb, const std::string& what) {
+    const PairParameters* p = nullptr;
+    try {
+      p = &m_materials.pair(ma, mb);
+    } catch (const std::out_of_range&) {
+      return;
+    }
+    const double tc = m_model.elastic->contact_time(r, m, *p, max_speed);
+    if (tc < t_contact) {
+      t_contact = tc;
+      which = what;
+    }
+  };
+  for (std::size_t a = 0; a < m_templates.size(); ++a) {
+    const auto& ta = m_templates[a];
+    const Material& mat = m_materials.material(ta.material);
+    t_rayleigh = std::min(t_rayleigh, rayleigh_time_step(ta.shape.contact_radius(), ta.density, mat.shear, mat.poisson));
+    for (std::size_t b = a; b < m_templates.size(); ++b) {
+      const auto& tb = m_templates[b];
+      const double r = 1.0 / (1.0 / ta.shape.contact_radius() + 1.0 / tb.shape.contact_radius());
+      const double m = 1.0 / (1.0 / ta.mass + 1.0 / tb.mass);
+      consider(r, m, ta.material, tb.material, ta.name + " - " + tb.name);
+    }
+    for (const auto& w : m_walls) consider(ta.shape.contact_radius(), ta.mass, ta.material, w.material, ta.name + " - wall " + w.name);
+  }
+  if (std::isfinite(t_contact)) {
+    if (dt > t_contact / 8.0)
+      throw std::invalid_argument(fmt::format("time step {:.3g} s cannot resolve the stiffest contact ({}: contact time "
+                                              "{:.3g} s at {:.3g} m/s); use at most {:.3g} s",
+                                              dt, which, t_contact, max_speed, t_contact / 8.0));
+    if (dt > t_contact / 30.0)
+      warnings.push_back(fmt::format("time step {:.3g} s resolves the stiffest contact ({}, {:.3g} s) with only {:.0f} steps",
+                                     dt, which, t_contact, t_contact / dt));
+  }
+  if (std::isfinite(t_rayleigh) && dt > 0.4 * t_rayleigh)
+    warnings.push_back(fmt::format("time step {:.3g} s is above 40 % of the Rayleigh step {:.3g} s (eq. 2.52)", dt, t_rayleigh));
+  m_dt = dt;
+  return warnings;
+}
+
+void System::rebuild_pairs() {
+  // sweep and prune on x over the bounding spheres inflated by half the skin
+  double rmin = std::numeric_limits<double>::infinity();
+  for (int t : m_tmpl) rmin = std::min(rmin, m_templates[static_cast<std::size_t>(t)].shape.bounding_radius());
+  m_skin = std::isfinite(rmin) ? 0.4 * rmin : 0.0;
+  const std::size_t n = m_id.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto lo = [&](std::size_t i) { return m_x[i].x() - m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius() - 0.5 * m_skin; };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lo(a) < lo(b); });
+  m_pairs.clear();
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t i = order[a];
+    const double ri = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius() + 0.5 * m_skin;
+    const double hi = m_x[i].x() + ri;
+    for (std::size_t b = a + 1; b < n && lo(order[b]) <= hi; ++b) {
+      const std::size_t j = order[b];
+      const double rj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape.bounding_radius() + 0.5 * m_skin;
+      if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
+    }
+  }
+  std::sort(m_pairs.begin(), m_pairs.end());  // a fixed order: repeatable sums
+  m_x_at_build = m_x;
+  m_pairs_valid = true;
+}
+
+void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub) {
+  const ParticleTemplate& ti = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  const Vec3 ri = cp.point - m_x[i];
+  const Vec3 wi = angular_velocity(i);
+  Vec3 vj = Vec3::Zero(), wj = Vec3::Zero(), rj = Vec3::Zero();
+  ContactGeometry g;
+  g.overlap = cp.overlap;
+  g.normal = cp.normal;
+  int mat_j;
+  Key key;
+  if (j >= 0) {
+    const auto ju = static_cast<std::size_t>(j);
+    const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[ju])];
+    rj = cp.point - m_x[ju];
+    wj = angular_velocity(ju);
+    vj = m_v[ju] + wj.cross(rj);
+    g.radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
+    g.mass = 1.0 / (1.0 / ti.mass + 1.0 / tj.mass);
+    mat_j = tj.material;
+    key = Key{m_id[i], m_id[ju], sub};
+  } else {
+    const Wall& wall = m_walls[static_cast<std::size_t>(w)];
+    vj = wall.velocity_at(cp.point);
+    if (wall.motion.kind == WallMotion::Kind::rotation) wj = wall.motion.omega * wall.motion.axis;
+    g.radius = ti.shape.contact_radius();
+    g.mass = ti.mass;
+    mat_j = wall.material;
+    key = Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), sub};
+  }
+  if (cp.overlap > m_max_overlap * g.radius * (j >= 0 ? 2.0 : 1.0))
+    throw SimulationError(fmt::format("step {}: overlap {:.3g} m of particle {} ({}) with {} exceeds {:.0f} % of its contact radius "
+                                      "{:.3g} m: time step too large or velocities too high",
+                                      m_step, cp.overlap, m_id[i], ti.name,
+                                      j >= 0 ? fmt::format("particle {}", m_id[static_cast<std::size_t>(j)])
+                                             : "wall " + m_walls[static_cast<std::size_t>(w)].name,
+                                      100 * m_max_overlap, g.radius));
+  g.velocity = m_v[i] + wi.cross(ri) - vj;
+  const PairParameters& p = m_materials.pair(ti.material, mat_j);
+  Contact& c = m_contacts[key];
+  c.touched = true;
+  c.history.max_overlap = std::max(c.history.max_overlap, g.overlap);
+  Stiffness s = m_model.elastic->stiffness(g, p);
+  if (cp.stiffness_scale != 1.0) {
+    // smooth support depth of a polyhedron: the force is lambda F(D), the potential stays U(D)
+    s.normal_force *= cp.stiffness_scale;
+    s.k_n *= cp.stiffness_scale;
+    s.k_t *= cp.stiffness_scale;
+    s.s_n *= cp.stiffness_scale;
+    s.s_t *= cp.stiffness_scale;
+  }
+  const Damping d = m_model.damping->damping(g, p, s);
+  const double vn = g.velocity.dot(g.normal);
+  const double fn = std::max(0.0, s.normal_force - d.gamma_n * vn);  // a contact never pulls
+  const double h = m_dt;
+  m_dissipated += (s.normal_force - fn) * vn * h;
+  const TangentialResult tr = m_model.tangential->force(g, p, s, d, h, c.history);
+  m_dissipated += tr.dissipated;
+  const Vec3 f = fn * g.normal + tr.force;
+  const Vec3 wrel = wi - wj;
+  const Vec3 m_roll = m_model.rolling->torque(s.normal_force, ri, wrel, p);
+  m_dissipated += -m_roll.dot(wrel) * h;
+  c.elastic = s.energy + tr.elastic;
+  m_f[i] += f;
+  m_t[i] += ri.cross(f) + m_roll;
+  m_cf[i] += fn;
+  if (j >= 0) {
+    const auto ju = static_cast<std::size_t>(j);
+    m_f[ju] -= f;
+    m_t[ju] -= rj.cross(f) + m_roll;
+    m_cf[ju] += fn;
+  } else {
+    Wall& wall = m_walls[static_cast<std::size_t>(w)];
+    wall.force -= f;
+    wall.torque -= (cp.point - wall.motion.axis_point).cross(f) + m_roll;
+    const double power = f.dot(vj) + m_roll.dot(wj);  // the wall's surface moves: it works on the particle
+    wall.power += power;
+    m_wall_work += power * h;
+  }
+}
+
+void System::compute_forces() {
+  const std::size_t n = m_id.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    m_f[i] = t.mass * m_gravity;
+    m_t[i].setZero();
+    m_cf[i] = 0.0;
+  }
+  for (auto& w : m_walls) {
+    w.force.setZero();
+    w.torque.setZero();
+    w.power = 0.0;
+  }
+  for (auto& [k, c] : m_contacts) c.touched = false;
+  // neighbour list with a skin: rebuilt when a particle has moved more than half the skin
+  bool rebuild = !m_pairs_valid;
+  for (std::size_t i = 0; i < n && !rebuild; ++i)
+    if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
+  if (rebuild) rebuild_pairs();
+  for (const auto& [a, b] : m_pairs) {
+    const auto& ta = m_templates[static_cast<std::size_t>(m_tmpl[a])];
+    const auto& tb = m_templates[static_cast<std::size_t>(m_tmpl[b])];
+    ContactPoint cp;
+    // key order by id so that the history's sign convention is fixed
+    const bool swap = m_id[b] < m_id[a];
+    const std::size_t i = swap ? b : a, j = swap ? a : b;
+    if (ta.shape.is_sphere() && tb.shape.is_sphere() &&
+        sphere_sphere(m_x[i], m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.sphere_radius, m_x[j],
+                      m_templates[static_cast<std::size_t>(m_tmpl[j])].shape.sphere_radius, cp))
+      apply_contact(i, static_cast<long>(j), -1, cp, 0);
+  }
+  std::vector<ContactPoint> cps;
+  for (std::size_t w = 0; w < m_walls.size(); ++w) {
+    const Wall& wall = m_walls[w];
+    for (std::size_t i = 0; i < n; ++i) {
+      const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+      const double rb = t.shape.bounding_radius();
+      cps.clear();
+      if (wall.is_plane) {
+        const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
+        if (dist >= rb) continue;
+        ContactPoint cp;
+        if (t.shape.is_sphere()) {
+          cp.overlap = rb - dist;
+          cp.normal = wall.plane_normal;
+          cp.point = m_x[i] - dist * wall.plane_normal;
+          cps.push_back(cp);
+        } else if (polyhedron_plane(world_vertices(i), wall.plane_normal, wall.plane_offset, cp)) {
+          cps.push_back(cp);
+        }
+      } else if (t.shape.is_sphere()) {
+        sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
+      } else {
+        polyhedron_mesh(world_vertices(i), rb, wall.mesh, wall.normals, cps);
+      }
+      for (std::size_t k = 0; k < cps.size(); ++k)
+        apply_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(cps.size() == 1 ? 0 : cps[k].feature));
+    }
+  }
+  for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
+}
+
+namespace {
+/// Free-rotor splitting: rotations about the principal axes x (h/2), y (h/2), z (h), y (h/2), x (h/2).
+void rotate(Quat& q, const Vec3& l_world, const Vec3& inertia, double h) {
+  Vec3 lb = q.conjugate() * l_world;
+  static const int axes[5] = {0, 1, 2, 1, 0};
+  static const double parts[5] = {0.5, 0.5, 1.0, 0.5, 0.5};
+  for (int s = 0; s < 5; ++s) {
+    const int k = axes[s];
+    const double phi = parts[s] * h * lb(k) / inertia(k);
+    if (phi == 0.0) continue;
+    const Vec3 e = Vec3::Unit(k);
+    lb = Eigen::AngleAxisd(-phi, e) * lb;
+    q = q * Quat(Eigen::AngleAxisd(phi, e));
+  }
+  q.normalize();
+}
+}  // namespace
+
+void System::step() {
+  const double h = m_dt;
+  const std::size_t n = m_id.size();
+  if (m_step == 0 && !m_have_last) compute_forces();
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    m_v[i] += 0.5 * h / t.mass * m_f[i];
+    m_l[i] += 0.5 * h * m_t[i];
+    m_x[i] += h * m_v[i];
+    rotate(m_q[i], m_l[i], t.inertia, h);
+  }
+  for (auto& w : m_walls) {
+    if (w.motion.kind == WallMotion::Kind::translation) {
+      const Vec3 dx = h * w.motion.velocity;
+      if (w.is_plane) w.plane_offset += w.plane_normal.dot(dx);
+      for (Vec3& v : w.mesh.vertices) v += dx;
+      w.motion.axis_point += dx;
+    } else if (w.motion.kind == WallMotion::Kind::rotation) {
+      const Eigen::AngleAxisd r(w.motion.omega * h, w.motion.axis);
+      for (Vec3& v : w.mesh.vertices) v = w.motion.axis_point + r * (v - w.motion.axis_point);
+      for (Vec3& nn : w.normals) nn = r * nn;
+    }
+  }
+  compute_forces();
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    m_v[i] += 0.5 * h / t.mass * m_f[i];
+    m_l[i] += 0.5 * h * m_t[i];
+  }
+  m_time += h;
+  ++m_step;
+  m_have_last = true;
+  check_guards();
+}
+
+void System::check_guards() {
+  for (std::size_t i = 0; i < m_id.size(); ++i)
+    if (!m_x[i].allFinite() || !m_v[i].allFinite() || !m_l[i].allFinite())
+      throw SimulationError(fmt::format("step {}: particle {} ({}) has a non-finite position, velocity or angular momentum",
+                                        m_step, m_id[i], m_templates[static_cast<std::size_t>(m_tmpl[i])].name));
+  if (m_step % 1000 != 0) return;
+  const Energies e = energies();
+  const double total = e.total();
+  if (m_have_last && m_step > 1000) {
+    // an explosion, not bookkeeping noise: the energy ledger is exact only to O(dt) within a contact
+    const double scale = std::max(1e-12, e.kinetic + e.rotational + e.elastic);
+    if (total - m_last_total > 0.5 * scale) {
+      std::size_t worst = 0;
+      double kmax = -1.0;
+      for (std::size_t i = 0; i < m_id.size(); ++i) {
+        const double k = 0.5 * m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_v[i].squaredNorm();
+        if (k > kmax) {
+          kmax = k;
+          worst = i;
+        }
+      }
+      throw SimulationError(fmt::format("step {}: the energy grew by {:.3g} J without work done on the system (fastest "
+                                        "particle {}, {:.3g} m/s): time step too large for the contacts",
+                                        m_step, total - m_last_total, m_id.empty() ? 0 : m_id[worst],
+                                        m_id.empty() ? 0.0 : m_v[worst].norm()));
+    }
+  }
+  m_last_total = total;
+}
+
+Energies System::energies() const {
+  Energies e;
+  for (std::size_t i = 0; i < m_id.size(); ++i) {
+    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    e.kinetic += 0.5 * t.mass * m_v[i].squaredNorm();
+    e.rotational += 0.5 * m_l[i].dot(angular_velocity(i));
+    e.potential -= t.mass * m_gravity.dot(m_x[i]);
+  }
+  for (const auto& [k, c] : m_contacts) e.elastic += c.elastic;
+  e.dissipated = m_dissipated;
+  e.wall_work = m_wall_work;
+  return e;
+}
+
+}  // namespace st::dem

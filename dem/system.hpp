@@ -1,0 +1,220 @@
+#pragma once
+/// The DEM system: materials and pairs, particle templates, particles (stable ids), walls, the contact
+/// loop and the integrator.
+///
+/// Integration: velocity Verlet for translation; for rotation the angular momentum is kicked by the
+/// torque and the free rotor is advanced by the symmetric splitting of rotations about the principal
+/// axes (x: h/2, y: h/2, z: h, y: h/2, x: h/2; Dullweber, Leimkuhler and McLachlan 1997), with the full
+/// inertia tensor and a unit quaternion: explicit, time reversible, energy-conserving for a free body.
+///
+/// Energy bookkeeping: kinetic (translation and rotation), gravitational, elastic (normal and tangential
+/// springs of the current contacts), dissipated (damping, sliding, rolling friction) and the work done
+/// by moving walls; kinetic + potential + elastic + dissipated - wall work stays constant.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/geometry.hpp"
+#include "dem/narrow_phase.hpp"
+
+namespace st::dem {
+
+/// A bulk or wall material (Table 10.1).
+struct Material {
+  std::string name;
+  double density = 0.0;   ///< [kg/m3] (walls: unused)
+  double youngs = 0.0;    ///< E [Pa]; infinite for a rigid wall
+  double poisson = 0.25;  ///< nu [-]
+  double shear = 0.0;     ///< G [Pa]
+};
+
+/// Materials and the interaction parameters of every pair (Table 10.2).
+class MaterialTable {
+ public:
+  /// Adds a material from shear modulus and Poisson's ratio (E = 2 G (1 + nu)); returns its index.
+  int add(const std::string& name, double density, double shear_modulus, double poisson);
+  /// Interaction of two materials: restitution, static and rolling friction (symmetric).
+  void set_pair(int a, int b, double restitution, double static_friction, double rolling_friction);
+  const Material& material(int i) const { return m_materials.at(static_cast<std::size_t>(i)); }
+  int find(const std::string& name) const;  ///< -1 if unknown
+  std::size_t size() const { return m_materials.size(); }
+  /// Throws std::out_of_range naming both materials if the pair was not set.
+  const PairParameters& pair(int a, int b) const;
+
+ private:
+  std::vector<Material> m_materials;
+  std::map<std::pair<int, int>, PairParameters> m_pairs;
+};
+
+/// Shape of a particle template: a sphere or a convex polyhedron (body frame, principal axes).
+struct Shape {
+  double sphere_radius = 0.0;                        ///< > 0 for a sphere [m]
+  std::shared_ptr<const ConvexPolyhedron> polyhedron;  ///< non-null for a polyhedron
+  bool is_sphere() const { return !polyhedron; }
+  double bounding_radius() const { return polyhedron ? polyhedron->bounding_radius() : sphere_radius; }
+  /// R used by the contact laws: the sphere radius, or the volume-equivalent radius of a polyhedron.
+  double contact_radius() const { return polyhedron ? polyhedron->equivalent_radius() : sphere_radius; }
+  double volume() const { return polyhedron ? polyhedron->volume() : 4.0 / 3.0 * M_PI * std::pow(sphere_radius, 3); }
+};
+
+/// A particle template: a name whose first characters give the size class (section 10.6), a material,
+/// a shape and a density (eq. 10.2 adjusts the density to a measured mass).
+struct ParticleTemplate {
+  std::string name;
+  int material = 0;
+  Shape shape;
+  double density = 0.0;            ///< [kg/m3]
+  double mass = 0.0;               ///< [kg]
+  Vec3 inertia = Vec3::Zero();     ///< principal moments [kg m2]
+  /// Makes a template; `density` <= 0 takes the material's.
+  static ParticleTemplate make(std::string name, int material, Shape shape, double density, const MaterialTable& mats);
+  /// Density that gives `mass` for this shape (eq. 10.2 generalised to any volume) [kg/m3].
+  static double density_for_mass(const Shape& shape, double mass);
+};
+
+/// How a wall moves.
+struct WallMotion {
+  enum class Kind { fixed, conveyor, translation, rotation };
+  Kind kind = Kind::fixed;
+  Vec3 velocity = Vec3::Zero();    ///< conveyor surface velocity or translation velocity [m/s]
+  Vec3 axis_point = Vec3::Zero();  ///< rotation axis point [m]
+  Vec3 axis = Vec3::UnitZ();       ///< rotation axis (unit)
+  double omega = 0.0;              ///< [rad/s]
+};
+
+/// A wall: an infinite plane or a triangle mesh, with a material and a motion. Forces and torques the
+/// particles exert on it are recorded every step (turbine torque and power).
+struct Wall {
+  std::string name;
+  int material = 0;
+  bool is_plane = false;
+  Vec3 plane_normal = Vec3::UnitZ();  ///< outward (towards the particles)
+  double plane_offset = 0.0;          ///< n.x = d on the surface [m]
+  TriMesh mesh;                       ///< world frame, current pose
+  std::vector<Vec3> normals;          ///< per triangle
+  WallMotion motion;
+  Vec3 force = Vec3::Zero();          ///< force on the wall this step [N]
+  Vec3 torque = Vec3::Zero();         ///< about motion.axis_point [N m]
+  double power = 0.0;                 ///< power the wall delivers to particles [W]
+  /// Surface velocity at a world point [m/s].
+  Vec3 velocity_at(const Vec3& p) const;
+};
+
+/// Energies of the system [J].
+struct Energies {
+  double kinetic = 0.0, rotational = 0.0, potential = 0.0, elastic = 0.0, dissipated = 0.0, wall_work = 0.0;
+  double total() const { return kinetic + rotational + potential + elastic + dissipated - wall_work; }
+};
+
+/// Thrown by the guards: names the particle, the contact and the step.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class System {
+ public:
+  System(MaterialTable materials, ContactModel model);
+
+  const MaterialTable& materials() const { return m_materials; }
+  int add_template(ParticleTemplate t);
+  const ParticleTemplate& particle_template(int i) const { return m_templates.at(static_cast<std::size_t>(i)); }
+  /// Adds a particle; returns its stable id. Orientation `q` maps body to world.
+  std::uint64_t add_particle(int tmpl, const Vec3& x, const Vec3& v = Vec3::Zero(), const Quat& q = Quat::Identity(),
+                             const Vec3& omega = Vec3::Zero());
+  /// Removes a particle by id (its contacts end); false if unknown.
+  bool remove_particle(std::uint64_t id);
+  int add_wall(Wall w);
+  /// An infinite plane through `point` with outward normal `n`.
+  static Wall plane(std::string name, int material, const Vec3& point, const Vec3& n);
+  /// A mesh wall (normals computed).
+  static Wall mesh_wall(std::string name, int material, TriMesh mesh);
+
+  void set_gravity(const Vec3& g) { m_gravity = g; }
+  /// Time step [s]; checked against the stiffest contact and the Rayleigh step: returns warnings,
+  /// throws std::invalid_argument (with the numbers) when it cannot resolve a contact.
+  std::vector<std::string> set_time_step(double dt, double max_speed = 10.0);
+  double time_step() const { return m_dt; }
+  double time() const { return m_time; }
+  std::uint64_t steps() const { return m_step; }
+  /// Guard: overlap above this fraction of the smaller contact radius stops the run [-].
+  void set_max_overlap_fraction(double f) { m_max_overlap = f; }
+
+  /// Advances one step.
+  void step();
+  void run(std::uint64_t n) {
+    for (std::uint64_t k = 0; k < n; ++k) step();
+  }
+
+  // ---- state (index = current slot; ids are stable) ----
+  std::size_t size() const { return m_id.size(); }
+  std::uint64_t id(std::size_t i) const { return m_id[i]; }
+  int template_of(std::size_t i) const { return m_tmpl[i]; }
+  const Vec3& position(std::size_t i) const { return m_x[i]; }
+  const Vec3& velocity(std::size_t i) const { return m_v[i]; }
+  const Quat& orientation(std::size_t i) const { return m_q[i]; }
+  Vec3 angular_velocity(std::size_t i) const;
+  const Vec3& angular_momentum(std::size_t i) const { return m_l[i]; }
+  const Vec3& force(std::size_t i) const { return m_f[i]; }
+  /// Compressive force of this step: the sum of the normal contact forces on the particle [N]
+  /// (the quantity the breakage model watches, section 10.8).
+  double compressive_force(std::size_t i) const { return m_cf[i]; }
+  std::size_t index_of(std::uint64_t id) const;  ///< throws if unknown
+  const Wall& wall(int w) const { return m_walls.at(static_cast<std::size_t>(w)); }
+  std::size_t wall_count() const { return m_walls.size(); }
+  std::size_t contact_count() const { return m_contacts.size(); }
+  Energies energies() const;
+  /// World vertices of a polyhedral particle.
+  std::vector<Vec3> world_vertices(std::size_t i) const;
+
+ private:
+  struct Key {
+    std::uint64_t a, b;
+    std::uint32_t sub;
+    bool operator==(const Key& o) const { return a == o.a && b == o.b && sub == o.sub; }
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      return std::hash<std::uint64_t>()(k.a * 0x9E3779B97F4A7C15ull ^ (k.b + 0x632BE59BD9B4E019ull * k.sub));
+    }
+  };
+  struct Contact {
+    ContactHistory history;
+    double elastic = 0.0;
+    bool touched = false;
+  };
+  static constexpr std::uint64_t wall_bit = 1ull << 63;
+
+  void compute_forces();
+  void rebuild_pairs();
+  void apply_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub);
+  void check_guards();
+
+  MaterialTable m_materials;
+  ContactModel m_model;
+  std::vector<ParticleTemplate> m_templates;
+  std::vector<Wall> m_walls;
+  std::vector<std::uint64_t> m_id;
+  std::vector<int> m_tmpl;
+  std::vector<Vec3> m_x, m_v, m_l, m_f, m_t, m_x_at_build;
+  std::vector<Quat> m_q;
+  std::vector<double> m_cf;
+  std::unordered_map<std::uint64_t, std::size_t> m_index;
+  std::unordered_map<Key, Contact, KeyHash> m_contacts;
+  std::vector<std::pair<std::size_t, std::size_t>> m_pairs;
+  bool m_pairs_valid = false;
+  double m_skin = 0.0;
+  Vec3 m_gravity = Vec3(0, 0, -9.81);
+  double m_dt = 1e-5, m_time = 0.0;
+  std::uint64_t m_step = 0, m_next_id = 1;
+  double m_max_overlap = 0.5;
+  double m_dissipated = 0.0, m_wall_work = 0.0;
+  double m_last_total = 0.0;
+  bool m_have_last = false;
+};
+
+}  // namespace st::dem

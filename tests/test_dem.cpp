@@ -1,0 +1,335 @@
+// The DEM engine (issue 3): shapes and mass properties, contact laws against analytic results
+// (restitution, peak force scaling, energy conservation), friction (incline, belt), free fall.
+// Physics tests follow Chrono's utest_SMC_cor_normal: parameterised over law and parameter, asserting a
+// measured quantity against the analytic one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "dem/system.hpp"
+
+using namespace st::dem;
+
+namespace {
+
+// ---------------------------------------------------------------- geometry
+
+TEST(Geometry, BoxMassPropertiesAreExact) {
+  const TriMesh b = box(0.1, 0.2, 0.3);
+  const MassProperties mp = mass_properties(b);
+  EXPECT_NEAR(mp.volume, 0.006, 1e-15);
+  EXPECT_LT(mp.centroid.norm(), 1e-15);
+  const double m = mp.volume;  // density 1
+  EXPECT_NEAR(mp.inertia(0, 0), m / 12 * (0.04 + 0.09), 1e-15);
+  EXPECT_NEAR(mp.inertia(1, 1), m / 12 * (0.01 + 0.09), 1e-15);
+  EXPECT_NEAR(mp.inertia(2, 2), m / 12 * (0.01 + 0.04), 1e-15);
+  EXPECT_NEAR(mp.inertia(0, 1), 0.0, 1e-18);
+}
+
+TEST(Geometry, ShiftedRotatedMeshGoesToPrincipalFrame) {
+  TriMesh b = box(0.1, 0.2, 0.3);
+  const Quat r(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  for (Vec3& v : b.vertices) v = r * v + Vec3(1, -2, 0.5);
+  Quat placement;
+  Vec3 offset;
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(b, &placement, &offset);
+  EXPECT_LT((offset - Vec3(1, -2, 0.5)).norm(), 1e-12);
+  const MassProperties body = mass_properties(p.mesh());
+  EXPECT_LT(body.centroid.norm(), 1e-12);
+  EXPECT_NEAR(body.inertia(0, 1), 0.0, 1e-15);
+  EXPECT_NEAR(body.inertia(1, 2), 0.0, 1e-15);
+  EXPECT_NEAR(p.volume(), 0.006, 1e-15);
+  // x_input = R x_body + c reproduces the input
+  for (std::size_t k = 0; k < b.vertices.size(); ++k) EXPECT_LT((placement * p.vertices()[k] + offset - b.vertices[k]).norm(), 1e-12);
+}
+
+TEST(Geometry, UvSphereConvergesToTheSphere) {
+  double last_err = 1.0;
+  for (int n : {8, 18, 36, 72}) {
+    const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(uv_sphere(0.04, n, n));
+    const double v_sphere = M_PI / 6 * std::pow(0.04, 3);
+    const double err = 1.0 - p.volume() / v_sphere;
+    EXPECT_GT(err, 0.0);  // inscribed
+    EXPECT_LT(err, last_err);
+    last_err = err;
+    const double i_sphere = 0.1 * v_sphere * 0.04 * 0.04;  // (2/5) m r^2 for density 1
+    EXPECT_NEAR(p.principal_inertia()(0) / i_sphere, 1.0, 3.0 * err);
+  }
+  EXPECT_LT(last_err, 2e-3);
+  // the thesis's 18 x 18 mesh: 2 + 17 * 18 vertices, 2 * 18 * 17 faces
+  const TriMesh m = uv_sphere(0.04);
+  EXPECT_EQ(m.vertices.size(), 308u);
+  EXPECT_EQ(m.triangles.size(), 612u);
+}
+
+TEST(Geometry, EllipsoidPrincipalAxesFollowTheDiameters) {
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(ellipsoid(0.02, 0.03, 0.05));
+  // principal moments ascending: the smallest about the longest axis
+  EXPECT_LT(p.principal_inertia()(0), p.principal_inertia()(1));
+  EXPECT_LT(p.principal_inertia()(1), p.principal_inertia()(2));
+  EXPECT_NEAR(p.volume() / (M_PI / 6 * 0.02 * 0.03 * 0.05), 1.0, 0.03);
+}
+
+TEST(Geometry, ConvexHullOfCubeAndInteriorPoints) {
+  std::vector<Vec3> pts = box(1, 1, 1).vertices;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.45, 0.45);
+  for (int k = 0; k < 200; ++k) pts.emplace_back(u(rng), u(rng), u(rng));
+  const TriMesh h = convex_hull(pts);
+  EXPECT_EQ(h.vertices.size(), 8u);
+  EXPECT_NEAR(mass_properties(h).volume, 1.0, 1e-12);
+  EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(h));  // convex and closed
+  // random points on a sphere: every point inside or on the hull
+  std::vector<Vec3> s;
+  std::normal_distribution<double> g(0, 1);
+  for (int k = 0; k < 300; ++k) s.push_back(Vec3(g(rng), g(rng), g(rng)).normalized());
+  const TriMesh hs = convex_hull(s);
+  EXPECT_EQ(hs.vertices.size(), 300u);
+  EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(hs));
+  EXPECT_THROW(convex_hull({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}), std::invalid_argument);
+}
+
+TEST(Geometry, StlRoundTrip) {
+  const TriMesh m = uv_sphere(0.04, 10, 8);
+  const std::string path = (std::filesystem::temp_directory_path() / "st_dem_sphere.stl").string();
+  write_stl(path, m);
+  const TriMesh r = read_stl(path);
+  EXPECT_EQ(r.vertices.size(), m.vertices.size());
+  EXPECT_EQ(r.triangles.size(), m.triangles.size());
+  EXPECT_NEAR(mass_properties(r).volume / mass_properties(m).volume, 1.0, 1e-6);  // float precision
+}
+
+// ---------------------------------------------------------------- a sinter-on-steel set-up (Tables 10.1, 10.2)
+
+struct SinterSteel {
+  MaterialTable mats;
+  int sinter = 0, steel = 0;
+};
+
+SinterSteel sinter_steel(double e_sinter_steel, double mu_s = 0.839, double mu_r = 0.5) {
+  SinterSteel s;
+  s.sinter = s.mats.add("sinter_C", 1455.0, 10e6, 0.25);
+  s.steel = s.mats.add("steel", 7850.0, 210e9, 0.25);
+  s.mats.set_pair(s.sinter, s.sinter, 0.75, 0.62, 0.5);
+  s.mats.set_pair(s.sinter, s.steel, e_sinter_steel, mu_s, mu_r);
+  return s;
+}
+
+/// Drops one particle straight onto a steel plate at `speed` without gravity; returns rebound speed
+/// ratio and the peak compressive force.
+std::pair<double, double> impact(const std::string& law, const std::string& calibration, double e, double speed,
+                                 const Shape& shape, const Quat& q = Quat::Identity()) {
+  SinterSteel s = sinter_steel(e, 0.0, 0.0);
+  System sys(s.mats, make_contact_model(law, calibration, "none"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, shape, 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_gravity(Vec3::Zero());
+  sys.set_time_step(2e-6, speed);
+  sys.add_particle(t, Vec3(0, 0, shape.bounding_radius() + 1e-4), Vec3(0, 0, -speed), q);
+  double peak = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    sys.step();
+    peak = std::max(peak, sys.compressive_force(0));
+    if (sys.position(0).z() > shape.bounding_radius() + 2e-4 && sys.velocity(0).z() > 0.0) break;
+  }
+  return {sys.velocity(0).norm() / speed, peak};
+}
+
+Shape poly(const TriMesh& m) {
+  Shape s;
+  s.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(m));
+  return s;
+}
+
+Shape sphere(double d) {
+  Shape s;
+  s.sphere_radius = 0.5 * d;
+  return s;
+}
+
+struct RestitutionCase {
+  std::string law;
+  double e;
+};
+void PrintTo(const RestitutionCase& c, std::ostream* os) { *os << c.law << " e=" << c.e; }
+class NormalRestitution : public ::testing::TestWithParam<RestitutionCase> {};
+
+TEST_P(NormalRestitution, MeasuredEqualsConfiguredForSpheres) {
+  const auto& c = GetParam();
+  const auto [ratio, peak] = impact(c.law, "exact", c.e, 5.0, sphere(0.04));
+  EXPECT_NEAR(ratio, c.e, 2e-3) << c.law;
+  // the thesis's eqs. 2.59-2.61 verbatim, for the record
+  const auto [thesis, peak_t] = impact(c.law, "thesis", c.e, 5.0, sphere(0.04));
+  RecordProperty("restitution_with_thesis_formula", std::to_string(thesis));
+  (void)peak;
+  (void)peak_t;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Laws, NormalRestitution,
+    ::testing::Values(RestitutionCase{"hooke", 0.1}, RestitutionCase{"hooke", 0.3}, RestitutionCase{"hooke", 0.43},
+                      RestitutionCase{"hooke", 0.7}, RestitutionCase{"hooke", 0.9}, RestitutionCase{"hertz_mindlin", 0.1},
+                      RestitutionCase{"hertz_mindlin", 0.3}, RestitutionCase{"hertz_mindlin", 0.43},
+                      RestitutionCase{"hertz_mindlin", 0.7}, RestitutionCase{"hertz_mindlin", 0.9}),
+    [](const auto& info) { return info.param.law + "_" + std::to_string(static_cast<int>(info.param.e * 100)); });
+
+TEST(NormalRestitution, ReportedForUvSpherePolyhedra) {
+  // The thesis configured e = 0.43 and measured 0.77 with 18 x 18 UV-sphere polyhedra (large overlaps of
+  // vertex contacts). Here: 25 random orientations at 5 m/s, Hooke, exact damping.
+  const Shape shape = poly(uv_sphere(0.04));
+  std::mt19937 rng(42);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double sum = 0.0, lo = 1.0, hi = 0.0, fsum = 0.0;
+  const int n = 25;
+  for (int k = 0; k < n; ++k) {
+    const Quat q = Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
+    const auto [e, f] = impact("hooke", "exact", 0.43, 5.0, shape, q);
+    sum += e;
+    fsum += f;
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+  }
+  const double sphere_force = impact("hooke", "exact", 0.43, 5.0, sphere(0.04)).second;
+  std::cout << "UV sphere 18x18, Hooke, e = 0.43 configured: rebound speed ratio mean " << sum / n << " (" << lo << " - " << hi
+            << "), peak force mean " << fsum / n << " N vs sphere " << sphere_force << " N\n";
+  RecordProperty("uv_sphere_restitution_mean", std::to_string(sum / n));
+  // a face or an edge contact is N^(1/4) stiffer than a vertex contact (smooth support depth): the
+  // rebound stays near the configured value and never reaches the thesis's 0.77
+  EXPECT_NEAR(sum / n, 0.43, 0.06);
+  EXPECT_LT(hi, 0.6);
+}
+
+TEST(PeakForce, LinearInVelocityForHookePowerLawForHertz) {
+  // eq. 10.3: F = a v (Hooke); eq. 10.4: F ~ v^(6/5) (Hertz)
+  const double h5 = impact("hooke", "exact", 0.43, 5.0, sphere(0.04)).second;
+  const double h10 = impact("hooke", "exact", 0.43, 10.0, sphere(0.04)).second;
+  const double h15 = impact("hooke", "exact", 0.43, 15.0, sphere(0.04)).second;
+  EXPECT_NEAR(h10 / h5, 2.0, 0.01);
+  EXPECT_NEAR(h15 / h5, 3.0, 0.015);
+  const double z5 = impact("hertz_mindlin", "exact", 0.43, 5.0, sphere(0.04)).second;
+  const double z10 = impact("hertz_mindlin", "exact", 0.43, 10.0, sphere(0.04)).second;
+  EXPECT_NEAR(std::log(z10 / z5) / std::log(2.0), 1.2, 0.01);
+  // elastic Hooke limit: F_max = v sqrt(k m)
+  SinterSteel s = sinter_steel(0.43);
+  const auto& p = s.mats.pair(s.sinter, s.steel);
+  const double m = 1455.0 * M_PI / 6 * std::pow(0.04, 3), k = 4.0 / 3.0 * p.youngs_modulus * std::sqrt(0.02);
+  const double elastic = impact("hooke", "exact", 1.0, 5.0, sphere(0.04)).second;
+  EXPECT_NEAR(elastic / (5.0 * std::sqrt(k * m)), 1.0, 2e-3);
+}
+
+TEST(FreeFall, MatchesTheAnalyticSolution) {
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
+  sys.set_time_step(4e-5);
+  sys.add_particle(t, Vec3(0, 0, 10), Vec3(1, 0, 2));
+  sys.run(5000);
+  const double time = sys.time();
+  EXPECT_NEAR(sys.position(0).z(), 10 + 2 * time - 0.5 * 9.81 * time * time, 1e-9);
+  EXPECT_NEAR(sys.position(0).x(), time, 1e-12);
+  EXPECT_NEAR(sys.velocity(0).z(), 2 - 9.81 * time, 1e-10);
+}
+
+TEST(EnergyConservation, ElasticFrictionlessPolyhedronWithRotation) {
+  // e = 1, mu = 0: a tumbling box bounces on a plate; kinetic + rotational + potential + elastic is conserved
+  SinterSteel s = sinter_steel(1.0, 0.0, 0.0);
+  System sys(s.mats, make_contact_model("hooke", "exact", "none"));
+  const Shape shape = poly(box(0.03, 0.04, 0.05));
+  const int t = sys.add_template(ParticleTemplate::make("40_box", s.sinter, shape, 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_time_step(1e-6);
+  sys.add_particle(t, Vec3(0, 0, 0.036), Vec3(0.1, 0, -1.0), Quat(Eigen::AngleAxisd(0.4, Vec3(1, 1, 0).normalized())),
+                   Vec3(3, -5, 8));
+  const double e0 = sys.energies().total();
+  double peak = 0.0, worst = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    sys.step();
+    peak = std::max(peak, sys.compressive_force(0));
+    worst = std::max(worst, std::abs(sys.energies().total() / e0 - 1.0));  // at every step, during contacts too
+  }
+  EXPECT_GT(peak, 0.0);  // it did hit the plate (rotation changes there: kinetic energy moves between the parts)
+  EXPECT_EQ(sys.energies().dissipated, 0.0);
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST(Friction, BlockOnInclineSlidesOnlyAboveTheFrictionAngle) {
+  // gravity tilted by theta is an incline; mu_s = 0.5 -> friction angle 26.57 deg
+  for (double theta_deg : {24.0, 29.0}) {
+    SinterSteel s = sinter_steel(0.43, 0.5, 0.0);
+    System sys(s.mats, make_contact_model("hooke", "exact", "none"));
+    const Shape shape = poly(box(0.04, 0.04, 0.02));
+    const int t = sys.add_template(ParticleTemplate::make("40_block", s.sinter, shape, 0.0, sys.materials()));
+    sys.add_wall(System::plane("incline", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+    const double th = theta_deg * M_PI / 180.0;
+    sys.set_gravity(9.81 * Vec3(std::sin(th), 0, -std::cos(th)));
+    sys.set_time_step(5e-6);
+    sys.add_particle(t, Vec3(0, 0, 0.01001));
+    sys.run(20000);  // settle 0.1 s
+    const double x0 = sys.position(0).x();
+    sys.run(40000);  // 0.2 s
+    const double moved = sys.position(0).x() - x0;
+    if (std::tan(th) < 0.5) {
+      EXPECT_LT(std::abs(moved), 1e-5) << theta_deg;
+    } else {
+      const double a = 9.81 * (std::sin(th) - 0.5 * std::cos(th));
+      const double v0 = sys.velocity(0).x() - a * 0.2;  // velocity at the start of the window
+      EXPECT_NEAR(moved, v0 * 0.2 + 0.5 * a * 0.04, 0.03 * (v0 * 0.2 + 0.5 * a * 0.04)) << theta_deg;
+    }
+  }
+}
+
+TEST(Friction, SphereOnBeltReachesBeltSpeed) {
+  SinterSteel s = sinter_steel(0.43, 0.5, 0.5);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
+  Wall belt = System::plane("belt", s.steel, Vec3::Zero(), Vec3::UnitZ());
+  belt.motion.kind = WallMotion::Kind::conveyor;
+  belt.motion.velocity = Vec3(2.0, 0, 0);
+  sys.add_wall(belt);
+  sys.set_time_step(1e-5);
+  sys.add_particle(t, Vec3(0, 0, 0.0199));
+  sys.run(100000);  // 1 s
+  EXPECT_NEAR(sys.velocity(0).x(), 2.0, 0.02);
+  EXPECT_LT(sys.angular_velocity(0).norm(), 2.0);  // rolling friction has stopped the rolling
+}
+
+TEST(Stability, SharpPolyhedronOnBeltStaysBoundedWithHooke) {
+  // the Hertz-Mindlin explosion of Figure 10.7 must not happen with Hooke: a coarse polyhedron carried 3 s
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const Shape shape = poly(uv_sphere(0.04, 6, 4));
+  const int t = sys.add_template(ParticleTemplate::make("40_coarse", s.sinter, shape, 0.0, sys.materials()));
+  Wall belt = System::plane("belt", s.steel, Vec3::Zero(), Vec3::UnitZ());
+  belt.motion.kind = WallMotion::Kind::conveyor;
+  belt.motion.velocity = Vec3(1.5, 0, 0);
+  sys.add_wall(belt);
+  sys.set_time_step(5e-6);
+  sys.add_particle(t, Vec3(0, 0, 0.03), Vec3::Zero(), Quat(Eigen::AngleAxisd(0.3, Vec3(1, 0, 1).normalized())));
+  double zmax = 0.0, vmax = 0.0;
+  for (int k = 0; k < 600000; ++k) {
+    sys.step();
+    zmax = std::max(zmax, sys.position(0).z());
+    vmax = std::max(vmax, sys.velocity(0).norm());
+  }
+  EXPECT_LT(zmax, 0.031);
+  EXPECT_LT(vmax, 1.6);
+  EXPECT_NEAR(sys.velocity(0).x(), 1.5, 0.05);
+}
+
+TEST(TimeStep, RefusedWhenItCannotResolveAContact) {
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  try {
+    sys.set_time_step(1e-3);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact time"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(sys.set_time_step(5e-6).empty());
+}
+
+}  // namespace
