@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace st::dem {
 
@@ -179,6 +180,266 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
       out.push_back(cp);
     }
   }
+}
+
+namespace {
+
+std::size_t support_index(const std::vector<Vec3>& v, const Vec3& d) {
+  std::size_t best = 0;
+  double bd = v[0].dot(d);
+  for (std::size_t k = 1; k < v.size(); ++k) {
+    const double s = v[k].dot(d);
+    if (s > bd) {
+      bd = s;
+      best = k;
+    }
+  }
+  return best;
+}
+
+/// A vertex of the Minkowski difference A - B with the support points it came from.
+struct MVertex {
+  Vec3 p, a, b;
+};
+
+MVertex support(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& d) {
+  const Vec3& pa = a[support_index(a, d)];
+  const Vec3& pb = b[support_index(b, -d)];
+  return MVertex{pa - pb, pa, pb};
+}
+
+/// Reduces the simplex (newest last) to the feature nearest the origin, sets the new search direction;
+/// true if the tetrahedron encloses the origin.
+bool do_simplex(std::vector<MVertex>& s, Vec3& d) {
+  const Vec3 a = s.back().p;
+  const Vec3 ao = -a;
+  if (s.size() == 2) {
+    const Vec3 ab = s[0].p - a;
+    if (ab.dot(ao) > 0.0) {
+      d = ab.cross(ao).cross(ab);
+      if (d.squaredNorm() < 1e-300) d = ab.unitOrthogonal();
+    } else {
+      s = {s.back()};
+      d = ao;
+    }
+    return false;
+  }
+  if (s.size() == 3) {
+    const MVertex va = s[2], vb = s[1], vc = s[0];
+    const Vec3 ab = vb.p - a, ac = vc.p - a, abc = ab.cross(ac);
+    if (abc.cross(ac).dot(ao) > 0.0) {
+      if (ac.dot(ao) > 0.0) {
+        s = {vc, va};
+        d = ac.cross(ao).cross(ac);
+      } else {
+        s = {vb, va};
+        return do_simplex(s, d);
+      }
+    } else if (ab.cross(abc).dot(ao) > 0.0) {
+      s = {vb, va};
+      return do_simplex(s, d);
+    } else if (abc.dot(ao) > 0.0) {
+      d = abc;
+    } else {
+      s = {vb, vc, va};
+      d = -abc;
+    }
+    return false;
+  }
+  const MVertex va = s[3], vb = s[2], vc = s[1], vd = s[0];
+  const Vec3 ab = vb.p - a, ac = vc.p - a, ad = vd.p - a;
+  auto out = [&](Vec3 n, const Vec3& opposite) { return n.dot(opposite - a) > 0.0 ? Vec3(-n) : n; };
+  const Vec3 n_abc = out(ab.cross(ac), vd.p), n_acd = out(ac.cross(ad), vb.p), n_adb = out(ad.cross(ab), vc.p);
+  if (n_abc.dot(ao) > 0.0) {
+    s = {vc, vb, va};
+    return do_simplex(s, d);
+  }
+  if (n_acd.dot(ao) > 0.0) {
+    s = {vd, vc, va};
+    return do_simplex(s, d);
+  }
+  if (n_adb.dot(ao) > 0.0) {
+    s = {vb, vd, va};
+    return do_simplex(s, d);
+  }
+  return true;
+}
+
+/// GJK; on intersection `simplex` holds the enclosing tetrahedron (or fewer points when touching).
+bool gjk(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVertex>& s) {
+  Vec3 d = a[0] - b[0];
+  if (d.squaredNorm() < 1e-300) d = Vec3::UnitX();
+  s = {support(a, b, d)};
+  d = -s[0].p;
+  for (int it = 0; it < 100; ++it) {
+    if (d.squaredNorm() < 1e-300) return true;
+    const MVertex p = support(a, b, d);
+    if (p.p.dot(d) < 0.0) return false;
+    s.push_back(p);
+    if (do_simplex(s, d)) return true;
+  }
+  return true;
+}
+
+/// EPA: penetration depth, the normal n (the direction to move A by depth to separate: A - B's nearest
+/// face normal, negated) and the witness points on A and B.
+bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVertex> s, double& depth, Vec3& normal,
+         Vec3& wa, Vec3& wb) {
+  // make a full tetrahedron around (or at least touching) the origin
+  const Vec3 dirs[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  for (int k = 0; s.size() < 4 && k < 6; ++k) {
+    const MVertex p = support(a, b, dirs[k]);
+    bool dup = false;
+    for (const auto& q : s) dup |= (q.p - p.p).squaredNorm() < 1e-24;
+    if (!dup) s.push_back(p);
+  }
+  if (s.size() < 4) return false;
+  std::vector<MVertex> v = s;
+  struct Face {
+    int i, j, k;
+    Vec3 n;
+    double d;
+  };
+  std::vector<Face> faces;
+  auto add = [&](int i, int j, int k) -> bool {
+    Vec3 n = (v[static_cast<std::size_t>(j)].p - v[static_cast<std::size_t>(i)].p)
+                 .cross(v[static_cast<std::size_t>(k)].p - v[static_cast<std::size_t>(i)].p);
+    const double len = n.norm();
+    if (len < 1e-300) return false;
+    n /= len;
+    double d = n.dot(v[static_cast<std::size_t>(i)].p);
+    if (d < 0.0) {  // orient away from the origin
+      n = -n;
+      d = -d;
+      std::swap(j, k);
+    }
+    faces.push_back(Face{i, j, k, n, d});
+    return true;
+  };
+  // the tetrahedron's faces, oriented outward from its centroid
+  const Vec3 c = 0.25 * (v[0].p + v[1].p + v[2].p + v[3].p);
+  const int tf[4][3] = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  for (const auto& f : tf) {
+    Vec3 n = (v[static_cast<std::size_t>(f[1])].p - v[static_cast<std::size_t>(f[0])].p)
+                 .cross(v[static_cast<std::size_t>(f[2])].p - v[static_cast<std::size_t>(f[0])].p);
+    const bool flip = n.dot(v[static_cast<std::size_t>(f[0])].p - c) < 0.0;
+    if (n.norm() < 1e-300) return false;
+    n.normalize();
+    if (flip) n = -n;
+    faces.push_back(Face{f[0], flip ? f[2] : f[1], flip ? f[1] : f[2], n, n.dot(v[static_cast<std::size_t>(f[0])].p)});
+  }
+  for (int it = 0; it < 200; ++it) {
+    std::size_t best = 0;
+    for (std::size_t f = 1; f < faces.size(); ++f)
+      if (faces[f].d < faces[best].d) best = f;
+    const Face fb = faces[best];
+    const MVertex p = support(a, b, fb.n);
+    const double gain = p.p.dot(fb.n) - fb.d;
+    if (gain < 1e-9 * std::max(1e-12, fb.d) + 1e-15 || it == 199) {
+      depth = fb.d;
+      normal = fb.n;
+      // barycentric coordinates of the origin's projection on the face
+      const Vec3 q = fb.d * fb.n;
+      const Vec3 &p0 = v[static_cast<std::size_t>(fb.i)].p, &p1 = v[static_cast<std::size_t>(fb.j)].p,
+                 &p2 = v[static_cast<std::size_t>(fb.k)].p;
+      const Vec3 e0 = p1 - p0, e1 = p2 - p0, e2 = q - p0;
+      const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = e2.dot(e0), d21 = e2.dot(e1);
+      const double den = d00 * d11 - d01 * d01;
+      double l1 = den != 0.0 ? (d11 * d20 - d01 * d21) / den : 1.0 / 3.0;
+      double l2 = den != 0.0 ? (d00 * d21 - d01 * d20) / den : 1.0 / 3.0;
+      double l0 = 1.0 - l1 - l2;
+      wa = l0 * v[static_cast<std::size_t>(fb.i)].a + l1 * v[static_cast<std::size_t>(fb.j)].a + l2 * v[static_cast<std::size_t>(fb.k)].a;
+      wb = l0 * v[static_cast<std::size_t>(fb.i)].b + l1 * v[static_cast<std::size_t>(fb.j)].b + l2 * v[static_cast<std::size_t>(fb.k)].b;
+      return true;
+    }
+    v.push_back(p);
+    const int pi = static_cast<int>(v.size()) - 1;
+    // remove faces that see p, keep their horizon
+    std::vector<std::pair<int, int>> edges;
+    std::vector<Face> kept;
+    for (const Face& f : faces) {
+      if (f.n.dot(p.p - v[static_cast<std::size_t>(f.i)].p) > 0.0) {
+        const std::pair<int, int> es[3] = {{f.i, f.j}, {f.j, f.k}, {f.k, f.i}};
+        for (const auto& e : es) {
+          auto rev = std::find(edges.begin(), edges.end(), std::make_pair(e.second, e.first));
+          if (rev != edges.end()) edges.erase(rev);
+          else edges.push_back(e);
+        }
+      } else {
+        kept.push_back(f);
+      }
+    }
+    faces = std::move(kept);
+    for (const auto& [i, j] : edges) add(i, j, pi);
+    if (faces.empty()) return false;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  std::vector<MVertex> s;
+  return gjk(a, b, s);
+}
+
+bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh&, const std::vector<Vec3>&,
+                           const std::vector<Vec3>& vj, const TriMesh&, const std::vector<Vec3>&, ContactPoint& c) {
+  std::vector<MVertex> s;
+  if (!gjk(vi, vj, s)) return false;
+  double depth = 0.0;
+  Vec3 n, wi, wj;
+  if (!epa(vi, vj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;
+  // in A - B (A = i) the origin's nearest face has normal n: moving i by -depth n separates the bodies,
+  // so the contact normal from j to i is -n
+  c.overlap = depth;
+  c.normal = -n;
+  c.point = 0.5 * (wi + wj);
+  c.stiffness_scale = 1.0;
+  c.feature = 0;
+  return true;
+}
+
+bool sphere_polyhedron(const Vec3& x, double r, const std::vector<Vec3>& v, const TriMesh& m, const std::vector<Vec3>& n,
+                       ContactPoint& c) {
+  // inside test and least face depth
+  double least = std::numeric_limits<double>::infinity();
+  std::size_t lf = 0;
+  bool inside = true;
+  for (std::size_t f = 0; f < n.size(); ++f) {
+    const double s = n[f].dot(x - v[static_cast<std::size_t>(m.triangles[f][0])]);
+    if (s > 0.0) inside = false;
+    if (-s < least) {
+      least = -s;
+      lf = f;
+    }
+  }
+  if (inside) {
+    c.overlap = r + least;
+    c.normal = n[lf];
+    c.point = x - (r - 0.5 * c.overlap) * c.normal;
+    c.feature = 0;
+    return true;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  Vec3 q = Vec3::Zero();
+  for (const auto& t : m.triangles) {
+    int feature = 0;
+    const Vec3 p = closest_point_on_triangle(x, v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])],
+                                             v[static_cast<std::size_t>(t[2])], feature);
+    const double d2 = (x - p).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      q = p;
+    }
+  }
+  const double dist = std::sqrt(best);
+  if (dist >= r || dist <= 0.0) return false;
+  c.overlap = r - dist;
+  c.normal = (x - q) / dist;
+  c.point = q - 0.5 * c.overlap * c.normal;
+  c.feature = 0;
+  return true;
 }
 
 }  // namespace st::dem

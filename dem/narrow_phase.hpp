@@ -14,6 +14,14 @@
 ///                      restoring torque (no rocking, no jitter), and an elastic impact conserves energy.
 ///                      The depth-max alternative (p = infinity) makes the contact point jump between
 ///                      corners of a resting face and pumps energy into it; tested and rejected.
+///   polyhedron-polyhedron  GJK decides exactly whether the two convex bodies overlap; EPA gives the
+///                      exact penetration depth and normal (all face-vertex, vertex-face and edge-edge
+///                      axes), the contact point is the midpoint of EPA's witness points. (A first
+///                      version used the separating-axis test over face normals only: at the first touch
+///                      of two edges it reported the much larger face-axis depth and injected energy;
+///                      measured and rejected.)
+///   sphere-polyhedron  closest point of the polyhedron's surface to the sphere's centre (or, for a
+///                      centre inside, the face of least depth).
 ///   polyhedron-triangle the same per triangle for the vertices whose projection falls inside it, with
 ///                      coplanar triangles of one mesh merged into one plane contact.
 #include <vector>
@@ -54,5 +62,18 @@ bool polyhedron_plane(const std::vector<Vec3>& vertices, const Vec3& n, double d
 /// A polyhedron (world vertices, bounding radius) against the triangles of a mesh; appends contacts.
 void polyhedron_mesh(const std::vector<Vec3>& vertices, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
                      std::vector<ContactPoint>& out);
+
+/// True if the convex hulls of two point sets intersect (GJK on the Minkowski difference).
+bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
+
+/// Polyhedron i (world vertices and face normals, triangles) against polyhedron j. The normal of the
+/// contact points from j to i.
+bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
+                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c);
+
+/// Sphere (centre, radius) against a polyhedron (world vertices, triangles, face normals); the normal
+/// points from the polyhedron to the sphere.
+bool sphere_polyhedron(const Vec3& x, double r, const std::vector<Vec3>& v, const TriMesh& m, const std::vector<Vec3>& n,
+                       ContactPoint& c);
 
 }  // namespace st::dem

@@ -119,12 +119,6 @@ int System::add_template(ParticleTemplate t) {
 
 std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const Quat& q, const Vec3& omega) {
   const ParticleTemplate& t = m_templates.at(static_cast<std::size_t>(tmpl));
-  // polyhedron-polyhedron and polyhedron-sphere contacts are not implemented yet: refuse up front
-  const bool poly = !t.shape.is_sphere();
-  for (int k : m_tmpl)
-    if (poly || !m_templates[static_cast<std::size_t>(k)].shape.is_sphere())
-      throw std::logic_error("a polyhedral particle beside other particles needs polyhedron-particle contacts, "
-                             "which this version of the engine does not have yet (walls only)");
   const std::uint64_t id = m_next_id++;
   m_index[id] = m_id.size();
   m_id.push_back(id);
@@ -370,17 +364,38 @@ void System::compute_forces() {
   for (std::size_t i = 0; i < n && !rebuild; ++i)
     if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
   if (rebuild) rebuild_pairs();
+  // world vertices and face normals of the polyhedra, once per step
+  m_world_v.resize(n);
+  m_world_n.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
+    if (!poly) continue;
+    const Mat3 r = m_q[i].toRotationMatrix();
+    m_world_v[i].resize(poly->vertices().size());
+    m_world_n[i].resize(poly->face_normals().size());
+    for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
+    for (std::size_t k = 0; k < poly->face_normals().size(); ++k) m_world_n[i][k] = r * poly->face_normals()[k];
+  }
   for (const auto& [a, b] : m_pairs) {
-    const auto& ta = m_templates[static_cast<std::size_t>(m_tmpl[a])];
-    const auto& tb = m_templates[static_cast<std::size_t>(m_tmpl[b])];
-    ContactPoint cp;
     // key order by id so that the history's sign convention is fixed
     const bool swap = m_id[b] < m_id[a];
     const std::size_t i = swap ? b : a, j = swap ? a : b;
-    if (ta.shape.is_sphere() && tb.shape.is_sphere() &&
-        sphere_sphere(m_x[i], m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.sphere_radius, m_x[j],
-                      m_templates[static_cast<std::size_t>(m_tmpl[j])].shape.sphere_radius, cp))
-      apply_contact(i, static_cast<long>(j), -1, cp, 0);
+    const Shape& si = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape;
+    const Shape& sj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape;
+    ContactPoint cp;
+    bool touch = false;
+    if (si.is_sphere() && sj.is_sphere()) {
+      touch = sphere_sphere(m_x[i], si.sphere_radius, m_x[j], sj.sphere_radius, cp);
+    } else if (si.is_sphere()) {
+      touch = sphere_polyhedron(m_x[i], si.sphere_radius, m_world_v[j], sj.polyhedron->mesh(), m_world_n[j], cp);
+    } else if (sj.is_sphere()) {
+      touch = sphere_polyhedron(m_x[j], sj.sphere_radius, m_world_v[i], si.polyhedron->mesh(), m_world_n[i], cp);
+      cp.normal = -cp.normal;
+    } else {
+      touch = polyhedron_polyhedron(m_world_v[i], si.polyhedron->mesh(), m_world_n[i], m_world_v[j], sj.polyhedron->mesh(),
+                                    m_world_n[j], cp);
+    }
+    if (touch) apply_contact(i, static_cast<long>(j), -1, cp, 0);
   }
   std::vector<ContactPoint> cps;
   for (std::size_t w = 0; w < m_walls.size(); ++w) {
@@ -398,13 +413,13 @@ void System::compute_forces() {
           cp.normal = wall.plane_normal;
           cp.point = m_x[i] - dist * wall.plane_normal;
           cps.push_back(cp);
-        } else if (polyhedron_plane(world_vertices(i), wall.plane_normal, wall.plane_offset, cp)) {
+        } else if (polyhedron_plane(m_world_v[i], wall.plane_normal, wall.plane_offset, cp)) {
           cps.push_back(cp);
         }
       } else if (t.shape.is_sphere()) {
         sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
       } else {
-        polyhedron_mesh(world_vertices(i), rb, wall.mesh, wall.normals, cps);
+        polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
       }
       for (std::size_t k = 0; k < cps.size(); ++k)
         apply_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(cps.size() == 1 ? 0 : cps[k].feature));

@@ -203,6 +203,7 @@ class System {
   std::vector<Vec3> m_x, m_v, m_l, m_f, m_t, m_x_at_build;
   std::vector<Quat> m_q;
   std::vector<double> m_cf;
+  std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;

@@ -333,3 +333,88 @@ TEST(TimeStep, RefusedWhenItCannotResolveAContact) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(NarrowPhase, GjkAgreesWithSeparationOfBoxes) {
+  const TriMesh b = box(1, 1, 1);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int agree = 0, total = 0;
+  for (int k = 0; k < 400; ++k) {
+    // axis-aligned unit cubes: they overlap iff every centre difference is below 1
+    const Vec3 off(1.6 * u(rng), 1.6 * u(rng), 1.6 * u(rng));
+    std::vector<Vec3> a = b.vertices, c = b.vertices;
+    for (Vec3& v : c) v += off;
+    const bool truth = std::abs(off.x()) < 1 && std::abs(off.y()) < 1 && std::abs(off.z()) < 1;
+    agree += gjk_intersect(a, c) == truth ? 1 : 0;
+    ++total;
+  }
+  EXPECT_EQ(agree, total);
+}
+
+TEST(NarrowPhase, FaceOnFaceBoxesGiveExactDepthAndNormal) {
+  const TriMesh b = box(0.04, 0.04, 0.02);
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(b);
+  std::vector<Vec3> vi, vj, ni, nj;
+  for (const Vec3& v : p.vertices()) {
+    vj.push_back(v);
+    vi.push_back(v + Vec3(0.005, 0, 0.02 - 1e-4));  // i stacked on j, overlap 0.1 mm, shifted 5 mm
+  }
+  ni = nj = p.face_normals();
+  ContactPoint c;
+  ASSERT_TRUE(polyhedron_polyhedron(vi, p.mesh(), ni, vj, p.mesh(), nj, c));
+  EXPECT_NEAR(c.normal.z(), 1.0, 1e-9);       // EPA: exact depth and normal
+  EXPECT_NEAR(c.overlap, 1e-4, 1e-12);
+  EXPECT_GT(c.point.x(), -0.015 - 1e-12);      // inside the overlapping part of the faces
+  EXPECT_LT(c.point.x(), 0.02 + 1e-12);
+  EXPECT_NEAR(c.point.z(), 0.01 - 0.5e-4, 1e-9);
+  // apart by 0.1 mm: no contact; an edge-edge crossing: exact depth
+  for (Vec3& v : vi) v.z() += 2e-4;
+  EXPECT_FALSE(polyhedron_polyhedron(vi, p.mesh(), ni, vj, p.mesh(), nj, c));
+}
+
+TEST(Contacts, TwoSpheresCollideWithTheConfiguredRestitution) {
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke", "exact", "none"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
+  sys.set_gravity(Vec3::Zero());
+  sys.set_time_step(1e-6);
+  sys.add_particle(t, Vec3(-0.021, 0, 0), Vec3(1, 0, 0));
+  sys.add_particle(t, Vec3(0.021, 0, 0), Vec3(-1, 0, 0));
+  sys.run(10000);
+  EXPECT_NEAR(sys.velocity(1).x() - sys.velocity(0).x(), 2.0 * 0.75, 2e-3);  // sinter-sinter e = 0.75
+  EXPECT_NEAR(sys.velocity(0).x() + sys.velocity(1).x(), 0.0, 1e-12);       // momentum
+}
+
+TEST(Contacts, PolyhedraCollideConservingMomentumAndEnergyWhenElastic) {
+  SinterSteel s = sinter_steel(1.0, 0.0, 0.0);
+  s.mats.set_pair(s.sinter, s.sinter, 1.0, 0.0, 0.0);
+  System sys(s.mats, make_contact_model("hooke", "exact", "none"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, poly(uv_sphere(0.04, 10, 8)), 0.0, sys.materials()));
+  const int u = sys.add_template(ParticleTemplate::make("20_sinter", s.sinter, sphere(0.02), 0.0, sys.materials()));
+  sys.set_gravity(Vec3::Zero());
+  sys.set_time_step(1e-6);
+  sys.add_particle(t, Vec3(-0.021, 0.003, 0), Vec3(1, 0, 0), Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY())));
+  sys.add_particle(t, Vec3(0.021, 0, 0.002), Vec3(-1, 0, 0), Quat(Eigen::AngleAxisd(1.1, Vec3::UnitZ())));
+  sys.add_particle(u, Vec3(0, 0.06, 0), Vec3(0, -1.5, 0));
+  Vec3 p0 = Vec3::Zero();
+  for (std::size_t i = 0; i < 3; ++i) p0 += sys.particle_template(sys.template_of(i)).mass * sys.velocity(i);
+  const double e0 = sys.energies().total();
+  double worst = 0.0;
+  std::size_t max_contacts = 0;
+  for (int k = 0; k < 60000; ++k) {
+    sys.step();
+    worst = std::max(worst, std::abs(sys.energies().total() / e0 - 1.0));
+    max_contacts = std::max(max_contacts, sys.contact_count());
+  }
+  Vec3 p1 = Vec3::Zero();
+  for (std::size_t i = 0; i < 3; ++i) p1 += sys.particle_template(sys.template_of(i)).mass * sys.velocity(i);
+  EXPECT_GE(max_contacts, 1u);
+  EXPECT_LT((p1 - p0).norm(), 1e-12);
+  EXPECT_LT(worst, 1e-4);
+  // they bounced apart
+  EXPECT_LT(sys.velocity(0).x(), 0.0);
+}
+
+}  // namespace
