@@ -525,4 +525,125 @@ Energies System::energies() const {
   return e;
 }
 
+void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
+  out.group(g);
+  const auto n = static_cast<std::uint64_t>(m_id.size());
+  auto vec3 = [&](const std::vector<Vec3>& v) {
+    std::vector<double> d;
+    for (const Vec3& x : v) d.insert(d.end(), {x.x(), x.y(), x.z()});
+    return d;
+  };
+  std::vector<double> q;
+  for (const Quat& x : m_q) q.insert(q.end(), {x.w(), x.x(), x.y(), x.z()});
+  out.write(g + "/id", m_id, {n});
+  out.write(g + "/template", std::vector<std::int64_t>(m_tmpl.begin(), m_tmpl.end()), {n});
+  out.write(g + "/position", vec3(m_x), {n, 3}, "m");
+  out.write(g + "/velocity", vec3(m_v), {n, 3}, "m/s");
+  out.write(g + "/orientation", q, {n, 4}, "quaternion w x y z");
+  out.write(g + "/angular_momentum", vec3(m_l), {n, 3}, "kg m2/s");
+  out.write(g + "/force", vec3(m_f), {n, 3}, "N");
+  out.write(g + "/torque", vec3(m_t), {n, 3}, "N m");
+  out.write(g + "/compressive_force", m_cf, {n}, "N");
+  out.write(g + "/position_at_build", vec3(m_x_at_build), {n, 3}, "m");
+  std::vector<std::uint64_t> pairs;
+  for (const auto& [a, b] : m_pairs) pairs.insert(pairs.end(), {m_id[a], m_id[b]});
+  out.write(g + "/pairs", pairs, {pairs.size() / 2, 2});
+  std::vector<std::uint64_t> keys;
+  std::vector<double> hist;
+  for (const auto& [k, c] : m_contacts) {
+    keys.insert(keys.end(), {k.a, k.b, k.sub});
+    const Vec3& t = c.history.tangential_displacement;
+    hist.insert(hist.end(), {t.x(), t.y(), t.z(), c.history.max_overlap, c.elastic});
+  }
+  out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
+  out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
+  std::vector<double> walls;
+  for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});
+  out.write(g + "/wall_pose", walls, {m_walls.size(), 4});
+  std::vector<double> wv;
+  for (const Wall& w : m_walls)
+    for (const Vec3& v : w.mesh.vertices) wv.insert(wv.end(), {v.x(), v.y(), v.z()});
+  out.write(g + "/wall_vertices", wv, {wv.size() / 3, 3}, "m");
+  std::vector<double> wn;
+  for (const Wall& w : m_walls)
+    for (const Vec3& v : w.normals) wn.insert(wn.end(), {v.x(), v.y(), v.z()});
+  out.write(g + "/wall_normals", wn, {wn.size() / 3, 3});
+  out.write(g + "/clock", {m_time, m_dt, m_skin, m_dissipated, m_wall_work, m_last_total}, {6},
+            "time s, dt s, skin m, dissipated J, wall work J, last guard total J");
+  out.write(g + "/counters", std::vector<std::uint64_t>{m_step, m_next_id, m_pairs_valid ? 1u : 0u, m_have_last ? 1u : 0u}, {4});
+}
+
+void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
+  const std::vector<std::uint64_t> ids = in.u64(g + "/id");
+  const std::vector<std::int64_t> tm = in.i64(g + "/template");
+  const std::size_t n = ids.size();
+  auto vec3 = [&](const std::string& name) {
+    const std::vector<double> d = in.doubles(g + "/" + name);
+    if (d.size() != 3 * n) throw std::runtime_error("checkpoint: '" + name + "' does not match the particle count");
+    std::vector<Vec3> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+    return v;
+  };
+  for (auto t : tm)
+    if (t < 0 || static_cast<std::size_t>(t) >= m_templates.size())
+      throw std::runtime_error("checkpoint: a particle template the scenario does not define");
+  m_id = ids;
+  m_tmpl.assign(tm.begin(), tm.end());
+  m_x = vec3("position");
+  m_v = vec3("velocity");
+  m_l = vec3("angular_momentum");
+  m_f = vec3("force");
+  m_t = vec3("torque");
+  m_x_at_build = vec3("position_at_build");
+  m_cf = in.doubles(g + "/compressive_force");
+  const std::vector<double> q = in.doubles(g + "/orientation");
+  m_q.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m_q[i] = Quat(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);
+  m_index.clear();
+  for (std::size_t i = 0; i < n; ++i) m_index[m_id[i]] = i;
+  const std::vector<std::uint64_t> pairs = in.u64(g + "/pairs");
+  m_pairs.clear();
+  for (std::size_t k = 0; k + 1 < pairs.size(); k += 2) m_pairs.emplace_back(index_of(pairs[k]), index_of(pairs[k + 1]));
+  const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");
+  const std::vector<double> hist = in.doubles(g + "/contact_history");
+  m_contacts.clear();
+  for (std::size_t k = 0; 3 * k + 2 < keys.size(); ++k) {
+    Contact c;
+    c.history.tangential_displacement = Vec3(hist[5 * k], hist[5 * k + 1], hist[5 * k + 2]);
+    c.history.max_overlap = hist[5 * k + 3];
+    c.elastic = hist[5 * k + 4];
+    m_contacts[Key{keys[3 * k], keys[3 * k + 1], static_cast<std::uint32_t>(keys[3 * k + 2])}] = c;
+  }
+  const std::vector<double> wp = in.doubles(g + "/wall_pose");
+  if (wp.size() != 4 * m_walls.size()) throw std::runtime_error("checkpoint: the scenario has a different number of walls");
+  const std::vector<double> wv = in.doubles(g + "/wall_vertices"), wn = in.doubles(g + "/wall_normals");
+  std::size_t kv = 0, kn = 0;
+  for (std::size_t w = 0; w < m_walls.size(); ++w) {
+    Wall& wall = m_walls[w];
+    wall.plane_offset = wp[4 * w];
+    wall.motion.axis_point = Vec3(wp[4 * w + 1], wp[4 * w + 2], wp[4 * w + 3]);
+    for (Vec3& v : wall.mesh.vertices) {
+      if (3 * kv + 2 >= wv.size()) throw std::runtime_error("checkpoint: wall meshes differ from the scenario");
+      v = Vec3(wv[3 * kv], wv[3 * kv + 1], wv[3 * kv + 2]);
+      ++kv;
+    }
+    for (Vec3& v : wall.normals) {
+      v = Vec3(wn[3 * kn], wn[3 * kn + 1], wn[3 * kn + 2]);
+      ++kn;
+    }
+  }
+  const std::vector<double> clock = in.doubles(g + "/clock");
+  m_time = clock.at(0);
+  m_dt = clock.at(1);
+  m_skin = clock.at(2);
+  m_dissipated = clock.at(3);
+  m_wall_work = clock.at(4);
+  m_last_total = clock.at(5);
+  const std::vector<std::uint64_t> cnt = in.u64(g + "/counters");
+  m_step = cnt.at(0);
+  m_next_id = cnt.at(1);
+  m_pairs_valid = cnt.at(2) != 0;
+  m_have_last = cnt.at(3) != 0;
+}
+
 }  // namespace st::dem

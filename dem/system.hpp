@@ -17,6 +17,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/hdf5.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/geometry.hpp"
 #include "dem/narrow_phase.hpp"
@@ -170,6 +171,13 @@ class System {
   Energies energies() const;
   /// World vertices of a polyhedral particle.
   std::vector<Vec3> world_vertices(std::size_t i) const;
+
+  /// Checkpoint: the complete dynamic state (particles with their ids, forces of the last step,
+  /// contact histories, neighbour list, walls' poses, clock and energy ledger) under `group`.
+  void save_state(core::Hdf5Writer& out, const std::string& group) const;
+  /// Restores a checkpoint written by save_state into a system built from the same scenario
+  /// (same templates and walls); the run then continues exactly as the uninterrupted one.
+  void load_state(const core::Hdf5Reader& in, const std::string& group);
 
  private:
   struct Key {

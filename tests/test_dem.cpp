@@ -418,3 +418,68 @@ TEST(Contacts, PolyhedraCollideConservingMomentumAndEnergyWhenElastic) {
 }
 
 }  // namespace
+
+namespace {
+
+/// A small mixed pile on a belt: spheres and polyhedra with friction and rolling friction.
+System pile(int n) {
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int a = sys.add_template(ParticleTemplate::make("40_poly", s.sinter, poly(uv_sphere(0.04, 8, 6)), 0.0, sys.materials()));
+  const int b = sys.add_template(ParticleTemplate::make("25_sphere", s.sinter, sphere(0.025), 0.0, sys.materials()));
+  Wall belt = System::plane("belt", s.steel, Vec3::Zero(), Vec3::UnitZ());
+  belt.motion.kind = WallMotion::Kind::conveyor;
+  belt.motion.velocity = Vec3(1.0, 0, 0);
+  sys.add_wall(belt);
+  sys.set_time_step(5e-6);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < n; ++k) {
+    const Vec3 x(0.045 * (k % 3), 0.045 * ((k / 3) % 3), 0.03 + 0.045 * (k / 9));
+    sys.add_particle(k % 2 ? b : a, x, Vec3(0, 0, -0.5), Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
+  }
+  return sys;
+}
+
+TEST(Checkpoint, RestartContinuesExactlyAsTheUninterruptedRun) {
+  System full = pile(12);
+  full.run(16000);
+  System first = pile(12);
+  first.run(12000);
+  const std::string path = (std::filesystem::temp_directory_path() / "st_dem_checkpoint.h5").string();
+  {
+    st::core::Hdf5Writer w(path);
+    first.save_state(w, "/state");
+    w.commit();
+  }
+  System second = pile(12);
+  {
+    st::core::Hdf5Reader r(path);
+    second.load_state(r, "/state");
+  }
+  EXPECT_GT(first.contact_count(), 0u);
+  EXPECT_EQ(second.contact_count(), first.contact_count());
+  second.run(4000);
+  ASSERT_EQ(second.size(), full.size());
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    EXPECT_EQ(second.id(i), full.id(i));
+    EXPECT_EQ(second.position(i), full.position(i)) << i;  // bit for bit
+    EXPECT_EQ(second.velocity(i), full.velocity(i)) << i;
+    EXPECT_EQ(second.angular_momentum(i), full.angular_momentum(i)) << i;
+  }
+  EXPECT_EQ(second.time(), full.time());
+}
+
+TEST(Pile, SettlesOnTheBeltWithoutExploding) {
+  System sys = pile(18);
+  double vmax = 0.0;
+  for (int k = 0; k < 40000; ++k) {
+    sys.step();
+    if (k > 20000)
+      for (std::size_t i = 0; i < sys.size(); ++i) vmax = std::max(vmax, sys.velocity(i).norm());
+  }
+  EXPECT_LT(vmax, 1.5);  // nothing flies off faster than the belt could make it
+  for (std::size_t i = 0; i < sys.size(); ++i) EXPECT_GT(sys.position(i).z(), 0.0);
+}
+
+}  // namespace
