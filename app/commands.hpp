@@ -8,5 +8,7 @@ namespace st::app {
 
 /// fit-material and generate-impact-tests.
 void add_fit_material(CLI::App& app, std::function<int()>& action);
+/// dem.
+void add_dem(CLI::App& app, std::function<int()>& action);
 
 }  // namespace st::app

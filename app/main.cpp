@@ -5,6 +5,7 @@
 ///   sintertwin compare FILE [FILE...] [--variant "label:unit.key=value[,unit.key=value]" ...]
 ///   sintertwin fit-material TESTS.csv --out MATERIAL.yaml [options]
 ///   sintertwin generate-impact-tests SPEC.yaml --out TESTS.csv
+///   sintertwin dem SCENARIO.yaml [--out DIR] [--restart results.h5]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -15,6 +16,7 @@
 
 #include "app/commands.hpp"
 #include "calibration/generator.hpp"
+#include "dem/scenario.hpp"
 #include "pbm/breakage_function.hpp"
 #include "pbm/material.hpp"
 #include "pbm/probability.hpp"
@@ -59,6 +61,10 @@ void print_schemas(std::ostream& out, const std::string& only) {
     for (const auto& e : pbm::breakage_functions().entries()) e.schema.print(out);
     section("breakage probability models (key 'probability', selector 'model')");
     for (const auto& e : pbm::probability_models().entries()) e.schema.print(out);
+  }
+  if (want("dem")) {
+    section("DEM scenario file (sintertwin dem)");
+    dem::Scenario::print_schemas(out);
   }
   if (want("impact-tests")) {
     section("impact-test generator file (sintertwin generate-impact-tests)");
@@ -168,8 +174,8 @@ int main(int argc, char** argv) {
 
   std::string schema_name;
   auto* schema = app.add_subcommand("schema", "print every key of every file type, unit, device and model");
-  schema->add_option("section", schema_name, "flowsheet, units, material or impact-tests (default: all)")
-      ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests"}));
+  schema->add_option("section", schema_name, "flowsheet, units, material, impact-tests or dem (default: all)")
+      ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests", "dem"}));
 
   std::vector<std::string> compare_files, variants;
   auto* compare = app.add_subcommand("compare", "compare the forecasts of flowsheets or what-if variants side by side");
@@ -178,6 +184,7 @@ int main(int argc, char** argv) {
 
   std::function<int()> action;
   app::add_fit_material(app, action);
+  app::add_dem(app, action);
 
   CLI11_PARSE(app, argc, argv);
   try {

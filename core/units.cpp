@@ -38,6 +38,8 @@ const std::vector<UnitSymbol>& unit_symbols() {
       {"mass", "g", 1e-3, 0.0},
       {"mass", "t", 1e3, 0.0},
       {"time", "s", 1.0, 0.0},
+      {"time", "ms", 1e-3, 0.0},
+      {"time", "us", 1e-6, 0.0},
       {"time", "min", 60.0, 0.0},
       {"time", "h", 3600.0, 0.0},
       {"time", "d", 86400.0, 0.0},

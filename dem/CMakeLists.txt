@@ -1,4 +1,4 @@
 # dem: the polyhedral DEM engine: shapes and mass properties, registered contact laws, narrow phase,
 # the particle system with its integrator, walls and sensors.
-add_library(dem geometry.cpp contact_law.cpp narrow_phase.cpp system.cpp)
+add_library(dem geometry.cpp contact_law.cpp narrow_phase.cpp system.cpp scenario.cpp run.cpp)
 target_link_libraries(dem PUBLIC core Eigen3::Eigen)

@@ -40,3 +40,11 @@ set_tests_properties(cli_fit_material_bad_csv_message PROPERTIES
 add_test(NAME cli_fit_material_bad_csv_writes_nothing
          COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml && ! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.html")
 set_tests_properties(cli_fit_material_bad_csv_writes_nothing PROPERTIES FIXTURES_REQUIRED bad_csv)
+
+# the DEM from the command line: the Figure 10.4 example scenario and a malformed one
+add_test(NAME cli_dem_impact_example COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_impact)
+add_test(NAME cli_dem_bad_scenario COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_unknown_key.yaml --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_bad)
+set_tests_properties(cli_dem_bad_scenario PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_schema_dem COMMAND sintertwin schema dem)

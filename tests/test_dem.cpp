@@ -483,3 +483,65 @@ TEST(Pile, SettlesOnTheBeltWithoutExploding) {
 }
 
 }  // namespace
+
+#include <fstream>
+#include <regex>
+
+#include "core/config.hpp"
+#include "dem/scenario.hpp"
+
+namespace {
+
+std::string source(const std::string& rel) { return std::string(SINTERTWIN_SOURCE_DIR) + "/" + rel; }
+
+// One driver over tests/data/dem/bad_*.yaml: the first line says "# expect: LINE:COL substring".
+TEST(Scenario, MalformedFilesGiveLocatedErrors) {
+  std::size_t cases = 0;
+  for (const auto& e : std::filesystem::directory_iterator(source("tests/data/dem"))) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("bad_", 0) != 0) continue;
+    std::ifstream in(e.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(first, m, std::regex("# expect: (\\d+):(\\d+) (.*)"))) << name;
+    ++cases;
+    try {
+      Scenario::load(e.path().string());
+      ADD_FAILURE() << name << " loaded without error";
+    } catch (const st::core::ConfigError& err) {
+      EXPECT_EQ(err.where().line, std::stoi(m[1])) << name << ": " << err.what();
+      EXPECT_EQ(err.where().column, std::stoi(m[2])) << name << ": " << err.what();
+      EXPECT_NE(std::string(err.what()).find(m[3].str()), std::string::npos) << name << ": " << err.what();
+      EXPECT_NE(std::string(err.what()).find(name), std::string::npos) << err.what();
+    }
+  }
+  EXPECT_GE(cases, 9u);
+}
+
+TEST(Scenario, ImpactExampleRunsAndRestartsExactly) {
+  // the shipped Figure 10.4 scenario: rebound close to the configured sinter-steel restitution
+  const std::string dir = (std::filesystem::temp_directory_path() / "st_dem_scenario").string();
+  Scenario s = Scenario::load(source("examples/impact_test/impact_test.yaml"));
+  s.vtk = false;
+  const DemRunSummary full = run_scenario(s, dir + "/full", nullptr);
+  EXPECT_EQ(full.particles, 25u);
+  const double ke_in = 25 * 0.5 * 0.047 * 100.0;
+  const double e = std::sqrt(full.energies.kinetic / ke_in);
+  EXPECT_NEAR(e, 0.43, 0.06);
+  EXPECT_GT(full.max_compressive_force, 1000.0);
+  // half, then a restart for the other half: the same final state as the full run
+  Scenario half = s;
+  half.duration = 0.5 * s.duration;
+  run_scenario(half, dir + "/a", nullptr);
+  run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
+  st::core::Hdf5Reader ra(dir + "/full/results.h5"), rb(dir + "/b/results.h5");
+  EXPECT_EQ(ra.doubles("/checkpoint/position"), rb.doubles("/checkpoint/position"));
+  EXPECT_EQ(ra.doubles("/checkpoint/velocity"), rb.doubles("/checkpoint/velocity"));
+  EXPECT_EQ(ra.doubles("/checkpoint/clock")[0], rb.doubles("/checkpoint/clock")[0]);
+  // the snapshots read back
+  EXPECT_EQ(ra.u64("/snapshots/000000/id").size(), 25u);
+  EXPECT_EQ(ra.doubles("/series/time").size(), ra.doubles("/series/kinetic_energy").size());
+}
+
+}  // namespace

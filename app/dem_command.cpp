@@ -1,0 +1,65 @@
+/// `sintertwin dem SCENARIO.yaml`: runs a DEM scenario with a progress line and writes its results.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "dem/scenario.hpp"
+
+namespace st::app {
+
+void add_dem(CLI::App& app, std::function<int()>& action) {
+  struct Options {
+    std::string file, out, restart;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* c = app.add_subcommand("dem", "run a DEM scenario (particles, walls, contact laws; HDF5 and ParaView output)");
+  c->add_option("scenario", o->file, "scenario YAML (see examples/ and 'sintertwin schema dem')")->required();
+  c->add_option("--out", o->out, "output directory (default results/<scenario stem>)");
+  c->add_option("--restart", o->restart, "continue from the checkpoint in an earlier results.h5");
+  c->add_flag("--quiet", o->quiet, "print nothing on success");
+  c->callback([&action, o]() {
+    action = [o]() {
+      const dem::Scenario s = dem::Scenario::load(o->file);
+      const std::string out = o->out.empty() ? (std::filesystem::path("results") / std::filesystem::path(o->file).stem()).string() : o->out;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto progress = [&](double t, double end, std::uint64_t steps, std::size_t n, std::size_t contacts) {
+        if (o->quiet) return;
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = steps / std::max(wall, 1e-9);
+        const double eta = rate > 0 ? (end - t) / s.time_step / rate : 0.0;
+        std::cerr << fmt::format("\r  dem: t = {:.4f} of {:.4f} s, {} particles, {} contacts, {:.3g} steps/s, ETA {:.1f} s   ", t, end,
+                                 n, contacts, rate, eta)
+                  << std::flush;
+      };
+      const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart);
+      if (!o->quiet) {
+        std::cerr << "\n";
+        for (const auto& w : r.warnings) std::cout << "warning: " << w << "\n";
+        std::cout << fmt::format("{}: {} steps in {:.2f} s ({:.3g} particle-steps/s), {} particles, {} snapshots\n", s.name, r.steps,
+                                 r.wall_seconds, r.steps * static_cast<double>(r.particles) / std::max(r.wall_seconds, 1e-9),
+                                 r.particles, r.snapshots);
+        const auto& e = r.energies;
+        std::cout << fmt::format("  energy [J]: kinetic {:.4g}, rotational {:.4g}, potential {:.4g}, elastic {:.4g}, dissipated "
+                                 "{:.4g}, wall work {:.4g}\n",
+                                 e.kinetic, e.rotational, e.potential, e.elastic, e.dissipated, e.wall_work);
+        std::cout << fmt::format("  largest compressive force on a particle: {:.4g} N\n", r.max_compressive_force);
+        for (const auto& [name, p] : r.psd) {
+          std::cout << fmt::format("  psd '{}': {} particles, {:.4g} kg; mass % by name / 1D / 2D passing per class:\n", name, p.count,
+                                   p.mass);
+          for (std::size_t k = 0; k < p.by_name.size(); ++k)
+            if (p.mass > 0)
+              std::cout << fmt::format("    class {}: {:6.2f} {:6.2f} {:6.2f}\n", k, 100 * p.by_name[k] / p.mass, 100 * p.by_1d[k] / p.mass,
+                                       100 * p.by_2d[k] / p.mass);
+        }
+        std::cout << "Results written to " << out << "/ (results.h5" << (s.vtk ? ", run.pvd for ParaView" : "") << ")\n";
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace st::app

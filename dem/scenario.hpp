@@ -1,0 +1,92 @@
+#pragma once
+/// DEM scenario files (`sintertwin dem SCENARIO.yaml`): materials and their pairs, the contact model,
+/// particle templates with registered shape generators, walls with registered builders and motions,
+/// registered particle factories, sensors, duration, time step and output. Errors name
+/// file:line:column, the key path, what was expected and what was found (the flowsheet's readers).
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/registry.hpp"
+#include "dem/system.hpp"
+
+namespace st::dem {
+
+/// Places particles into a system (lattice, random box fill, ...), drawing from `rng`.
+class Factory {
+ public:
+  virtual ~Factory() = default;
+  virtual void place(System& system, std::mt19937& rng) const = 0;
+};
+
+/// A PSD sensor: the particles inside a box sorted into size classes by template name (the leading
+/// number, section 10.6), by 1D passing (the smallest dimension, as the vibrating sorter) and by 2D
+/// passing (the middle dimension, as a square-mesh sieve).
+struct PsdBox {
+  std::string name;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  ///< [m]
+  std::vector<double> edges;                  ///< class upper edges, ascending [m]
+};
+
+/// PSD of the particles in a box: mass per class (same edges as the sensor, plus one class above the last).
+struct PsdResult {
+  std::vector<double> by_name, by_1d, by_2d;  ///< [kg]
+  double mass = 0.0;                          ///< [kg]
+  std::size_t count = 0;
+};
+PsdResult measure_psd(const System& system, const PsdBox& box);
+/// Dimensions of particle i along its principal axes, ascending [m].
+Vec3 principal_dimensions(const System& system, std::size_t i);
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  double duration = 0.0;          ///< [s]
+  double time_step = 0.0;         ///< [s]
+  double max_speed = 10.0;        ///< impact speed for the time-step check [m/s]
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  std::uint32_t seed = 1;
+  double output_interval = 0.0;   ///< [s]
+  bool vtk = true;
+  double max_overlap_fraction = 0.5;
+  MaterialTable materials;
+  ContactModel model;
+  std::vector<ParticleTemplate> templates;
+  std::vector<Wall> walls;
+  std::vector<std::shared_ptr<const Factory>> factories;
+  std::vector<PsdBox> psd_boxes;
+
+  static Scenario load(const std::string& path);
+  static Scenario from_node(const core::ConfigNode& root);
+  /// The system at t = 0: walls, templates, and the factories' particles (seeded).
+  System build() const;
+  int template_index(const std::string& name) const;  ///< -1 if unknown
+
+  static const core::Schema& schema();
+  /// Every sub-schema (for `sintertwin schema dem`).
+  static void print_schemas(std::ostream& out);
+};
+
+/// Progress of a run: simulated time, end, steps, particles, contacts.
+using DemProgress = std::function<void(double t, double end, std::uint64_t steps, std::size_t particles, std::size_t contacts)>;
+
+struct DemRunSummary {
+  std::uint64_t steps = 0;
+  double wall_seconds = 0.0;
+  std::size_t particles = 0, snapshots = 0;
+  Energies energies;
+  double max_compressive_force = 0.0;  ///< over the run [N]
+  std::vector<std::string> warnings;
+  std::vector<std::pair<std::string, PsdResult>> psd;
+};
+
+/// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, final
+/// checkpoint), and for ParaView particles_NNNN.vtk, shapes_NNNN.vtk, walls_NNNN.vtk and run.pvd.
+/// `restart`: an earlier results.h5 whose checkpoint the run continues from.
+DemRunSummary run_scenario(const Scenario& s, const std::string& out_dir, const DemProgress& progress,
+                           const std::string& restart = "");
+
+}  // namespace st::dem
