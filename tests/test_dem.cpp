@@ -489,6 +489,7 @@ TEST(Pile, SettlesOnTheBeltWithoutExploding) {
 
 #include "core/config.hpp"
 #include "dem/scenario.hpp"
+#include "test_util.hpp"
 
 namespace {
 
@@ -496,26 +497,7 @@ std::string source(const std::string& rel) { return std::string(SINTERTWIN_SOURC
 
 // One driver over tests/data/dem/bad_*.yaml: the first line says "# expect: LINE:COL substring".
 TEST(Scenario, MalformedFilesGiveLocatedErrors) {
-  std::size_t cases = 0;
-  for (const auto& e : std::filesystem::directory_iterator(source("tests/data/dem"))) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("bad_", 0) != 0) continue;
-    std::ifstream in(e.path());
-    std::string first;
-    std::getline(in, first);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(first, m, std::regex("# expect: (\\d+):(\\d+) (.*)"))) << name;
-    ++cases;
-    try {
-      Scenario::load(e.path().string());
-      ADD_FAILURE() << name << " loaded without error";
-    } catch (const st::core::ConfigError& err) {
-      EXPECT_EQ(err.where().line, std::stoi(m[1])) << name << ": " << err.what();
-      EXPECT_EQ(err.where().column, std::stoi(m[2])) << name << ": " << err.what();
-      EXPECT_NE(std::string(err.what()).find(m[3].str()), std::string::npos) << name << ": " << err.what();
-      EXPECT_NE(std::string(err.what()).find(name), std::string::npos) << err.what();
-    }
-  }
+  const std::size_t cases = st::test::check_malformed_files(source("tests/data/dem"), [](const std::string& f) { Scenario::load(f); });
   EXPECT_GE(cases, 9u);
 }
 

@@ -218,25 +218,7 @@ TEST(Flowsheet, WritesOutputsAtomically) {
 
 // One driver over tests/data/bad_*.yaml: the first line says "# expect: LINE:COL substring".
 TEST(Flowsheet, MalformedFilesGiveLocatedErrors) {
-  std::size_t cases = 0;
-  for (const auto& e : fs::directory_iterator(test::source_path("tests/data"))) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("bad_", 0) != 0 || e.path().extension() != ".yaml") continue;
-    std::ifstream in(e.path());
-    std::string first;
-    std::getline(in, first);
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(first, m, std::regex("# expect: (\\d+):(\\d+) (.*)"))) << name;
-    ++cases;
-    try {
-      plant::Flowsheet::load(e.path().string());
-      ADD_FAILURE() << name << " loaded without error";
-    } catch (const core::ConfigError& err) {
-      EXPECT_EQ(err.where().line, std::stoi(m[1])) << name << ": " << err.what();
-      EXPECT_EQ(err.where().column, std::stoi(m[2])) << name << ": " << err.what();
-      EXPECT_NE(std::string(err.what()).find(m[3].str()), std::string::npos) << name << ": " << err.what();
-      EXPECT_NE(std::string(err.what()).find(name), std::string::npos) << err.what();
-    }
-  }
+  const std::size_t cases = test::check_malformed_files(test::source_path("tests/data"),
+                                                        [](const std::string& f) { plant::Flowsheet::load(f); });
   EXPECT_GE(cases, 8u);
 }

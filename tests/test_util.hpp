@@ -1,6 +1,10 @@
 #pragma once
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <regex>
 #include <string>
 
 #include "core/config.hpp"
@@ -29,6 +33,34 @@ inline pbm::Material material(const std::string& function = "", const std::strin
                         : function;
   y += continuous;
   return pbm::Material::from_node(core::load_yaml_string(y, "test-material.yaml"));
+}
+
+/// One driver over `dir`/bad_*.yaml: each file's first line says "# expect: LINE:COL substring"; `load`
+/// must throw a core::ConfigError at that line and column whose message holds the substring and the
+/// file name. Returns the number of cases.
+inline std::size_t check_malformed_files(const std::string& dir, const std::function<void(const std::string&)>& load) {
+  std::size_t cases = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("bad_", 0) != 0 || e.path().extension() != ".yaml") continue;
+    std::ifstream in(e.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(first, m, std::regex("# expect: (\\d+):(\\d+) (.*)"))) << name;
+    if (m.size() < 4) continue;
+    ++cases;
+    try {
+      load(e.path().string());
+      ADD_FAILURE() << name << " loaded without error";
+    } catch (const core::ConfigError& err) {
+      EXPECT_EQ(err.where().line, std::stoi(m[1])) << name << ": " << err.what();
+      EXPECT_EQ(err.where().column, std::stoi(m[2])) << name << ": " << err.what();
+      EXPECT_NE(std::string(err.what()).find(m[3].str()), std::string::npos) << name << ": " << err.what();
+      EXPECT_NE(std::string(err.what()).find(name), std::string::npos) << err.what();
+    }
+  }
+  return cases;
 }
 
 }  // namespace st::test
