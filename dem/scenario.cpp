@@ -13,6 +13,8 @@
 #include "core/hdf5.hpp"
 #include "core/schema.hpp"
 
+#include <omp.h>
+
 namespace st::dem {
 
 namespace {
@@ -411,6 +413,7 @@ const core::Schema& Scenario::schema() {
           .number_list("gravity", "acceleration", "m/s2", false, -inf, inf, "gravity (default [0, 0, -9.81])")
           .integer("seed", 1, 0, 4294967295L, "seed of the mt19937 stream of the factories")
           .number("max_overlap_fraction", "fraction", "", 0.5, 1e-6, 10.0, "guard: overlap / contact radius")
+          .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; results do not depend on it)")
           .node("contact_model", false, "contact model parts")
           .node("materials", true, "list of materials")
           .node("interactions", true, "list of material pairs")
@@ -457,6 +460,7 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   s.gravity = vec3(p, "gravity", Vec3(0, 0, -9.81));
   s.seed = static_cast<std::uint32_t>(p.integer("seed"));
   s.max_overlap_fraction = p.number("max_overlap_fraction");
+  s.threads = static_cast<int>(p.integer("threads"));
   // contact model
   {
     const core::Params c = core::read_params(p.node("contact_model"), contact_schema());
@@ -590,6 +594,7 @@ System Scenario::build() const {
   for (const auto& w : walls) sys.add_wall(w);
   sys.set_gravity(gravity);
   sys.set_max_overlap_fraction(max_overlap_fraction);
+  sys.set_threads(threads > 0 ? threads : omp_get_max_threads());
   sys.set_time_step(time_step, max_speed);
   std::mt19937 rng(seed);
   for (const auto& f : factories) f->place(sys, rng);

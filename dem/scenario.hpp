@@ -52,6 +52,7 @@ struct Scenario {
   double output_interval = 0.0;   ///< [s]
   bool vtk = true;
   double max_overlap_fraction = 0.5;
+  int threads = 0;                ///< OpenMP threads of the narrow phase (0: all available)
   MaterialTable materials;
   ContactModel model;
   std::vector<ParticleTemplate> templates;

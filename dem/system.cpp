@@ -367,6 +367,7 @@ void System::compute_forces() {
   // world vertices and face normals of the polyhedra, once per step
   m_world_v.resize(n);
   m_world_n.resize(n);
+#pragma omp parallel for schedule(static) num_threads(m_threads)
   for (std::size_t i = 0; i < n; ++i) {
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
     if (!poly) continue;
@@ -376,9 +377,15 @@ void System::compute_forces() {
     for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
     for (std::size_t k = 0; k < poly->face_normals().size(); ++k) m_world_n[i][k] = r * poly->face_normals()[k];
   }
-  for (const auto& [a, b] : m_pairs) {
-    // key order by id so that the history's sign convention is fixed
-    const bool swap = m_id[b] < m_id[a];
+  // narrow phase in parallel (pure functions of the poses), then the forces in the fixed pair order:
+  // the sums are the same for any number of threads, so a run is repeatable
+  const std::size_t np = m_pairs.size();
+  m_pair_hit.resize(np);
+  m_pair_cp.resize(np);
+#pragma omp parallel for schedule(dynamic, 64) num_threads(m_threads)
+  for (std::size_t k = 0; k < np; ++k) {
+    const auto [a, b] = m_pairs[k];
+    const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
     const Shape& si = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape;
     const Shape& sj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape;
@@ -395,14 +402,25 @@ void System::compute_forces() {
       touch = polyhedron_polyhedron(m_world_v[i], si.polyhedron->mesh(), m_world_n[i], m_world_v[j], sj.polyhedron->mesh(),
                                     m_world_n[j], cp);
     }
-    if (touch) apply_contact(i, static_cast<long>(j), -1, cp, 0);
+    m_pair_hit[k] = touch ? 1 : 0;
+    m_pair_cp[k] = cp;
   }
-  std::vector<ContactPoint> cps;
-  for (std::size_t w = 0; w < m_walls.size(); ++w) {
-    const Wall& wall = m_walls[w];
-    for (std::size_t i = 0; i < n; ++i) {
-      const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-      const double rb = t.shape.bounding_radius();
+  for (std::size_t k = 0; k < np; ++k) {
+    if (!m_pair_hit[k]) continue;
+    const auto [a, b] = m_pairs[k];
+    const bool swap = m_id[b] < m_id[a];
+    apply_contact(swap ? b : a, static_cast<long>(swap ? a : b), -1, m_pair_cp[k], 0);
+  }
+  // walls: per particle in parallel, applied in particle order
+  m_wall_cp.resize(n * m_walls.size());
+  const std::size_t nw = m_walls.size();
+#pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    const double rb = t.shape.bounding_radius();
+    for (std::size_t w = 0; w < nw; ++w) {
+      const Wall& wall = m_walls[w];
+      std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
       cps.clear();
       if (wall.is_plane) {
         const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
@@ -421,10 +439,14 @@ void System::compute_forces() {
       } else {
         polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
       }
+    }
+  }
+  for (std::size_t w = 0; w < nw; ++w)
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
       for (std::size_t k = 0; k < cps.size(); ++k)
         apply_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(cps.size() == 1 ? 0 : cps[k].feature));
     }
-  }
   for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
 }
 

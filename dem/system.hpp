@@ -10,6 +10,7 @@
 /// Energy bookkeeping: kinetic (translation and rotation), gravitational, elastic (normal and tangential
 /// springs of the current contacts), dissipated (damping, sliding, rolling friction) and the work done
 /// by moving walls; kinetic + potential + elastic + dissipated - wall work stays constant.
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -142,6 +143,9 @@ class System {
   double time_step() const { return m_dt; }
   double time() const { return m_time; }
   std::uint64_t steps() const { return m_step; }
+  /// OpenMP threads of the narrow phase (results do not depend on the number).
+  void set_threads(int n) { m_threads = std::max(1, n); }
+  int threads() const { return m_threads; }
   /// Guard: overlap above this fraction of the smaller contact radius stops the run [-].
   void set_max_overlap_fraction(double f) { m_max_overlap = f; }
 
@@ -212,6 +216,10 @@ class System {
   std::vector<Quat> m_q;
   std::vector<double> m_cf;
   std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
+  std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
+  std::vector<ContactPoint> m_pair_cp;
+  std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
+  int m_threads = 1;
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;

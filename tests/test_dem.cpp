@@ -527,3 +527,19 @@ TEST(Scenario, ImpactExampleRunsAndRestartsExactly) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
+  System one = pile(18), two = pile(18);
+  one.set_threads(1);
+  two.set_threads(2);
+  one.run(15000);
+  two.run(15000);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one.position(i), two.position(i)) << i;
+    EXPECT_EQ(one.angular_momentum(i), two.angular_momentum(i)) << i;
+  }
+}
+
+}  // namespace
