@@ -47,6 +47,11 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
                                  "{:.4g}, wall work {:.4g}\n",
                                  e.kinetic, e.rotational, e.potential, e.elastic, e.dissipated, e.wall_work);
         std::cout << fmt::format("  largest compressive force on a particle: {:.4g} N\n", r.max_compressive_force);
+        double fed = 0.0, out_mass = 0.0;
+        for (double m : r.fed_mass) fed += m;
+        for (double m : r.outflow_mass) out_mass += m;
+        if (fed > 0.0 || out_mass > 0.0)
+          std::cout << fmt::format("  fed {:.4g} kg during the run, {:.4g} kg left the domain\n", fed, out_mass);
         for (const auto& [name, p] : r.psd) {
           std::cout << fmt::format("  psd '{}': {} particles, {:.4g} kg; mass % by name / 1D / 2D passing per class:\n", name, p.count,
                                    p.mass);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/hdf5.hpp"
@@ -176,11 +177,37 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
       pvd.emplace_back(sys.time(), wf);
     }
   };
+  // continuous factories: their own stream (seed + 1) and mass balances, restored on restart
+  std::mt19937 feed_rng(sc.seed + 1);
+  std::vector<double> owed(sc.factories.size(), 0.0);
+  sum.fed_mass.assign(sc.templates.size(), 0.0);
+  sum.outflow_mass.assign(sc.templates.size(), 0.0);
+  if (!restart.empty()) {
+    core::Hdf5Reader in(restart);
+    if (in.exists("/checkpoint/feed_rng")) {
+      std::istringstream ss(in.strings("/checkpoint/feed_rng").at(0));
+      ss >> feed_rng;
+      owed = in.doubles("/checkpoint/feed_owed");
+      owed.resize(sc.factories.size(), 0.0);
+    }
+  }
   const auto w0 = std::chrono::steady_clock::now();
   auto last_report = w0;
   record(true);
   for (std::uint64_t k = first; k < last; ++k) {
+    const std::size_t before = sys.size();
+    for (std::size_t f = 0; f < sc.factories.size(); ++f) sc.factories[f]->feed(sys, feed_rng, sc.time_step, owed[f]);
+    for (std::size_t i = before; i < sys.size(); ++i)
+      sum.fed_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
     sys.step();
+    if (sc.has_domain)
+      for (std::size_t i = sys.size(); i-- > 0;) {
+        const Vec3& x = sys.position(i);
+        if ((x - sc.domain_lo).minCoeff() < 0.0 || (sc.domain_hi - x).minCoeff() < 0.0) {
+          sum.outflow_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
+          sys.remove_particle(sys.id(i));
+        }
+      }
     for (std::size_t i = 0; i < sys.size(); ++i) sum.max_compressive_force = std::max(sum.max_compressive_force, sys.compressive_force(i));
     const bool snap = (sys.steps() - first) % every == 0 || sys.steps() == last;
     if (snap || (sys.steps() - first) % std::max<std::uint64_t>(1, every / 10) == 0) record(snap);
@@ -252,6 +279,15 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
     h5.write(g + "/by_2d_passing", b2, {t.size(), nc}, "kg");
   }
   sys.save_state(h5, "/checkpoint");
+  {
+    std::ostringstream ss;
+    ss << feed_rng;
+    h5.write_strings("/checkpoint/feed_rng", {ss.str()});
+    h5.write("/checkpoint/feed_owed", owed, {owed.size()}, "kg");
+    h5.group("/outflow");
+    h5.write("/outflow/mass_by_template", sum.outflow_mass, {sum.outflow_mass.size()}, "kg (deleted outside the domain)");
+    h5.write("/outflow/fed_by_template", sum.fed_mass, {sum.fed_mass.size()}, "kg (inserted after t = 0)");
+  }
   h5.attribute("/", "scenario", sc.name);
   h5.commit();
   if (sc.vtk)

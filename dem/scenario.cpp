@@ -205,6 +205,93 @@ const WallRegistry& wall_types() {
               }
               return std::make_unique<FixedWall>(System::mesh_wall("", 0, m));
             });
+    reg.add("trough_belt",
+            core::Schema("trough_belt", "a three-roll troughed belt along x: flat middle and two inclined wings, facing up")
+                .number_list("start", "length", "m", false, -inf, inf, "centre of the belt's tail end")
+                .number("length", "length", "m", std::nullopt, 1e-3, 1e5, "belt length along +x")
+                .number("width", "length", "mm", std::nullopt, 1.0, 1e5, "belt width (flat)")
+                .number("trough_angle", "angle", "deg", 30.0, 0.0, 60.0, "wing inclination")
+                .number("middle_share", "fraction", "", 0.38, 0.05, 1.0, "share of the width lying flat"),
+            [](const core::Params& p, const core::ConfigNode&, const std::string&) {
+              const Vec3 c = vec3(p, "start");
+              const double l = p.number("length"), w = p.number("width"), a = p.number("trough_angle");
+              const double m = 0.5 * w * p.number("middle_share"), wing = 0.5 * w - m;
+              const double dy = wing * std::cos(a), dz = wing * std::sin(a);
+              TriMesh mesh;
+              auto at = [&](double x, double y, double z) -> Vec3 { return c + Vec3(x, y, z); };
+              append(mesh, quad(at(0, -m, 0), at(l, -m, 0), at(l, m, 0), at(0, m, 0)));
+              append(mesh, quad(at(0, -m - dy, dz), at(l, -m - dy, dz), at(l, -m, 0), at(0, -m, 0)));
+              append(mesh, quad(at(0, m, 0), at(l, m, 0), at(l, m + dy, dz), at(0, m + dy, dz)));
+              return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
+            });
+    reg.add("chute_baffle",
+            core::Schema("chute_baffle", "a transfer chute: a vertical baffle plate facing -x and a chute plate below it "
+                                         "sloping down towards -x (Figure 7.3b)")
+                .number_list("baffle_bottom", "length", "m", false, -inf, inf, "centre of the baffle's lower edge")
+                .number("width", "length", "mm", std::nullopt, 1.0, 1e5, "width along y")
+                .number("baffle_height", "length", "mm", std::nullopt, 1.0, 1e5, "baffle height")
+                .number("chute_length", "length", "mm", std::nullopt, 1.0, 1e5, "chute plate length")
+                .number("chute_angle", "angle", "deg", 45.0, 0.0, 89.0, "chute inclination below horizontal"),
+            [](const core::Params& p, const core::ConfigNode&, const std::string&) {
+              const Vec3 b = vec3(p, "baffle_bottom");
+              const double w = 0.5 * p.number("width"), h = p.number("baffle_height"), l = p.number("chute_length"),
+                           a = p.number("chute_angle");
+              TriMesh mesh;
+              append(mesh, quad(b + Vec3(0, -w, 0), b + Vec3(0, -w, h), b + Vec3(0, w, h), b + Vec3(0, w, 0)));  // faces -x
+              const Vec3 e = b + Vec3(-l * std::cos(a), 0, -l * std::sin(a));
+              append(mesh, quad(e + Vec3(0, -w, 0), b + Vec3(0, -w, 0), b + Vec3(0, w, 0), e + Vec3(0, w, 0)));  // faces up
+              return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
+            });
+    reg.add("blades",
+            core::Schema("blades", "a cross-flow turbine rotor about the y axis: curved blades between two radii (chapter 12)")
+                .number_list("centre", "length", "m", false, -inf, inf, "centre of the rotor axis (axis along y)")
+                .integer("count", 8, 1, 256, "number of blades")
+                .number("inner_diameter", "length", "mm", std::nullopt, 1.0, 1e5, "inner blade diameter")
+                .number("outer_diameter", "length", "mm", std::nullopt, 1.0, 1e5, "outer blade diameter")
+                .number("width", "length", "mm", std::nullopt, 1.0, 1e5, "rotor width along y")
+                .number("curvature", "angle", "deg", 30.0, -90.0, 90.0, "angle the blade turns from inner to outer edge")
+                .integer("segments", 4, 1, 64, "flat segments per blade"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
+              const Vec3 c = vec3(p, "centre");
+              const double ri = 0.5 * p.number("inner_diameter"), ro = 0.5 * p.number("outer_diameter"), w = 0.5 * p.number("width");
+              if (!(ro > ri)) n.fail("outer_diameter above inner_diameter");
+              const int nb = static_cast<int>(p.integer("count")), ns = static_cast<int>(p.integer("segments"));
+              const double turn = p.number("curvature");
+              TriMesh mesh;
+              for (int b = 0; b < nb; ++b)
+                for (int k = 0; k < ns; ++k) {
+                  auto pt = [&](int j, double y) -> Vec3 {
+                    const double f = static_cast<double>(j) / ns, r = ri + f * (ro - ri), phi = 2 * M_PI * b / nb + f * turn;
+                    return c + Vec3(r * std::cos(phi), y, r * std::sin(phi));
+                  };
+                  // both faces of the blade (particles hit either side)
+                  append(mesh, quad(pt(k, -w), pt(k + 1, -w), pt(k + 1, w), pt(k, w)));
+                  append(mesh, quad(pt(k, w), pt(k + 1, w), pt(k + 1, -w), pt(k, -w)));
+                }
+              return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
+            });
+    reg.add("quads",
+            core::Schema("quads", "any wall from quadrilaterals, each four corners counter-clockwise seen from the particles")
+                .node("quads", true, "list of [[x,y,z], [x,y,z], [x,y,z], [x,y,z]] in m"),
+            [](const core::Params& p, const core::ConfigNode&, const std::string&) {
+              TriMesh mesh;
+              const core::ConfigNode list = p.node("quads");
+              list.require_list("a list of quadrilaterals");
+              for (const auto& q : list.elements()) {
+                q.require_list("four corners");
+                if (q.size() != 4) q.fail("four corners", fmt::format("{}", q.size()));
+                Vec3 c[4];
+                for (std::size_t k = 0; k < 4; ++k) {
+                  const core::ConfigNode e = q.at(k);
+                  e.require_list("[x, y, z]");
+                  if (e.size() != 3) e.fail("three coordinates");
+                  c[k] = Vec3(core::read_quantity(e.at(0), "length", "m"), core::read_quantity(e.at(1), "length", "m"),
+                              core::read_quantity(e.at(2), "length", "m"));
+                }
+                append(mesh, quad(c[0], c[1], c[2], c[3]));
+              }
+              return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
+            });
     reg.add("stl",
             core::Schema("stl", "a triangle mesh from an STL file; triangles face the particles")
                 .text("file", std::nullopt, "STL file (path relative to the scenario)")
@@ -229,12 +316,16 @@ const WallRegistry& wall_types() {
 const core::Schema& motion_schema() {
   static const core::Schema s =
       core::Schema("motion", "how a wall moves")
-          .choice("type", {"fixed", "conveyor", "translation", "rotation"}, "fixed",
-                  "conveyor: the surface moves, the mesh stays (section 10.5)")
+          .choice("type", {"fixed", "conveyor", "translation", "rotation", "oscillation", "path"}, "fixed",
+                  "conveyor: the surface moves, the mesh stays (section 10.5); path: cleats on a chain loop")
           .number_list("velocity", "speed", "m/s", false, -inf, inf, "conveyor surface or translation velocity")
           .number_list("axis_point", "length", "m", false, -inf, inf, "a point of the rotation axis")
           .number_list("axis", "dimensionless", "", false, -inf, inf, "rotation axis (default +z)")
-          .number("speed", "rotational_speed", "rpm", 0.0, -1e6, 1e6, "rotation speed (turbine)");
+          .number("speed", "rotational_speed", "rpm", 0.0, -1e6, 1e6, "rotation speed (turbine)")
+          .number_list("amplitude", "length", "m", false, -inf, inf, "oscillation: displacement amplitude [x, y, z]")
+          .number("frequency", "rotational_speed", "Hz", 0.0, 0.0, 1e6, "oscillation frequency (Hz = cycles per second)")
+          .node("waypoints", false, "path: list of offsets [x, y, z] in m from the start pose, a closed loop")
+          .number("path_speed", "speed", "m/s", 0.0, -1e4, 1e4, "path: speed along the loop");
   return s;
 }
 
@@ -303,6 +394,46 @@ class BoxFill final : public Factory {
   core::ConfigNode m_where;
 };
 
+/// Feeds particles at a mass flow with a PSD given as mass fractions per template: the next template is
+/// drawn with probability proportional to fraction / particle mass (so masses follow the PSD), and
+/// inserted at a random free place of the inlet box when the mass owed covers it.
+class MassFlowFeed final : public Factory {
+ public:
+  MassFlowFeed(std::vector<int> tmpl, std::vector<double> fraction, double rate, Vec3 lo, Vec3 hi, Vec3 velocity, bool random)
+      : m_tmpl(std::move(tmpl)), m_fraction(std::move(fraction)), m_rate(rate), m_lo(lo), m_hi(hi), m_velocity(velocity),
+        m_random(random) {}
+  void feed(System& sys, std::mt19937& rng, double dt, double& owed) const override {
+    owed += m_rate * dt;
+    for (int guard = 0; guard < 1000; ++guard) {
+      // the template of the next particle, drawn deterministically from the stream
+      std::vector<double> w;
+      for (std::size_t k = 0; k < m_tmpl.size(); ++k) w.push_back(m_fraction[k] / sys.particle_template(m_tmpl[k]).mass);
+      std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
+      std::mt19937 probe = rng;  // look ahead without consuming: draw only if it can be inserted
+      const std::size_t k = pick(probe);
+      const ParticleTemplate& t = sys.particle_template(m_tmpl[k]);
+      if (owed < t.mass) return;
+      const double r = t.shape.bounding_radius();
+      std::uniform_real_distribution<double> ux(m_lo.x() + r, std::max(m_lo.x() + r, m_hi.x() - r)),
+          uy(m_lo.y() + r, std::max(m_lo.y() + r, m_hi.y() - r)), uz(m_lo.z() + r, std::max(m_lo.z() + r, m_hi.z() - r));
+      const Vec3 x(ux(probe), uy(probe), uz(probe));
+      for (std::size_t i = 0; i < sys.size(); ++i)
+        if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius())
+          return;  // the inlet is occupied: try again next step (the stream is not advanced)
+      rng = probe;
+      sys.add_particle(m_tmpl[k], x, m_velocity, m_random ? random_orientation(rng) : Quat::Identity());
+      owed -= t.mass;
+    }
+  }
+
+ private:
+  std::vector<int> m_tmpl;
+  std::vector<double> m_fraction;
+  double m_rate;
+  Vec3 m_lo, m_hi, m_velocity;
+  bool m_random;
+};
+
 using FactoryRegistry = core::Registry<Factory, const Scenario&>;
 const FactoryRegistry& factory_types() {
   static const FactoryRegistry r = [] {
@@ -343,6 +474,33 @@ const FactoryRegistry& factory_types() {
             [tmpl](const core::Params& p, const core::ConfigNode& n, const Scenario& s) {
               return std::make_unique<BoxFill>(tmpl(p, s), p.integer("count"), vec3(p, "min"), vec3(p, "max"), vec3(p, "velocity"),
                                                p.flag("random_orientation"), n);
+            });
+    reg.add("mass_flow",
+            core::Schema("mass_flow", "feeds particles continuously at a mass flow with a PSD (a belt's load)")
+                .number("rate", "mass_flow", "t/h", std::nullopt, 0.0, 1e6, "mass flow")
+                .node("psd", true, "map template -> mass fraction (normalised)")
+                .number_list("min", "length", "m", true, -inf, inf, "inlet box, lower corner")
+                .number_list("max", "length", "m", true, -inf, inf, "inlet box, upper corner")
+                .number_list("velocity", "speed", "m/s", false, -inf, inf, "velocity of inserted particles")
+                .flag("random_orientation", true, "seeded random orientations"),
+            [](const core::Params& p, const core::ConfigNode&, const Scenario& s) {
+              std::vector<int> tm;
+              std::vector<double> fr;
+              const core::ConfigNode psd = p.node("psd");
+              psd.require_map("a map template -> mass fraction");
+              for (const auto& [k, v] : psd.entries()) {
+                const int t = s.template_index(k.scalar());
+                if (t < 0) k.fail("a template defined under 'templates'", fmt::format("'{}'", k.scalar()));
+                tm.push_back(t);
+                fr.push_back(core::read_quantity(v, "fraction", ""));
+                if (!(fr.back() >= 0.0)) v.fail("a mass fraction >= 0");
+              }
+              double sum = 0.0;
+              for (double f : fr) sum += f;
+              if (!(sum > 0.0)) psd.fail("at least one positive mass fraction");
+              for (double& f : fr) f /= sum;
+              return std::make_unique<MassFlowFeed>(tm, fr, p.number("rate"), vec3(p, "min"), vec3(p, "max"), vec3(p, "velocity"),
+                                                    p.flag("random_orientation"));
             });
     return reg;
   }();
@@ -421,7 +579,8 @@ const core::Schema& Scenario::schema() {
           .node("walls", false, "list of walls")
           .node("factories", false, "list of particle factories")
           .node("sensors", false, "list of sensors (psd_box)")
-          .node("output", false, "output interval and formats");
+          .node("output", false, "output interval and formats")
+          .node("domain", false, "{min, max}: particles leaving this box are deleted (and counted as outflow)");
   return s;
 }
 
@@ -524,10 +683,26 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
       wall.material = material(w.child("material"));
       const core::Params mp = core::read_params(w.child("motion"), motion_schema());
       const std::string type = mp.text("type");
-      wall.motion.kind = type == "conveyor" ? WallMotion::Kind::conveyor
+      wall.motion.kind = type == "conveyor"      ? WallMotion::Kind::conveyor
                          : type == "translation" ? WallMotion::Kind::translation
-                         : type == "rotation" ? WallMotion::Kind::rotation
-                                              : WallMotion::Kind::fixed;
+                         : type == "rotation"    ? WallMotion::Kind::rotation
+                         : type == "oscillation" ? WallMotion::Kind::oscillation
+                         : type == "path"        ? WallMotion::Kind::path
+                                                 : WallMotion::Kind::fixed;
+      wall.motion.amplitude = vec3(mp, "amplitude");
+      wall.motion.speed = mp.number("path_speed");
+      if (type == "oscillation") wall.motion.omega = mp.number("frequency");  // Hz read as 2 pi rad/s
+      if (mp.given("waypoints")) {
+        const core::ConfigNode wp = mp.node("waypoints");
+        wp.require_list("a list of [x, y, z] offsets in m");
+        for (const auto& e : wp.elements()) {
+          e.require_list("[x, y, z]");
+          if (e.size() != 3) e.fail("three coordinates");
+          wall.motion.waypoints.emplace_back(core::read_quantity(e.at(0), "length", "m"), core::read_quantity(e.at(1), "length", "m"),
+                                             core::read_quantity(e.at(2), "length", "m"));
+        }
+      }
+      if (type == "path" && wall.motion.waypoints.size() < 2) w.child("motion").fail("at least two waypoints for a path");
       wall.motion.velocity = vec3(mp, "velocity");
       wall.motion.axis_point = vec3(mp, "axis_point");
       wall.motion.axis = vec3(mp, "axis", Vec3::UnitZ()).normalized();
@@ -575,6 +750,16 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
         if (!(b.edges[k] > b.edges[k - 1])) q.node("sizes").fail("strictly increasing sizes");
       s.psd_boxes.push_back(b);
     }
+  }
+  if (p.given("domain")) {
+    static const core::Schema ds = core::Schema("domain", "the simulated region")
+                                       .number_list("min", "length", "m", true, -inf, inf, "lower corner")
+                                       .number_list("max", "length", "m", true, -inf, inf, "upper corner");
+    const core::Params d = core::read_params(p.node("domain"), ds);
+    s.has_domain = true;
+    s.domain_lo = vec3(d, "min");
+    s.domain_hi = vec3(d, "max");
+    if (!((s.domain_hi - s.domain_lo).minCoeff() > 0.0)) p.node("domain").fail("max above min in x, y and z");
   }
   const core::Params o = core::read_params(p.node("output"), output_schema());
   s.output_interval = o.number("interval");

@@ -15,11 +15,16 @@
 
 namespace st::dem {
 
-/// Places particles into a system (lattice, random box fill, ...), drawing from `rng`.
+/// Places particles into a system: once at the start (lattice, random box fill) and/or continuously
+/// during the run (feeding a belt at a mass flow), drawing from seeded streams.
 class Factory {
  public:
   virtual ~Factory() = default;
-  virtual void place(System& system, std::mt19937& rng) const = 0;
+  /// At t = 0.
+  virtual void place(System&, std::mt19937&) const {}
+  /// Every step of length `dt` [s]; `owed` is this factory's running mass balance [kg] (kept by the run
+  /// and the checkpoint).
+  virtual void feed(System&, std::mt19937&, double /*dt*/, double& /*owed*/) const {}
 };
 
 /// A PSD sensor: the particles inside a box sorted into size classes by template name (the leading
@@ -59,6 +64,8 @@ struct Scenario {
   std::vector<Wall> walls;
   std::vector<std::shared_ptr<const Factory>> factories;
   std::vector<PsdBox> psd_boxes;
+  bool has_domain = false;        ///< particles leaving the domain box are deleted (and counted)
+  Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();  ///< [m]
 
   static Scenario load(const std::string& path);
   static Scenario from_node(const core::ConfigNode& root);
@@ -82,6 +89,8 @@ struct DemRunSummary {
   double max_compressive_force = 0.0;  ///< over the run [N]
   std::vector<std::string> warnings;
   std::vector<std::pair<std::string, PsdResult>> psd;
+  std::vector<double> fed_mass;     ///< per template, inserted after t = 0 [kg]
+  std::vector<double> outflow_mass; ///< per template, deleted outside the domain [kg]
 };
 
 /// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, final

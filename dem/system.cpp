@@ -72,11 +72,42 @@ double ParticleTemplate::density_for_mass(const Shape& shape, double mass) { ret
 
 // ------------------------------------------------------------------------------------------ walls
 
+Vec3 WallMotion::offset_at(double t) const {
+  if (kind == Kind::oscillation) return amplitude * std::sin(omega * t);
+  if (kind == Kind::path && waypoints.size() >= 2 && speed != 0.0) {
+    double length = 0.0;
+    for (std::size_t k = 0; k < waypoints.size(); ++k) length += (waypoints[(k + 1) % waypoints.size()] - waypoints[k]).norm();
+    double s = std::fmod(speed * t, length);
+    if (s < 0.0) s += length;
+    for (std::size_t k = 0; k < waypoints.size(); ++k) {
+      const Vec3 a = waypoints[k], b = waypoints[(k + 1) % waypoints.size()];
+      const double l = (b - a).norm();
+      if (s <= l) return l > 0.0 ? Vec3(a + (s / l) * (b - a)) : a;
+      s -= l;
+    }
+    return waypoints.front();
+  }
+  if (kind == Kind::translation) return velocity * t;
+  return Vec3::Zero();
+}
+
+Vec3 WallMotion::velocity_at_time(double t) const {
+  if (kind == Kind::translation) return velocity;
+  if (kind == Kind::oscillation) return amplitude * omega * std::cos(omega * t);
+  if (kind == Kind::path) {
+    const double h = 1e-7;
+    return (offset_at(t + h) - offset_at(t - h)) / (2.0 * h);
+  }
+  return Vec3::Zero();
+}
+
 Vec3 Wall::velocity_at(const Vec3& p) const {
   switch (motion.kind) {
     case WallMotion::Kind::fixed: return Vec3::Zero();
-    case WallMotion::Kind::conveyor:
-    case WallMotion::Kind::translation: return motion.velocity;
+    case WallMotion::Kind::conveyor: return motion.velocity;
+    case WallMotion::Kind::translation:
+    case WallMotion::Kind::oscillation:
+    case WallMotion::Kind::path: return current_velocity;
     case WallMotion::Kind::rotation: return motion.omega * motion.axis.cross(p - motion.axis_point);
   }
   return Vec3::Zero();
@@ -133,7 +164,7 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   m_cf.push_back(0.0);
   m_x_at_build.push_back(x);
   m_pairs_valid = false;
-  m_have_last = false;
+  if (m_step > 0) m_inserted += particle_energy(m_id.size() - 1);
   return id;
 }
 
@@ -141,6 +172,9 @@ bool System::remove_particle(std::uint64_t id) {
   const auto it = m_index.find(id);
   if (it == m_index.end()) return false;
   const std::size_t i = it->second, last = m_id.size() - 1;
+  m_inserted -= particle_energy(i);
+  for (const auto& [k, c] : m_contacts)
+    if (k.a == id || k.b == id) m_inserted -= c.elastic;
   auto move = [&](auto& vec) {
     vec[i] = vec[last];
     vec.pop_back();
@@ -160,7 +194,6 @@ bool System::remove_particle(std::uint64_t id) {
   for (auto c = m_contacts.begin(); c != m_contacts.end();)
     c = (c->first.a == id || c->first.b == id) ? m_contacts.erase(c) : std::next(c);
   m_pairs_valid = false;
-  m_have_last = false;
   return true;
 }
 
@@ -480,8 +513,11 @@ void System::step() {
     rotate(m_q[i], m_l[i], t.inertia, h);
   }
   for (auto& w : m_walls) {
-    if (w.motion.kind == WallMotion::Kind::translation) {
-      const Vec3 dx = h * w.motion.velocity;
+    const auto kind = w.motion.kind;
+    if (kind == WallMotion::Kind::translation || kind == WallMotion::Kind::oscillation || kind == WallMotion::Kind::path) {
+      // move by the exact displacement of the prescribed motion over this step
+      const Vec3 dx = w.motion.offset_at(m_time + h) - w.motion.offset_at(m_time);
+      w.current_velocity = w.motion.velocity_at_time(m_time + h);
       if (w.is_plane) w.plane_offset += w.plane_normal.dot(dx);
       for (Vec3& v : w.mesh.vertices) v += dx;
       w.motion.axis_point += dx;
@@ -533,6 +569,11 @@ void System::check_guards() {
   m_last_total = total;
 }
 
+double System::particle_energy(std::size_t i) const {
+  const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  return 0.5 * t.mass * m_v[i].squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i)) - t.mass * m_gravity.dot(m_x[i]);
+}
+
 Energies System::energies() const {
   Energies e;
   for (std::size_t i = 0; i < m_id.size(); ++i) {
@@ -544,6 +585,7 @@ Energies System::energies() const {
   for (const auto& [k, c] : m_contacts) e.elastic += c.elastic;
   e.dissipated = m_dissipated;
   e.wall_work = m_wall_work;
+  e.inserted = m_inserted;
   return e;
 }
 
@@ -590,8 +632,8 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   for (const Wall& w : m_walls)
     for (const Vec3& v : w.normals) wn.insert(wn.end(), {v.x(), v.y(), v.z()});
   out.write(g + "/wall_normals", wn, {wn.size() / 3, 3});
-  out.write(g + "/clock", {m_time, m_dt, m_skin, m_dissipated, m_wall_work, m_last_total}, {6},
-            "time s, dt s, skin m, dissipated J, wall work J, last guard total J");
+  out.write(g + "/clock", {m_time, m_dt, m_skin, m_dissipated, m_wall_work, m_last_total, m_inserted}, {7},
+            "time s, dt s, skin m, dissipated J, wall work J, last guard total J, inserted J");
   out.write(g + "/counters", std::vector<std::uint64_t>{m_step, m_next_id, m_pairs_valid ? 1u : 0u, m_have_last ? 1u : 0u}, {4});
 }
 
@@ -661,6 +703,7 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_dissipated = clock.at(3);
   m_wall_work = clock.at(4);
   m_last_total = clock.at(5);
+  m_inserted = clock.at(6);
   const std::vector<std::uint64_t> cnt = in.u64(g + "/counters");
   m_step = cnt.at(0);
   m_next_id = cnt.at(1);

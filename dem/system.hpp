@@ -80,12 +80,19 @@ struct ParticleTemplate {
 
 /// How a wall moves.
 struct WallMotion {
-  enum class Kind { fixed, conveyor, translation, rotation };
+  enum class Kind { fixed, conveyor, translation, rotation, oscillation, path };
   Kind kind = Kind::fixed;
   Vec3 velocity = Vec3::Zero();    ///< conveyor surface velocity or translation velocity [m/s]
-  Vec3 axis_point = Vec3::Zero();  ///< rotation axis point [m]
+  Vec3 axis_point = Vec3::Zero();  ///< rotation axis point [m] (moves with translating walls)
   Vec3 axis = Vec3::UnitZ();       ///< rotation axis (unit)
-  double omega = 0.0;              ///< [rad/s]
+  double omega = 0.0;              ///< rotation speed, or angular frequency of an oscillation [rad/s]
+  Vec3 amplitude = Vec3::Zero();   ///< oscillation: displacement a sin(omega t) [m]
+  std::vector<Vec3> waypoints;     ///< path: a closed loop of offsets from the start pose [m] (cleats of a chain)
+  double speed = 0.0;              ///< path: speed along the loop [m/s]
+  /// Offset from the start pose at time t [m] (oscillation and path).
+  Vec3 offset_at(double t) const;
+  /// Translation velocity at time t [m/s] (translation, oscillation, path).
+  Vec3 velocity_at_time(double t) const;
 };
 
 /// A wall: an infinite plane or a triangle mesh, with a material and a motion. Forces and torques the
@@ -102,6 +109,7 @@ struct Wall {
   Vec3 force = Vec3::Zero();          ///< force on the wall this step [N]
   Vec3 torque = Vec3::Zero();         ///< about motion.axis_point [N m]
   double power = 0.0;                 ///< power the wall delivers to particles [W]
+  Vec3 current_velocity = Vec3::Zero();  ///< translation velocity of this step (moving walls) [m/s]
   /// Surface velocity at a world point [m/s].
   Vec3 velocity_at(const Vec3& p) const;
 };
@@ -109,7 +117,8 @@ struct Wall {
 /// Energies of the system [J].
 struct Energies {
   double kinetic = 0.0, rotational = 0.0, potential = 0.0, elastic = 0.0, dissipated = 0.0, wall_work = 0.0;
-  double total() const { return kinetic + rotational + potential + elastic + dissipated - wall_work; }
+  double inserted = 0.0;  ///< energy brought in by particles added after the start, minus that of removed ones
+  double total() const { return kinetic + rotational + potential + elastic + dissipated - wall_work - inserted; }
 };
 
 /// Thrown by the guards: names the particle, the contact and the step.
@@ -229,7 +238,8 @@ class System {
   double m_dt = 1e-5, m_time = 0.0;
   std::uint64_t m_step = 0, m_next_id = 1;
   double m_max_overlap = 0.5;
-  double m_dissipated = 0.0, m_wall_work = 0.0;
+  double m_dissipated = 0.0, m_wall_work = 0.0, m_inserted = 0.0;
+  double particle_energy(std::size_t i) const;
   double m_last_total = 0.0;
   bool m_have_last = false;
 };

@@ -543,3 +543,79 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(WallMotion, OscillationAndPathFollowTheirPrescribedMotion) {
+  WallMotion m;
+  m.kind = WallMotion::Kind::oscillation;
+  m.amplitude = Vec3(0.01, 0, 0);
+  m.omega = 2 * M_PI * 5;
+  EXPECT_NEAR(m.offset_at(0.05).x(), 0.01, 1e-15);  // a quarter period of 5 Hz
+  EXPECT_NEAR(m.offset_at(0.1).x(), 0.0, 1e-15);
+  EXPECT_NEAR(m.offset_at(0.0125).x(), 0.01 * std::sin(M_PI / 8), 1e-15);
+  EXPECT_NEAR(m.velocity_at_time(0.0).x(), 0.01 * 2 * M_PI * 5, 1e-12);
+  WallMotion p;
+  p.kind = WallMotion::Kind::path;
+  p.waypoints = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};  // a 4 m loop
+  p.speed = 2.0;
+  EXPECT_LT((p.offset_at(0.25) - Vec3(0.5, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((p.offset_at(0.75) - Vec3(1, 0.5, 0)).norm(), 1e-12);
+  EXPECT_LT((p.offset_at(2.0 + 0.25) - Vec3(0.5, 0, 0)).norm(), 1e-12);  // periodic
+  EXPECT_LT((p.velocity_at_time(0.6) - Vec3(0, 2, 0)).norm(), 1e-6);
+}
+
+TEST(Turbine, WallPowerEqualsMinusTorqueTimesSpeed) {
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("25_sinter", s.sinter, sphere(0.025), 0.0, sys.materials()));
+  // a 4-blade rotor about y at 30 rpm, spheres falling into it
+  TriMesh rotor;
+  for (int b = 0; b < 4; ++b) {
+    const double phi = M_PI / 2 * b;
+    const Vec3 d(std::cos(phi), 0, std::sin(phi));
+    TriMesh q;
+    q.vertices = {0.05 * d + Vec3(0, -0.1, 0), 0.25 * d + Vec3(0, -0.1, 0), 0.25 * d + Vec3(0, 0.1, 0), 0.05 * d + Vec3(0, 0.1, 0)};
+    q.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 2, 1}, {0, 3, 2}};  // both faces
+    const int off = static_cast<int>(rotor.vertices.size());
+    rotor.vertices.insert(rotor.vertices.end(), q.vertices.begin(), q.vertices.end());
+    for (auto tr : q.triangles) rotor.triangles.push_back({tr[0] + off, tr[1] + off, tr[2] + off});
+  }
+  Wall w = System::mesh_wall("rotor", s.steel, rotor);
+  w.motion.kind = WallMotion::Kind::rotation;
+  w.motion.axis = Vec3::UnitY();
+  w.motion.omega = 30 * 2 * M_PI / 60;
+  sys.add_wall(w);
+  sys.set_time_step(1e-5);
+  for (int k = 0; k < 6; ++k) sys.add_particle(t, Vec3(0.08 + 0.03 * k, 0.02 * (k % 3) - 0.02, 0.06));
+  double worst = 0.0, max_power = 0.0;
+  for (int k = 0; k < 30000; ++k) {
+    sys.step();
+    const Wall& r = sys.wall(0);
+    const double power_from_torque = -r.torque.dot(r.motion.omega * r.motion.axis);
+    worst = std::max(worst, std::abs(r.power - power_from_torque));
+    max_power = std::max(max_power, std::abs(r.power));
+  }
+  EXPECT_GT(max_power, 1e-3);  // the blades did hit the spheres
+  EXPECT_LT(worst, 1e-9 * std::max(1.0, max_power));
+}
+
+TEST(Scenario, MassFlowFeedAndDomainOutflowBalance) {
+  Scenario s = Scenario::load(source("examples/belt_transfer/belt_transfer.yaml"));
+  s.vtk = false;
+  s.duration = 0.3;
+  const std::string dir = (std::filesystem::temp_directory_path() / "st_dem_belt").string();
+  const DemRunSummary r = run_scenario(s, dir, nullptr);
+  double fed = 0.0, out = 0.0;
+  for (double m : r.fed_mass) fed += m;
+  for (double m : r.outflow_mass) out += m;
+  st::core::Hdf5Reader h(dir + "/results.h5");
+  const auto tm = h.i64("/checkpoint/template");
+  double in_system = 0.0;
+  for (auto t : tm) in_system += s.templates[static_cast<std::size_t>(t)].mass;
+  EXPECT_GT(fed, 0.5);  // 20 t/h for 0.3 s is 1.67 kg; the inlet throttles when occupied
+  EXPECT_LE(fed, 20.0 / 3.6 * 0.3 + 0.07);
+  EXPECT_NEAR(fed, in_system + out, 1e-12);  // mass is conserved: fed = in the system + deleted
+}
+
+}  // namespace
