@@ -140,6 +140,7 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
     std::vector<std::pair<Vec3, double>> hits;  // projected point, depth
   };
   std::vector<Group> groups;
+  std::vector<std::size_t> no_vertex;  // triangles within reach that no vertex of the polyhedron pierces
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tri = mesh.triangles[t];
     const Vec3 &a = mesh.vertices[static_cast<std::size_t>(tri[0])], &b = mesh.vertices[static_cast<std::size_t>(tri[1])],
@@ -147,6 +148,11 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
     const Vec3& n = normals[t];
     const double dist_centre = n.dot(centre - a);
     if (dist_centre < 0.0 || dist_centre > radius) continue;  // behind the wall or out of reach
+    const std::size_t hits_before = [&] {
+      std::size_t h = 0;
+      for (const auto& g : groups) h += g.hits.size();
+      return h;
+    }();
     for (const Vec3& p : v) {
       const double depth = -n.dot(p - a);
       if (depth <= 0.0 || depth > radius) continue;
@@ -172,13 +178,41 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
       if (!seen) g->hits.emplace_back(q, depth);
       g->deepest = std::max(g->deepest, depth);
     }
+    std::size_t hits_after = 0;
+    for (const auto& g : groups) hits_after += g.hits.size();
+    if (hits_after == hits_before) {
+      int feature = 0;
+      if ((closest_point_on_triangle(centre, a, b, c, feature) - centre).norm() < radius) no_vertex.push_back(t);
+    }
   }
+  const std::size_t first = out.size();
   for (const auto& g : groups) {
     ContactPoint cp;
     if (combine_vertex_depths(g.hits, g.n, cp)) {
       cp.feature = g.feature;
       out.push_back(cp);
     }
+  }
+  // an edge or a corner of the mesh pressing into a face or an edge of the polyhedron: GJK + EPA against
+  // the triangle, once per distinct normal
+  for (std::size_t t : no_vertex) {
+    const auto& tri = mesh.triangles[t];
+    const std::vector<Vec3> tv = {mesh.vertices[static_cast<std::size_t>(tri[0])], mesh.vertices[static_cast<std::size_t>(tri[1])],
+                                  mesh.vertices[static_cast<std::size_t>(tri[2])]};
+    ContactPoint cp;
+    if (!polyhedron_polyhedron(v, TriMesh{}, {}, tv, TriMesh{}, {}, cp)) continue;
+    bool dup = false;
+    // triangles sharing the pressing edge give the same normal: one contact (the deepest)
+    for (std::size_t k = first; k < out.size(); ++k)
+      if (out[k].normal.dot(cp.normal) > 1.0 - 1e-6) {
+        dup = true;
+        if (cp.overlap > out[k].overlap) out[k] = cp;
+      }
+    for (const auto& g : groups)
+      if (g.n.dot(cp.normal) > 1.0 - 1e-6) dup = true;  // a face contact on that plane already carries it
+    if (dup) continue;
+    cp.feature = static_cast<int>(t);
+    out.push_back(cp);
   }
 }
 

@@ -619,3 +619,24 @@ TEST(Scenario, MassFlowFeedAndDomainOutflowBalance) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(NarrowPhase, MeshEdgeIntoPolyhedronFaceIsSeen) {
+  // a box resting with its flat face across the ridge of a roof-shaped mesh: no box vertex pierces a
+  // triangle, the ridge edge presses into the face
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(box(0.1, 0.1, 0.02));
+  std::vector<Vec3> v;
+  for (const Vec3& x : p.vertices()) v.push_back(x + Vec3(0, 0, 0.01 - 1e-4));  // bottom face 0.1 mm below z = 0
+  TriMesh roof;
+  roof.vertices = {Vec3(-1, -1, -0.5), Vec3(0, -1, 0), Vec3(0, 1, 0), Vec3(-1, 1, -0.5), Vec3(1, -1, -0.5), Vec3(1, 1, -0.5)};
+  roof.triangles = {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}};
+  Wall w = System::mesh_wall("roof", 0, roof);
+  std::vector<ContactPoint> out;
+  polyhedron_mesh(v, p.bounding_radius(), w.mesh, w.normals, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].overlap, 1e-4, 1e-9);
+  EXPECT_NEAR(out[0].normal.z(), 1.0, 1e-6);
+}
+
+}  // namespace
