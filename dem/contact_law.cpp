@@ -80,23 +80,23 @@ class CoulombSpring final : public TangentialLaw {
                          double dt, ContactHistory& h) const override {
     TangentialResult r;
     const Vec3 vt = g.velocity - g.velocity.dot(g.normal) * g.normal;
-    // keep the spring in the tangent plane of the current normal (rotate with the contact)
     Vec3& dt_vec = h.tangential_displacement;
+    const double u_old = 0.5 * s.k_t * dt_vec.squaredNorm();  // the spring's energy before this step
+    // keep the spring in the tangent plane of the current normal (it turns with the contact)
     dt_vec -= dt_vec.dot(g.normal) * g.normal;
     dt_vec += vt * dt;
     Vec3 f = -s.k_t * dt_vec - d.gamma_t * vt;
     const double limit = p.static_friction * s.normal_force;
     const double fm = f.norm();
     if (fm > limit) {
-      // sliding: force at the Coulomb limit, spring reset to what that force stretches
+      // sliding: the force at the Coulomb limit; the spring keeps what that force needs beside the damper
       f *= limit / fm;
-      r.dissipated = -f.dot(vt) * dt;
-      dt_vec = s.k_t > 0.0 ? Vec3(-f / s.k_t) : Vec3::Zero();
-    } else {
-      r.dissipated = d.gamma_t * vt.squaredNorm() * dt;
+      dt_vec = s.k_t > 0.0 ? Vec3(-(f + d.gamma_t * vt) / s.k_t) : Vec3::Zero();
     }
     r.force = f;
-    r.elastic = s.k_t > 0.0 ? 0.5 * s.k_t * dt_vec.squaredNorm() : 0.0;
+    r.elastic = 0.5 * s.k_t * dt_vec.squaredNorm();
+    // work-energy of the spring-damper-slider element: what the bodies lose and the spring does not store
+    r.dissipated = -f.dot(vt) * dt - (r.elastic - u_old);
     return r;
   }
 };

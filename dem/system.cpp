@@ -206,6 +206,15 @@ int System::add_wall(Wall w) {
   return static_cast<int>(m_walls.size()) - 1;
 }
 
+void System::set_wall_motion(int w, const WallMotion& motion) {
+  Wall& wall = m_walls.at(static_cast<std::size_t>(w));
+  if (wall.is_plane && motion.kind == WallMotion::Kind::rotation)
+    throw std::invalid_argument("wall '" + wall.name + "': an infinite plane cannot rotate (use a mesh)");
+  const Vec3 axis_point = wall.motion.axis_point;
+  wall.motion = motion;
+  if (motion.kind != WallMotion::Kind::rotation) wall.motion.axis_point = axis_point;
+}
+
 std::size_t System::index_of(std::uint64_t id) const {
   const auto it = m_index.find(id);
   if (it == m_index.end()) throw std::out_of_range(fmt::format("no particle with id {}", id));
@@ -546,11 +555,14 @@ void System::check_guards() {
                                         m_step, m_id[i], m_templates[static_cast<std::size_t>(m_tmpl[i])].name));
   if (m_step % 1000 != 0) return;
   const Energies e = energies();
-  const double total = e.total();
+  // mechanical energy: without damping and friction it is conserved, with them it falls; it must not
+  // grow beyond the work the walls do (the dissipation ledger is not part of the check: its per-contact
+  // estimate is exact only to O(dt))
+  const double total = e.kinetic + e.rotational + e.potential + e.elastic - e.wall_work - e.inserted;
   if (m_have_last && m_step > 1000) {
     // an explosion, not bookkeeping noise: the energy ledger is exact only to O(dt) within a contact
     const double scale = std::max(1e-12, e.kinetic + e.rotational + e.elastic);
-    if (total - m_last_total > 0.5 * scale) {
+    if (m_energy_guard > 0.0 && total - m_last_total > m_energy_guard * scale) {
       std::size_t worst = 0;
       double kmax = -1.0;
       for (std::size_t i = 0; i < m_id.size(); ++i) {

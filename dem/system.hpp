@@ -8,8 +8,13 @@
 /// inertia tensor and a unit quaternion: explicit, time reversible, energy-conserving for a free body.
 ///
 /// Energy bookkeeping: kinetic (translation and rotation), gravitational, elastic (normal and tangential
-/// springs of the current contacts), dissipated (damping, sliding, rolling friction) and the work done
-/// by moving walls; kinetic + potential + elastic + dissipated - wall work stays constant.
+/// springs of the current contacts), dissipated (damping, sliding, rolling friction), the work done by
+/// moving walls and the energy of inserted and removed particles. Without damping and friction the
+/// total is conserved to the integrator's accuracy (tested to 1e-4); with them the dissipation ledger
+/// sums each contact's damping and friction power at the half-step velocities, which is exact only to
+/// O(dt): with few steps per contact (stiff polyhedra at the largest allowed step) it overstates the
+/// dissipation by tens of percent. The mechanical energy (kinetic + potential + elastic - wall work)
+/// itself never grows in a passive system, and that is what the energy guard checks.
 #include <algorithm>
 #include <cstdint>
 #include <map>
@@ -140,6 +145,9 @@ class System {
   /// Removes a particle by id (its contacts end); false if unknown.
   bool remove_particle(std::uint64_t id);
   int add_wall(Wall w);
+  /// Changes a wall's motion during a run (e.g. lifting the angle-of-repose cylinder); prescribed offsets
+  /// use the run's clock, the wall moves by their increments from now on.
+  void set_wall_motion(int w, const WallMotion& motion);
   /// An infinite plane through `point` with outward normal `n`.
   static Wall plane(std::string name, int material, const Vec3& point, const Vec3& n);
   /// A mesh wall (normals computed).
@@ -155,6 +163,9 @@ class System {
   /// OpenMP threads of the narrow phase (results do not depend on the number).
   void set_threads(int n) { m_threads = std::max(1, n); }
   int threads() const { return m_threads; }
+  /// Guard: energy growth over 1000 steps above this fraction of the kinetic + elastic energy stops the
+  /// run (0: off) [-].
+  void set_energy_guard(double fraction) { m_energy_guard = fraction; }
   /// Guard: overlap above this fraction of the smaller contact radius stops the run [-].
   void set_max_overlap_fraction(double f) { m_max_overlap = f; }
 
@@ -238,6 +249,7 @@ class System {
   double m_dt = 1e-5, m_time = 0.0;
   std::uint64_t m_step = 0, m_next_id = 1;
   double m_max_overlap = 0.5;
+  double m_energy_guard = 0.5;
   double m_dissipated = 0.0, m_wall_work = 0.0, m_inserted = 0.0;
   double particle_energy(std::size_t i) const;
   double m_last_total = 0.0;
