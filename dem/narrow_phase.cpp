@@ -362,14 +362,18 @@ bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVe
     if (flip) n = -n;
     faces.push_back(Face{f[0], flip ? f[2] : f[1], flip ? f[1] : f[2], n, n.dot(v[static_cast<std::size_t>(f[0])].p)});
   }
-  for (int it = 0; it < 200; ++it) {
+  // convergence: the support gain below 1e-6 of the depth or 1e-10 of the bodies' size (a tolerance in
+  // metres would never be met at first touch, where the depth is round-off)
+  double scale = 0.0;
+  for (const auto& q : v) scale = std::max(scale, q.p.norm());
+  for (int it = 0; it < 64; ++it) {
     std::size_t best = 0;
     for (std::size_t f = 1; f < faces.size(); ++f)
       if (faces[f].d < faces[best].d) best = f;
     const Face fb = faces[best];
     const MVertex p = support(a, b, fb.n);
     const double gain = p.p.dot(fb.n) - fb.d;
-    if (gain < 1e-9 * std::max(1e-12, fb.d) + 1e-15 || it == 199) {
+    if (gain < 1e-6 * fb.d + 1e-10 * scale || it == 63) {
       depth = fb.d;
       normal = fb.n;
       // barycentric coordinates of the origin's projection on the face

@@ -561,7 +561,13 @@ void System::check_guards() {
   const double total = e.kinetic + e.rotational + e.potential + e.elastic - e.wall_work - e.inserted;
   if (m_have_last && m_step > 1000) {
     // an explosion, not bookkeeping noise: the energy ledger is exact only to O(dt) within a contact
-    const double scale = std::max(1e-12, e.kinetic + e.rotational + e.elastic);
+    // against the moving energy, or for a resting bed 5 % of lifting every particle by its own size
+    double bed = 0.0;
+    for (std::size_t i = 0; i < m_id.size(); ++i) {
+      const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+      bed += t.mass * m_gravity.norm() * 2.0 * t.shape.bounding_radius();
+    }
+    const double scale = std::max({1e-12, e.kinetic + e.rotational + e.elastic, 0.1 * bed});
     if (m_energy_guard > 0.0 && total - m_last_total > m_energy_guard * scale) {
       std::size_t worst = 0;
       double kmax = -1.0;

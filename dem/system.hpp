@@ -163,8 +163,8 @@ class System {
   /// OpenMP threads of the narrow phase (results do not depend on the number).
   void set_threads(int n) { m_threads = std::max(1, n); }
   int threads() const { return m_threads; }
-  /// Guard: energy growth over 1000 steps above this fraction of the kinetic + elastic energy stops the
-  /// run (0: off) [-].
+  /// Guard: mechanical-energy growth over 1000 steps above this fraction of the kinetic + elastic energy
+  /// (at least of 10 % of lifting every particle by its own size, for resting beds) stops the run (0: off) [-].
   void set_energy_guard(double fraction) { m_energy_guard = fraction; }
   /// Guard: overlap above this fraction of the smaller contact radius stops the run [-].
   void set_max_overlap_fraction(double f) { m_max_overlap = f; }
