@@ -10,5 +10,7 @@ namespace st::app {
 void add_fit_material(CLI::App& app, std::function<int()>& action);
 /// dem.
 void add_dem(CLI::App& app, std::function<int()>& action);
+/// bench-drop (the peers' drop scenario).
+void add_bench_drop(CLI::App& app, std::function<int()>& action);
 
 }  // namespace st::app

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "dem/peer_drop.hpp"
 #include "dem/scenario.hpp"
 
 namespace st::app {
@@ -62,6 +63,23 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
         }
         std::cout << "Results written to " << out << "/ (results.h5" << (s.vtk ? ", run.pvd for ParaView" : "") << ")\n";
       }
+      return 0;
+    };
+  });
+}
+
+void add_bench_drop(CLI::App& app, std::function<int()>& action) {
+  auto o = std::make_shared<dem::PeerDropOptions>();
+  auto* c = app.add_subcommand("bench-drop", "time the drop scenario of ../shared/peers; prints the peers' summary line");
+  c->add_option("-N,--particles", o->particles, "number of particles")->capture_default_str();
+  c->add_option("--steps", o->steps, "steps (window A 6000, window B 20000)")->capture_default_str();
+  c->add_option("--shape", o->shape, "sphere, poly200 or uv18")->check(CLI::IsMember({"sphere", "poly200", "uv18"}))->capture_default_str();
+  c->add_option("--model", o->model, "hooke or hertz_mindlin (default: hertz for spheres, hooke for polyhedra)")
+      ->check(CLI::IsMember({"hooke", "hertz_mindlin"}));
+  c->add_option("-j,--threads", o->threads, "threads")->capture_default_str();
+  c->callback([&action, o]() {
+    action = [o]() {
+      std::cout << dem::run_peer_drop(*o).line << "\n";
       return 0;
     };
   });

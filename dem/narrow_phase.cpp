@@ -341,13 +341,9 @@ bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVe
     const double len = n.norm();
     if (len < 1e-300) return false;
     n /= len;
-    double d = n.dot(v[static_cast<std::size_t>(i)].p);
-    if (d < 0.0) {  // orient away from the origin
-      n = -n;
-      d = -d;
-      std::swap(j, k);
-    }
-    faces.push_back(Face{i, j, k, n, d});
+    // the winding (a horizon edge of a visible face, then the new point) orients the face outward;
+    // flipping it by the origin's side would break that near a touching contact, where d ~ 0
+    faces.push_back(Face{i, j, k, n, n.dot(v[static_cast<std::size_t>(i)].p)});
     return true;
   };
   // the tetrahedron's faces, oriented outward from its centroid
@@ -373,19 +369,21 @@ bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVe
     const Face fb = faces[best];
     const MVertex p = support(a, b, fb.n);
     const double gain = p.p.dot(fb.n) - fb.d;
-    if (gain < 1e-6 * fb.d + 1e-10 * scale || it == 63) {
+    bool known = false;
+    for (const auto& q : v) known |= (q.p - p.p).squaredNorm() <= 1e-24 * (1.0 + scale * scale);
+    if (gain < 1e-6 * fb.d + 1e-10 * scale || it == 63 || known || faces.size() > 2000) {
       depth = fb.d;
       normal = fb.n;
-      // barycentric coordinates of the origin's projection on the face
+      // barycentric coordinates of the origin's projection on the face give the witness points
       const Vec3 q = fb.d * fb.n;
       const Vec3 &p0 = v[static_cast<std::size_t>(fb.i)].p, &p1 = v[static_cast<std::size_t>(fb.j)].p,
                  &p2 = v[static_cast<std::size_t>(fb.k)].p;
       const Vec3 e0 = p1 - p0, e1 = p2 - p0, e2 = q - p0;
       const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = e2.dot(e0), d21 = e2.dot(e1);
       const double den = d00 * d11 - d01 * d01;
-      double l1 = den != 0.0 ? (d11 * d20 - d01 * d21) / den : 1.0 / 3.0;
-      double l2 = den != 0.0 ? (d00 * d21 - d01 * d20) / den : 1.0 / 3.0;
-      double l0 = 1.0 - l1 - l2;
+      const double l1 = den != 0.0 ? (d11 * d20 - d01 * d21) / den : 1.0 / 3.0;
+      const double l2 = den != 0.0 ? (d00 * d21 - d01 * d20) / den : 1.0 / 3.0;
+      const double l0 = 1.0 - l1 - l2;
       wa = l0 * v[static_cast<std::size_t>(fb.i)].a + l1 * v[static_cast<std::size_t>(fb.j)].a + l2 * v[static_cast<std::size_t>(fb.k)].a;
       wb = l0 * v[static_cast<std::size_t>(fb.i)].b + l1 * v[static_cast<std::size_t>(fb.j)].b + l2 * v[static_cast<std::size_t>(fb.k)].b;
       return true;

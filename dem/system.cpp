@@ -406,13 +406,29 @@ void System::compute_forces() {
   for (std::size_t i = 0; i < n && !rebuild; ++i)
     if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
   if (rebuild) rebuild_pairs();
-  // world vertices and face normals of the polyhedra, once per step
+  // world vertices and face normals, only of the polyhedra that may touch something this step (their
+  // bounding sphere reaches another one or a wall): falling or flying particles cost nothing here
   m_world_v.resize(n);
   m_world_n.resize(n);
-#pragma omp parallel for schedule(static) num_threads(m_threads)
+  m_needs_world.assign(n, 0);
+  auto bound = [&](std::size_t i) { return m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius(); };
+  for (const auto& [a, b] : m_pairs) {
+    const double r = bound(a) + bound(b);
+    if ((m_x[a] - m_x[b]).squaredNorm() < r * r) m_needs_world[a] = m_needs_world[b] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (m_needs_world[i]) continue;
+    for (const Wall& w : m_walls) {
+      if (w.is_plane ? w.plane_normal.dot(m_x[i]) - w.plane_offset < bound(i) : true) {
+        m_needs_world[i] = 1;  // meshes: polyhedron_mesh filters by triangle itself
+        break;
+      }
+    }
+  }
+#pragma omp parallel for schedule(static) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-    if (!poly) continue;
+    if (!poly || !m_needs_world[i]) continue;
     const Mat3 r = m_q[i].toRotationMatrix();
     m_world_v[i].resize(poly->vertices().size());
     m_world_n[i].resize(poly->face_normals().size());
@@ -424,7 +440,7 @@ void System::compute_forces() {
   const std::size_t np = m_pairs.size();
   m_pair_hit.resize(np);
   m_pair_cp.resize(np);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(m_threads)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(m_threads) if (m_threads > 1 && np > 2 * m_parallel_min)
   for (std::size_t k = 0; k < np; ++k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
@@ -433,7 +449,10 @@ void System::compute_forces() {
     const Shape& sj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape;
     ContactPoint cp;
     bool touch = false;
-    if (si.is_sphere() && sj.is_sphere()) {
+    const double reach = si.bounding_radius() + sj.bounding_radius();
+    if ((m_x[i] - m_x[j]).squaredNorm() >= reach * reach) {
+      touch = false;  // bounding spheres apart (world vertices were not computed for such pairs)
+    } else if (si.is_sphere() && sj.is_sphere()) {
       touch = sphere_sphere(m_x[i], si.sphere_radius, m_x[j], sj.sphere_radius, cp);
     } else if (si.is_sphere()) {
       touch = sphere_polyhedron(m_x[i], si.sphere_radius, m_world_v[j], sj.polyhedron->mesh(), m_world_n[j], cp);
@@ -456,7 +475,7 @@ void System::compute_forces() {
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
   const std::size_t nw = m_walls.size();
-#pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads)
+#pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
     const double rb = t.shape.bounding_radius();

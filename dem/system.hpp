@@ -162,6 +162,8 @@ class System {
   std::uint64_t steps() const { return m_step; }
   /// OpenMP threads of the narrow phase (results do not depend on the number).
   void set_threads(int n) { m_threads = std::max(1, n); }
+  /// Loops shorter than this run serially (threads would only wait for each other); default 256.
+  void set_parallel_threshold(std::size_t items) { m_parallel_min = items; }
   int threads() const { return m_threads; }
   /// Guard: mechanical-energy growth over 1000 steps above this fraction of the kinetic + elastic energy
   /// (at least of 10 % of lifting every particle by its own size, for resting beds) stops the run (0: off) [-].
@@ -236,10 +238,12 @@ class System {
   std::vector<Quat> m_q;
   std::vector<double> m_cf;
   std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
+  std::vector<char> m_needs_world;                       // polyhedra whose world vertices this step needs
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
   int m_threads = 1;
+  std::size_t m_parallel_min = 256;
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;

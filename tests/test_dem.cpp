@@ -536,6 +536,7 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
   System one = pile(18), two = pile(18);
   one.set_threads(1);
   two.set_threads(2);
+  two.set_parallel_threshold(0);  // thread even this small pile
   one.run(15000);
   two.run(15000);
   for (std::size_t i = 0; i < one.size(); ++i) {

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   mats.set_pair(sinter, sinter, 0.75, 0.62, 0.5);
   mats.set_pair(sinter, steel, 0.43, 0.839, 0.5);
   System sys(mats, make_contact_model("hooke", "exact", "cdt"));
-  sys.set_threads(2);
+  sys.set_threads(1);  // a small bed: threads would only wait for each other
   Shape shape;
   shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(ellipsoid(0.026, 0.032, 0.040, 8, 6)));
   const int t = sys.add_template(ParticleTemplate::make("40_sinterB", sinter, shape, 0.0, sys.materials()));

@@ -1,0 +1,86 @@
+#include "dem/peer_drop.hpp"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace st::dem {
+
+System peer_drop_system(const PeerDropOptions& o) {
+  MaterialTable m;
+  const double nu = 0.3;
+  const int part = m.add("particle", 1455.0, 1e8 / (2 * (1 + nu)), nu);
+  const int steel = m.add("steel", 7850.0, 2.1e11 / (2 * (1 + nu)), nu);
+  m.set_pair(part, part, 0.5, 0.5, 0.0);
+  m.set_pair(part, steel, 0.5, 0.5, 0.0);
+  const bool sphere = o.shape == "sphere";
+  const std::string law = !o.model.empty() ? o.model : sphere ? "hertz_mindlin" : "hooke";
+  System sys(m, make_contact_model(law, "exact", "none"));
+  Shape s;
+  if (sphere) {
+    s.sphere_radius = 0.02;
+  } else if (o.shape == "poly200" || o.shape == "uv18") {
+    // the volume of the 40 mm sphere (as the peers scale their polyhedra)
+    const TriMesh mesh = o.shape == "poly200" ? uv_sphere(0.04, 10, 11) : uv_sphere(0.04, 18, 18);
+    const double scale = std::cbrt((M_PI / 6 * std::pow(0.04, 3)) / mass_properties(mesh).volume);
+    TriMesh scaled = mesh;
+    for (auto& v : scaled.vertices) v *= scale;
+    s.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(scaled));
+  } else {
+    throw std::invalid_argument("shape: sphere, poly200 or uv18, not '" + o.shape + "'");
+  }
+  const int t = sys.add_template(ParticleTemplate::make("40_particle", part, s, 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_time_step(5e-6);
+  sys.set_threads(o.threads);
+  const int side = static_cast<int>(std::ceil(std::sqrt(o.particles / 10.0)));
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> jitter(-0.0005, 0.0005);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double pitch = 1.25 * 0.04;
+  for (int k = 0; k < o.particles; ++k) {
+    const int ix = k % side, iy = (k / side) % side, iz = k / (side * side);
+    const Vec3 x(ix * pitch + jitter(rng), iy * pitch + jitter(rng), 0.02 + 0.002 + iz * pitch + jitter(rng));
+    sys.add_particle(t, x, Vec3::Zero(), sphere ? Quat::Identity() : Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
+  }
+  return sys;
+}
+
+PeerDropResult run_peer_drop(const PeerDropOptions& o) {
+  System sys = peer_drop_system(o);
+  PeerDropResult r;
+  const std::uint64_t every = std::max<std::uint64_t>(1, o.steps / 12);
+  std::size_t samples = 0;
+  double sum = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 1; k <= o.steps; ++k) {
+    sys.step();
+    r.contacts_max = std::max(r.contacts_max, sys.contact_count());
+    if (k % every == 0) {
+      sum += static_cast<double>(sys.contact_count());
+      ++samples;
+    }
+  }
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.contacts_end = sys.contact_count();
+  r.contacts_mean = samples ? sum / static_cast<double>(samples) : 0.0;
+  r.particle_steps_per_second = static_cast<double>(o.particles) * static_cast<double>(o.steps) / r.wall_seconds;
+  const auto& shape = sys.particle_template(0).shape;
+  r.faces = shape.polyhedron ? shape.polyhedron->mesh().triangles.size() : 0;
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  r.peak_rss_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
+  const std::string what = shape.polyhedron ? fmt::format("polyhedra N={} faces={}", o.particles, r.faces)
+                                            : fmt::format("spheres model={} N={}", o.model.empty() ? "hertz" : o.model, o.particles);
+  r.line = fmt::format("sintertwin {} steps={} threads={} wall_s={:.3f} particle_steps_per_s={:.4g} contacts_end={} "
+                       "contacts_mean={:.1f} contacts_max={} peak_rss_mb={:.0f}",
+                       what, o.steps, o.threads, r.wall_seconds, r.particle_steps_per_second, r.contacts_end, r.contacts_mean,
+                       r.contacts_max, r.peak_rss_mb);
+  return r;
+}
+
+}  // namespace st::dem
