@@ -663,3 +663,47 @@ TEST(EnergyLedger, DampedSphereImpactBalancesToOrderDt) {
 }
 
 }  // namespace
+
+namespace {
+
+// Data-driven regression: every tests/data/dem/cases/*.yaml is a scenario whose first line states the
+// expected restitution and tolerance; the driver runs it, checks the rebound, runs it again in two halves
+// with a restart in between and checks the final state bit for bit, and reads the HDF5 results back.
+TEST(Regression, ScenarioCasesReboundRestartAndReadBack) {
+  std::size_t cases = 0;
+  for (const auto& e : std::filesystem::directory_iterator(source("tests/data/dem/cases"))) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream in(e.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(first, m, std::regex("# expect_restitution: ([0-9.]+) ([0-9.]+)"))) << e.path();
+    const double expected = std::stod(m[1]), tol = std::stod(m[2]);
+    ++cases;
+    const std::string name = e.path().stem().string();
+    const std::string dir = (std::filesystem::temp_directory_path() / "st_dem_cases" / name).string();
+    Scenario s = Scenario::load(e.path().string());
+    const DemRunSummary full = run_scenario(s, dir + "/full", nullptr);
+    st::core::Hdf5Reader r(dir + "/full/results.h5");
+    const std::vector<double> v0 = r.doubles("/snapshots/000000/velocity"), v1 = r.doubles("/checkpoint/velocity");
+    double in_speed = 0.0, out_speed = 0.0;
+    for (std::size_t k = 0; k + 2 < v0.size(); k += 3) {
+      in_speed += Vec3(v0[k], v0[k + 1], v0[k + 2]).norm();
+      out_speed += Vec3(v1[k], v1[k + 1], v1[k + 2]).norm();
+    }
+    EXPECT_NEAR(out_speed / in_speed, expected, tol) << name;
+    EXPECT_EQ(full.snapshots, 5u);  // 2 ms at 0.5 ms: the start and four more
+    EXPECT_GE(r.doubles("/series/time").size(), full.snapshots);
+    EXPECT_EQ(r.u64("/snapshots/000000/id").size(), full.particles) << name;
+    Scenario half = s;
+    half.duration = 0.5 * s.duration;
+    run_scenario(half, dir + "/a", nullptr);
+    run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
+    st::core::Hdf5Reader rb(dir + "/b/results.h5");
+    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
+    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
+  }
+  EXPECT_GE(cases, 4u);
+}
+
+}  // namespace

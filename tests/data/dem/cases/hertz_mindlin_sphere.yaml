@@ -1,0 +1,24 @@
+# expect_restitution: 0.43 0.003
+# A regression case of the data-driven driver (tests/test_dem.cpp, Regression.*): 9 particles hit a steel
+# plate at 5 m/s without gravity; the rebound speed ratio must match the configured sinter-steel e, and a
+# run cut in half and restarted must end exactly where the full run ends.
+name: hertz_mindlin_sphere
+duration: 2 ms
+time_step: 2e-6 s
+max_speed: 5 m/s
+gravity: [0, 0, 0]
+contact_model: {elastic: hertz_mindlin, damping: {model: restitution, calibration: exact}, rolling: none}
+materials:
+  - {name: sinter_C, density: 1455 kg/m3, shear_modulus: 10 MPa, poisson: 0.25}
+  - {name: steel, density: 7850 kg/m3, shear_modulus: 210000 MPa, poisson: 0.25}
+interactions:
+  - {pair: [sinter_C, sinter_C], restitution: 0.75, static_friction: 0.62}
+  - {pair: [sinter_C, steel], restitution: 0.43, static_friction: 0.0}
+templates:
+  - {name: 40_sinterC, material: sinter_C, shape: {type: sphere, diameter: 40 mm}}
+walls:
+  - {name: plate, type: plane, material: steel}
+factories:
+  - {type: lattice, template: 40_sinterC, count: 9, origin: [0, 0, 0.0215], spacing: 60 mm, per_row: 3, per_layer: 3,
+     velocity: [0, 0, -5], random_orientation: true}
+output: {interval: 0.5 ms, vtk: false}
