@@ -428,7 +428,15 @@ void System::compute_forces() {
 #pragma omp parallel for schedule(static) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-    if (!poly || !m_needs_world[i]) continue;
+    if (!poly) continue;
+    if (!m_needs_world[i]) {
+      // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
+      if (!m_world_v[i].empty()) {
+        std::vector<Vec3>().swap(m_world_v[i]);
+        std::vector<Vec3>().swap(m_world_n[i]);
+      }
+      continue;
+    }
     const Mat3 r = m_q[i].toRotationMatrix();
     m_world_v[i].resize(poly->vertices().size());
     m_world_n[i].resize(poly->face_normals().size());
