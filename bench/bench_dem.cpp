@@ -41,11 +41,12 @@ void BM_DemFreeFallBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_DemFreeFallBaseline)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 
-void BM_DemDropSpheresHertz(benchmark::State& state) {
+/// The drop with contacts: spheres (Hertz-Mindlin) or 200-face polyhedra (Hooke).
+void BM_DemDrop(benchmark::State& state, bool poly, const std::string& law) {
   const int n = static_cast<int>(state.range(0));
   for (auto _ : state) {
     state.PauseTiming();
-    System sys = drop(n, false, "hertz_mindlin");
+    System sys = drop(n, poly, law);
     state.ResumeTiming();
     std::size_t most = 0;
     for (int k = 0; k < 6000; ++k) {
@@ -56,23 +57,7 @@ void BM_DemDropSpheresHertz(benchmark::State& state) {
   }
   report(state, static_cast<std::size_t>(n), 6000);
 }
-BENCHMARK(BM_DemDropSpheresHertz)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
-
-void BM_DemDropPolyhedraHooke(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  for (auto _ : state) {
-    state.PauseTiming();
-    System sys = drop(n, true, "hooke");
-    state.ResumeTiming();
-    std::size_t most = 0;
-    for (int k = 0; k < 6000; ++k) {
-      sys.step();
-      most = std::max(most, sys.contact_count());
-    }
-    state.counters["contacts_max"] = static_cast<double>(most);
-  }
-  report(state, static_cast<std::size_t>(n), 6000);
-}
-BENCHMARK(BM_DemDropPolyhedraHooke)->Arg(250)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DemDrop, SpheresHertz, false, std::string("hertz_mindlin"))->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DemDrop, PolyhedraHooke, true, std::string("hooke"))->Arg(250)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

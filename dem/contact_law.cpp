@@ -195,10 +195,6 @@ double rayleigh_time_step(double r, double rho, double g, double nu) {
   return M_PI * r * std::sqrt(rho / g) / (0.1631 * nu + 0.8766);
 }
 
-std::string ContactModel::description() const {
-  return std::string(elastic ? elastic->name() : "?");
-}
-
 const ElasticRegistry& elastic_laws() {
   static const ElasticRegistry r = [] {
     ElasticRegistry reg("elastic contact law");

@@ -111,7 +111,6 @@ struct ContactModel {
   std::shared_ptr<const DampingLaw> damping;
   std::shared_ptr<const TangentialLaw> tangential;
   std::shared_ptr<const RollingLaw> rolling;
-  std::string description() const;
 };
 
 using ElasticRegistry = core::Registry<ElasticLaw>;
