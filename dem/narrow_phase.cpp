@@ -419,8 +419,29 @@ bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return gjk(a, b, s);
 }
 
-bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh&, const std::vector<Vec3>&,
-                           const std::vector<Vec3>& vj, const TriMesh&, const std::vector<Vec3>&, ContactPoint& c) {
+namespace {
+
+/// Depth of `p` inside the convex polyhedron (world vertices `v`, triangles `m`, face normals `n`)
+/// measured along the direction `out` in which p would leave it: the least over the faces of
+/// (plane distance) / max(n_f . out, c), c = 0.2. For the faces that face `out` this is the distance
+/// to the surface along `out` (its gradient is the contact normal: the force is the gradient of the
+/// law's energy); a side face only limits it within a band of c times the depth, which keeps the depth
+/// continuous (zero wherever p leaves the body). <= 0 outside.
+double depth_along(const Vec3& p, const Vec3& out, const std::vector<Vec3>& v, const TriMesh& m, const std::vector<Vec3>& n) {
+  constexpr double c = 0.2;
+  double least = std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < n.size(); ++f) {
+    const double dist = n[f].dot(v[static_cast<std::size_t>(m.triangles[f][0])] - p);
+    if (dist <= 0.0) return dist;
+    least = std::min(least, dist / std::max(n[f].dot(out), c));
+  }
+  return least;
+}
+
+}  // namespace
+
+bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
+                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c) {
   std::vector<MVertex> s;
   if (!gjk(vi, vj, s)) return false;
   double depth = 0.0;
@@ -430,9 +451,68 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh&, const st
   // so the contact normal from j to i is -n
   c.overlap = depth;
   c.normal = -n;
-  c.point = 0.5 * (wi + wj);
   c.stiffness_scale = 1.0;
   c.feature = 0;
+  c.point = 0.5 * (wi + wj);
+  if (ni.empty() || nj.empty()) return true;  // bare point sets (a mesh triangle): EPA's point
+  // The patch. EPA's witness points sit on one feature of a face-face contact and jump between its
+  // corners as the bodies rock: the torque flips sign and a resting stack jitters (measured: a box on
+  // a box kept 1.9e-2 rad/s of rocking that never decayed). Instead, as in the plane contact, a smooth
+  // support depth over the vertices of each body inside the other (d_v: the depth along the normal,
+  // see depth_along) together with EPA's depth D:
+  //   D_s^p = D^p + sum_v d_v^p - d_max^p           (p = 4; the deepest vertex is carried by D)
+  // Each term's translational gradient is the normal, so the force lambda F(D_s) n with
+  // lambda = (D/D_s)^(p-1) + sum_{v != max} (d_v/D_s)^(p-1) is the exact gradient of the law's energy
+  // U(D_s) for every translation (tested). Each vertex term acts at its vertex; D's term at EPA's point
+  // when an edge crossing is the deepest feature, and at a soft maximum of the deepest vertices
+  // (weights (d_v/d_max)^32) as d_max reaches D: at a vertex-face contact that is the vertex itself
+  // (the exact torque), at a face-face contact a smooth average of the tied corners instead of EPA's
+  // jumping pick. All terms start from zero, so force and point move continuously, and a tilted face
+  // puts the point towards its deeper side (a restoring torque).
+  const Vec3 up = c.normal;  // from j to i
+  double top_j = -std::numeric_limits<double>::infinity(), bottom_i = std::numeric_limits<double>::infinity();
+  for (const Vec3& q : vj) top_j = std::max(top_j, up.dot(q));
+  for (const Vec3& p : vi) bottom_i = std::min(bottom_i, up.dot(p));
+  std::vector<std::pair<Vec3, double>> hits;
+  std::size_t deepest = 0;
+  auto patch = [&](const std::vector<Vec3>& own, bool lower, const std::vector<Vec3>& ov, const TriMesh& om,
+                   const std::vector<Vec3>& on) {
+    for (const Vec3& p : own) {
+      const double h = up.dot(p);
+      if (lower ? h < bottom_i : h > top_j) continue;  // outside the slab both bodies share along the normal
+      const double d = depth_along(p, lower ? Vec3(-up) : up, ov, om, on);
+      if (d <= 0.0) continue;
+      if (hits.empty() || d > hits[deepest].second) deepest = hits.size();
+      hits.emplace_back(p, d);
+    }
+  };
+  patch(vi, false, vj, mj, nj);  // vertices of i below j's top
+  patch(vj, true, vi, mi, ni);   // vertices of j above i's bottom
+  if (hits.empty()) return true;  // edge on edge: EPA's depth and point
+  const double p_norm = support_norm, d_max = hits[deepest].second;
+  double sum = 1.0 - std::pow(d_max / depth, p_norm);
+  for (const auto& hv : hits) sum += std::pow(hv.second / depth, p_norm);
+  const double ds = depth * std::pow(sum, 1.0 / p_norm);
+  constexpr double sharp = 32.0;
+  double lambda = 0.0;
+  Vec3 point = Vec3::Zero(), centroid = Vec3::Zero();
+  double wc = 0.0;
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    const double w = std::pow(hits[k].second / ds, p_norm - 1.0), ws = std::pow(hits[k].second / d_max, sharp);
+    wc += ws;
+    centroid += ws * hits[k].first;
+    if (k == deepest) continue;
+    lambda += w;
+    point += w * hits[k].first;
+  }
+  centroid /= wc;
+  const double beta = std::pow(d_max / depth, sharp);
+  const double w_d = std::pow(depth / ds, p_norm - 1.0);
+  lambda += w_d;
+  point += w_d * (beta * centroid + (1.0 - beta) * c.point);
+  c.overlap = ds;
+  c.point = point / lambda;
+  c.stiffness_scale = lambda;
   return true;
 }
 

@@ -15,11 +15,16 @@
 ///                      The depth-max alternative (p = infinity) makes the contact point jump between
 ///                      corners of a resting face and pumps energy into it; tested and rejected.
 ///   polyhedron-polyhedron  GJK decides exactly whether the two convex bodies overlap; EPA gives the
-///                      exact penetration depth and normal (all face-vertex, vertex-face and edge-edge
-///                      axes), the contact point is the midpoint of EPA's witness points. (A first
-///                      version used the separating-axis test over face normals only: at the first touch
-///                      of two edges it reported the much larger face-axis depth and injected energy;
-///                      measured and rejected.)
+///                      exact penetration depth D and normal (all face-vertex, vertex-face and edge-edge
+///                      axes). A first version used the separating-axis test over face normals only: at
+///                      the first touch of two edges it reported the much larger face-axis depth and
+///                      injected energy; measured and rejected. A second took EPA's witness point as the
+///                      contact point: it jumps between the corners of a face-face contact, and a box
+///                      resting on a box rocked for ever (1.9e-2 rad/s); rejected. The contact is now the
+///                      smooth support depth of EPA's depth and the vertices inside the other body (see
+///                      polyhedron_polyhedron): exact translational gradient, a continuous point, no
+///                      rocking (8.6e-8 rad/s), and an elastic stack of three boxes keeps its energy to
+///                      3.8e-4 over 0.5 s (EPA's point: 1.3e-2).
 ///   sphere-polyhedron  closest point of the polyhedron's surface to the sphere's centre (or, for a
 ///                      centre inside, the face of least depth).
 ///   polyhedron-triangle the same per triangle for the vertices whose projection falls inside it, with

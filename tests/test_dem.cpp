@@ -707,3 +707,115 @@ TEST(Regression, ScenarioCasesReboundRestartAndReadBack) {
 }
 
 }  // namespace
+
+namespace {
+
+/// A stack of three flat boxes, offset, settling face on face on a plate: with the sinter's restitution
+/// and friction (the realistic case), or elastic and frictionless when `drift` is given (then it
+/// receives the largest relative error of the total energy). Returns the largest tilt of the top box
+/// [rad] and its largest angular speed [rad/s] over the second half of the run.
+std::pair<double, double> stack_rocking(int steps, double* drift = nullptr) {
+  SinterSteel s = drift ? sinter_steel(1.0, 0.0, 0.0) : sinter_steel(0.43);
+  if (drift) s.mats.set_pair(s.sinter, s.sinter, 1.0, 0.0, 0.0);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("40_box", s.sinter, poly(box(0.04, 0.04, 0.02)), 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_time_step(5e-6);
+  for (int k = 0; k < 3; ++k) sys.add_particle(t, Vec3(0.004 * k, -0.003 * k, 0.0101 + 0.0201 * k), Vec3::Zero());
+  double tilt = 0.0, spin = 0.0;
+  const double e0 = sys.energies().total();
+  for (int k = 0; k < steps; ++k) {
+    sys.step();
+    if (drift) *drift = std::max(*drift, std::abs(sys.energies().total() / e0 - 1.0));
+    if (k > steps / 2) {
+      const Vec3 up = sys.orientation(sys.size() - 1) * Vec3::UnitZ();
+      tilt = std::max(tilt, std::acos(std::min(1.0, up.z())));
+      spin = std::max(spin, sys.angular_velocity(sys.size() - 1).norm());
+    }
+  }
+  return {tilt, spin};
+}
+
+TEST(Stability, BoxesStackedFaceOnFaceDoNotRock) {
+  const auto [tilt, spin] = stack_rocking(200000);  // 1 s
+  // before the patch point (EPA's witness point alone): spin 1.9e-2 rad/s that never decayed
+  EXPECT_LT(tilt, 1e-4);
+  EXPECT_LT(spin, 1e-4);
+}
+
+TEST(EnergyConservation, ElasticStackOfBoxesDoesNotCreep) {
+  double drift = 0.0;
+  stack_rocking(100000, &drift);
+  EXPECT_LT(drift, 1e-3);  // measured 3.8e-4; with EPA's witness point as the contact point 1.3e-2
+}
+
+}  // namespace
+
+namespace {
+
+/// The polyhedron-polyhedron contact as a potential: with U = D^2 / 2 (any law's energy is a function
+/// of D), the force on i is lambda D n at the contact point; it must equal -dU/dx_i, and its torque
+/// -dU/dtheta_i, by central differences, over near-flat, tilted and arbitrary poses of two boxes.
+TEST(NarrowPhase, PolyhedronContactForceIsTheGradientOfItsDepth) {
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(box(0.04, 0.04, 0.02));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto pose = [&](const Vec3& x, const Quat& q, std::vector<Vec3>& v, std::vector<Vec3>& n) {
+    v.clear();
+    n.clear();
+    for (const Vec3& a : p.vertices()) v.push_back(x + q * a);
+    for (const Vec3& a : p.face_normals()) n.push_back(q * a);
+  };
+  int checked = 0, exact_torque = 0;
+  double worst_force = 0.0, worst_torque = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double tilt = trial < 100 ? 0.02 : (trial < 200 ? 0.3 : 1.0);
+    const Quat qi = Quat(Eigen::AngleAxisd(tilt * u(rng), Vec3(u(rng), u(rng), u(rng)).normalized()));
+    const Vec3 xi(0.01 * u(rng), 0.01 * u(rng), 0.0);
+    std::vector<Vec3> vi, ni, vj, nj;
+    pose(Vec3::Zero(), Quat::Identity(), vj, nj);
+    pose(xi, qi, vi, ni);
+    // lift i until it just touches, then press it in by 0.05 mm
+    double lo = 0.0, hi = 0.1;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      pose(xi + Vec3(0, 0, mid), qi, vi, ni);
+      (gjk_intersect(vi, vj) ? lo : hi) = mid;
+    }
+    const Vec3 xc = xi + Vec3(0, 0, lo - 5e-5);
+    auto depth = [&](const Vec3& x, const Quat& q, ContactPoint& c) {
+      std::vector<Vec3> v, n;
+      pose(x, q, v, n);
+      return polyhedron_polyhedron(v, p.mesh(), n, vj, p.mesh(), nj, c) ? c.overlap : 0.0;
+    };
+    ContactPoint c;
+    const double d0 = depth(xc, qi, c);
+    if (d0 < 1e-5) continue;
+    const Vec3 force = c.stiffness_scale * d0 * c.normal, torque = (c.point - xc).cross(force);
+    const double h = 1e-9;
+    Vec3 grad_x, grad_t;
+    for (int a = 0; a < 3; ++a) {
+      ContactPoint tmp;
+      const Vec3 e = Vec3::Unit(a);
+      const double up = depth(xc + h * e, qi, tmp), dn = depth(xc - h * e, qi, tmp);
+      grad_x[a] = -(up * up - dn * dn) / (4 * h);
+      const double ru = depth(xc, Quat(Eigen::AngleAxisd(h / 0.02, e)) * qi, tmp),
+                   rd = depth(xc, Quat(Eigen::AngleAxisd(-h / 0.02, e)) * qi, tmp);
+      grad_t[a] = -(ru * ru - rd * rd) / (4 * h / 0.02);
+    }
+    const double scale = force.norm();
+    worst_force = std::max(worst_force, (grad_x - force).norm() / scale);
+    const double torque_error = (grad_t - torque).norm() / (scale * 0.02);
+    worst_torque = std::max(worst_torque, torque_error);
+    exact_torque += torque_error < 1e-3 ? 1 : 0;
+    ++checked;
+  }
+  EXPECT_GT(checked, 250);
+  EXPECT_LT(worst_force, 1e-3);  // translation: exact (measured 1e-4, the difference step)
+  // rotation: exact except where corners tie within a few per cent of the depth (the smoothed
+  // face-face case; measured 7 of 300 configurations, the worst 0.22)
+  EXPECT_GT(exact_torque, checked * 95 / 100);
+  EXPECT_LT(worst_torque, 0.3);
+}
+
+}  // namespace
