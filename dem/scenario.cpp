@@ -514,7 +514,7 @@ const core::Schema& material_schema() {
                                     .text("name", std::nullopt, "material name")
                                     .number("density", "density", "kg/m3", std::nullopt, 1.0, 1e5, "particle density")
                                     .number("shear_modulus", "pressure", "MPa", std::nullopt, 1e-6, 1e7, "shear modulus G")
-                                    .number("poisson", "dimensionless", "", 0.25, -0.99, 0.49, "Poisson's ratio");
+                                    .number("poisson", "dimensionless", "", 0.25, -0.99, 0.5, "Poisson's ratio (0.5: incompressible, the belt and liner of Table 11.3)");
   return s;
 }
 const core::Schema& interaction_schema() {
@@ -573,8 +573,10 @@ const core::Schema& Scenario::schema() {
           .number("max_overlap_fraction", "fraction", "", 0.5, 1e-6, 10.0, "guard: overlap / contact radius")
           .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; results do not depend on it)")
           .node("contact_model", false, "contact model parts")
-          .node("materials", true, "list of materials")
-          .node("interactions", true, "list of material pairs")
+          .text("parameters", "", "a parameter file with 'materials' and 'interactions' lists (e.g. configs/dem/thesis_ch10.yaml; "
+                                  "path relative to the scenario); the scenario's own lists add to it")
+          .node("materials", false, "list of materials")
+          .node("interactions", false, "list of material pairs")
           .node("templates", true, "list of particle templates")
           .node("walls", false, "list of walls")
           .node("factories", false, "list of particle factories")
@@ -584,8 +586,17 @@ const core::Schema& Scenario::schema() {
   return s;
 }
 
+const core::Schema& parameter_file_schema() {
+  static const core::Schema s = core::Schema("dem parameters", "a file of materials and pairs, shared by scenarios ('parameters: FILE')")
+                                    .text("description", "", "where the numbers come from")
+                                    .node("materials", true, "list of materials")
+                                    .node("interactions", true, "list of material pairs");
+  return s;
+}
+
 void Scenario::print_schemas(std::ostream& out) {
   schema().print(out);
+  parameter_file_schema().print(out);
   contact_schema().print(out);
   material_schema().print(out);
   interaction_schema().print(out);
@@ -632,13 +643,27 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     s.model.tangential = pick(tangential_laws(), "tangential", "coulomb_spring");
     s.model.rolling = pick(rolling_laws(), "rolling", "cdt");
   }
-  // materials and pairs
-  const core::ConfigNode mats = p.node("materials");
-  mats.require_list("a list of materials");
-  for (const auto& m : mats.elements()) {
-    const core::Params q = core::read_params(m, material_schema());
-    if (s.materials.find(q.text("name")) >= 0) q.node("name").fail("a new material name", "'" + q.text("name") + "' again");
-    s.materials.add(q.text("name"), q.number("density"), q.number("shear_modulus"), q.number("poisson"));
+  // materials and pairs: the parameter file's, then the scenario's own
+  std::vector<core::ConfigNode> material_lists, interaction_lists;
+  if (!p.text("parameters").empty()) {
+    const core::ConfigNode file = p.node("parameters");
+    const std::string path = core::resolve_path(s.file, p.text("parameters"));
+    if (!std::filesystem::is_regular_file(path)) file.fail("a readable parameter file", "'" + path + "' (no such file)");
+    const core::Params pf = core::read_params(core::load_yaml_file(path), parameter_file_schema());
+    material_lists.push_back(pf.node("materials"));
+    interaction_lists.push_back(pf.node("interactions"));
+  }
+  if (p.given("materials")) material_lists.push_back(p.node("materials"));
+  if (p.given("interactions")) interaction_lists.push_back(p.node("interactions"));
+  if (material_lists.empty()) root.fail("a 'materials' list or a 'parameters' file");
+  if (interaction_lists.empty()) root.fail("an 'interactions' list or a 'parameters' file");
+  for (const auto& mats : material_lists) {
+    mats.require_list("a list of materials");
+    for (const auto& m : mats.elements()) {
+      const core::Params q = core::read_params(m, material_schema());
+      if (s.materials.find(q.text("name")) >= 0) q.node("name").fail("a new material name", "'" + q.text("name") + "' again");
+      s.materials.add(q.text("name"), q.number("density"), q.number("shear_modulus"), q.number("poisson"));
+    }
   }
   auto material = [&](const core::ConfigNode& n) {
     const std::string name = n.scalar("a material name");
@@ -650,15 +675,16 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     }
     return i;
   };
-  const core::ConfigNode ints = p.node("interactions");
-  ints.require_list("a list of material pairs");
-  for (const auto& m : ints.elements()) {
-    const core::Params q = core::read_params(m, interaction_schema());
-    const core::ConfigNode pair = q.node("pair");
-    pair.require_list("[material, material]");
-    if (pair.size() != 2) pair.fail("two material names", fmt::format("{}", pair.size()));
-    s.materials.set_pair(material(pair.at(0)), material(pair.at(1)), q.number("restitution"), q.number("static_friction"),
-                         q.number("rolling_friction"));
+  for (const auto& ints : interaction_lists) {
+    ints.require_list("a list of material pairs");
+    for (const auto& m : ints.elements()) {
+      const core::Params q = core::read_params(m, interaction_schema());
+      const core::ConfigNode pair = q.node("pair");
+      pair.require_list("[material, material]");
+      if (pair.size() != 2) pair.fail("two material names", fmt::format("{}", pair.size()));
+      s.materials.set_pair(material(pair.at(0)), material(pair.at(1)), q.number("restitution"), q.number("static_friction"),
+                           q.number("rolling_friction"));
+    }
   }
   // templates
   const core::ConfigNode tl = p.node("templates");

@@ -14,7 +14,7 @@ namespace st::dem {
 
 int MaterialTable::add(const std::string& name, double density, double shear, double nu) {
   if (find(name) >= 0) throw std::invalid_argument("material '" + name + "' defined twice");
-  if (!(shear > 0.0) || !(nu > -1.0 && nu < 0.5)) throw std::invalid_argument("material '" + name + "': G > 0 and -1 < nu < 0.5");
+  if (!(shear > 0.0) || !(nu > -1.0 && nu <= 0.5)) throw std::invalid_argument("material '" + name + "': G > 0 and -1 < nu <= 0.5");
   Material m;
   m.name = name;
   m.density = density;

@@ -488,6 +488,9 @@ TEST(Pile, SettlesOnTheBeltWithoutExploding) {
 
 #include <fstream>
 #include <regex>
+#include <tuple>
+
+#include <fmt/format.h>
 
 #include "core/config.hpp"
 #include "dem/scenario.hpp"
@@ -501,6 +504,32 @@ std::string source(const std::string& rel) { return std::string(SINTERTWIN_SOURC
 TEST(Scenario, MalformedFilesGiveLocatedErrors) {
   const std::size_t cases = st::test::check_malformed_files(source("tests/data/dem"), [](const std::string& f) { Scenario::load(f); });
   EXPECT_GE(cases, 9u);
+}
+
+TEST(Scenario, ParameterFilesOfTheThesisTablesLoad) {
+  // Tables 10.1/10.2 and 11.3/11.4 as shipped, read through a scenario that names them
+  for (const auto& [file, material, wall, e, mu] :
+       {std::tuple{"configs/dem/thesis_ch10.yaml", "sinter_C", "steel", 0.43, 0.839},
+        std::tuple{"configs/dem/thesis_ch11.yaml", "sinter_B", "flowscrape", 0.49, 0.7}}) {
+    const std::string text = fmt::format(
+        "name: t\nduration: 1 ms\ntime_step: 5e-6 s\nparameters: {}\ntemplates:\n"
+        "  - {{name: 40_x, material: {}, shape: {{type: sphere, diameter: 40 mm}}}}\n",
+        source(file), material);
+    const std::string path = (std::filesystem::temp_directory_path() / "st_params_scenario.yaml").string();
+    std::ofstream(path) << text;
+    const Scenario sc = Scenario::load(path);
+    const PairParameters& p = sc.materials.pair(sc.materials.find(material), sc.materials.find(wall));
+    EXPECT_DOUBLE_EQ(p.restitution, e) << file;
+    EXPECT_DOUBLE_EQ(p.static_friction, mu) << file;
+  }
+  // an error inside a parameter file names that file, its line and column
+  try {
+    Scenario::load(source("tests/data/dem/parameters/uses_typo.yaml"));
+    ADD_FAILURE() << "loaded";
+  } catch (const st::core::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("typo.yaml:4:"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("shear_modulus"), std::string::npos) << err.what();
+  }
 }
 
 TEST(Scenario, ImpactExampleRunsAndRestartsExactly) {

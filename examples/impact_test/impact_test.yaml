@@ -12,12 +12,7 @@ contact_model:
   damping: {model: restitution, calibration: exact}
   tangential: coulomb_spring
   rolling: cdt
-materials:
-  - {name: sinter_C, density: 1455 kg/m3, shear_modulus: 10 MPa, poisson: 0.25}
-  - {name: steel, density: 7850 kg/m3, shear_modulus: 210000 MPa, poisson: 0.25}
-interactions:
-  - {pair: [sinter_C, sinter_C], restitution: 0.75, static_friction: 0.62, rolling_friction: 0.5}
-  - {pair: [sinter_C, steel], restitution: 0.43, static_friction: 0.839, rolling_friction: 0.5}
+parameters: ../../configs/dem/thesis_ch10.yaml   # Tables 10.1 and 10.2
 templates:
   - {name: 40_sinterC, material: sinter_C, shape: {type: uv_sphere, diameter: 40 mm, n_phi: 18, n_theta: 18}, mass: 47 g}
 walls:
