@@ -119,3 +119,105 @@ TEST(Tessellation, SeedCountFollowsEquation10_1) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- the replacement algorithm
+
+#include <cmath>
+
+#include "dem/breakage.hpp"
+
+namespace {
+
+TEST(Breakage, PeakDetectionFollowsEquation10_8AndTheDelay) {
+  // a synthetic impact: force rises to 900 N, falls; a second, weaker impact peaks below min_force
+  std::vector<double> cf;
+  for (int k = 0; k <= 20; ++k) cf.push_back(900.0 * std::sin(M_PI * k / 20.0));
+  for (int k = 0; k < 30; ++k) cf.push_back(0.0);
+  for (int k = 0; k <= 20; ++k) cf.push_back(100.0 * std::sin(M_PI * k / 20.0));
+  for (int k = 0; k < 30; ++k) cf.push_back(0.0);
+  BreakageState s;
+  const BreakageRule rule{200.0, 5};
+  std::vector<std::pair<int, double>> events;
+  for (std::size_t t = 0; t < cf.size(); ++t) {
+    const double due = advance(s, cf[t], rule);
+    if (due > 0.0) events.emplace_back(static_cast<int>(t), due);
+  }
+  ASSERT_EQ(events.size(), 1u);  // the weak impact is below the minimum breakage force
+  EXPECT_DOUBLE_EQ(events[0].second, 900.0);  // the peak at step 10 (sin = 1)
+  // the peak at t-1 = 10 is seen at t = 11, the timer is set to 5 there and is due when it reads 1
+  EXPECT_EQ(events[0].first, 11 + 4);
+  EXPECT_EQ(s.timer, 0);
+  EXPECT_EQ(s.max_cf, 0.0);
+}
+
+TEST(Breakage, SeveralPeaksOfOneImpactKeepTheLargest) {
+  BreakageState s;
+  const BreakageRule rule{10.0, 4};
+  const double series[] = {0, 50, 30, 40, 120, 60, 0, 0, 0, 0, 0, 0};
+  double due = 0.0;
+  for (double f : series) due = std::max(due, advance(s, f, rule));
+  EXPECT_DOUBLE_EQ(due, 120.0);
+  // a contact that ends abruptly after its maximum (CF(t) < CF(t-2)) is a peak too; eq. 10.8 as
+  // printed would miss it
+  BreakageState a;
+  double seen = 0.0;
+  for (double f : {0.0, 300.0, 500.0, 0.0, 0.0, 0.0, 0.0, 0.0}) seen = std::max(seen, advance(a, f, rule));
+  EXPECT_DOUBLE_EQ(seen, 500.0);
+}
+
+TEST(Breakage, ClassChoicesFollowTheProbabilities) {
+  // chi-square over 20000 draws of the mt19937 stream: 5 classes, 4 degrees of freedom; the 99.9 %
+  // quantile is 18.47
+  const std::vector<double> p = {0.05, 0.15, 0.30, 0.10, 0.40};
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<int> count(p.size(), 0);
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) ++count[static_cast<std::size_t>(choose_class(p, u(rng)))];
+  double chi2 = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) chi2 += std::pow(count[k] - n * p[k], 2) / (n * p[k]);
+  EXPECT_LT(chi2, 18.47);
+  EXPECT_EQ(choose_class({0.5, 0.5, 0.0}, 0.9999999999999999999), 1);  // rounding: never a zero class
+  EXPECT_EQ(choose_class({0.0, 1.0}, 0.0), 1);
+}
+
+TEST(Breakage, ReplacementConservesMassMomentumAndAngularMomentum) {
+  MaterialTable mats;
+  const int sinter = mats.add("sinter_C", 1455.0, 10e6, 0.25);
+  mats.set_pair(sinter, sinter, 0.75, 0.62, 0.5);
+  System sys(mats, make_contact_model("hooke"));
+  Shape shape;
+  shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(uv_sphere(0.040, 18, 18)));
+  const int parent = sys.add_template(ParticleTemplate::make("40_ptc_1", sinter, shape, 0.0, sys.materials()));
+  const Pattern pattern = make_pattern(sys, parent, tessellate(shape.polyhedron->mesh(), {8, 5, 0.1}), "16_ptc_2");
+  EXPECT_EQ(sys.particle_template(pattern.templates[0]).name, "16_ptc_2_v0");
+  sys.set_gravity(Vec3::Zero());
+  sys.add_particle(parent, Vec3(0.1, -0.2, 0.3), Vec3(2.0, -1.0, 0.5), Quat(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized())),
+                   Vec3(30.0, -10.0, 55.0));
+  const double m = sys.particle_template(parent).mass;
+  const Replacement r = replace_particle(sys, 0, pattern);
+  EXPECT_EQ(sys.size(), pattern.templates.size());
+  EXPECT_EQ(r.fragments.size(), pattern.templates.size());
+  EXPECT_LT(r.mass_error, 1e-12);
+  EXPECT_LT(r.momentum_error, 1e-12);
+  EXPECT_LT(r.angular_momentum_error, 1e-9);  // the fragments' inertia about the parent's centre
+  // independent check from the system's own state
+  double mass = 0.0;
+  Vec3 p = Vec3::Zero(), com = Vec3::Zero();
+  for (std::size_t i = 0; i < sys.size(); ++i) {
+    const double mi = sys.particle_template(sys.template_of(i)).mass;
+    mass += mi;
+    p += mi * sys.velocity(i);
+    com += mi * sys.position(i);
+  }
+  EXPECT_NEAR(mass / m, 1.0, 1e-12);
+  EXPECT_LT((p - m * Vec3(2.0, -1.0, 0.5)).norm(), 1e-12 * m * 2.5);
+  EXPECT_LT((com / mass - Vec3(0.1, -0.2, 0.3)).norm(), 1e-12);
+  // the fragments fly on together: a few steps later they have not pushed each other apart
+  sys.run(200);
+  Vec3 p2 = Vec3::Zero();
+  for (std::size_t i = 0; i < sys.size(); ++i) p2 += sys.particle_template(sys.template_of(i)).mass * sys.velocity(i);
+  EXPECT_LT((p2 - p).norm(), 1e-9 * m);
+}
+
+}  // namespace
