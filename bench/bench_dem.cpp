@@ -9,6 +9,7 @@
 #include <random>
 
 #include "dem/peer_drop.hpp"
+#include "dem/tessellation.hpp"
 
 namespace {
 
@@ -61,3 +62,18 @@ BENCHMARK_CAPTURE(BM_DemDrop, SpheresHertz, false, std::string("hertz_mindlin"))
 BENCHMARK_CAPTURE(BM_DemDrop, PolyhedraHooke, true, std::string("hooke"))->Arg(250)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
+
+/// Cost of one breakage pattern: Voronoi tessellation of the thesis's 40 mm UV sphere (18 x 18) into
+/// `s` fragments (what the pattern library pays once per pattern, never at breakage time).
+void BM_TessellateUvSphere(benchmark::State& state) {
+  const st::dem::TriMesh parent = st::dem::uv_sphere(0.040, 18, 18);
+  std::uint32_t seed = 1;
+  std::size_t fragments = 0;
+  for (auto _ : state) {
+    const auto f = st::dem::tessellate(parent, {static_cast<int>(state.range(0)), seed++, 0.1});
+    fragments += f.size();
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.counters["fragments"] = benchmark::Counter(static_cast<double>(fragments), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_TessellateUvSphere)->Arg(2)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
