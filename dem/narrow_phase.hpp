@@ -23,7 +23,7 @@
 ///                      resting on a box rocked for ever (1.9e-2 rad/s); rejected. The contact is now the
 ///                      smooth support depth of EPA's depth and the vertices inside the other body (see
 ///                      polyhedron_polyhedron): exact translational gradient, a continuous point, no
-///                      rocking (8.6e-8 rad/s), and an elastic stack of three boxes keeps its energy to
+///                      rocking (1.0e-6 rad/s), and an elastic stack of three boxes keeps its energy to
 ///                      3.8e-4 over 0.5 s (EPA's point: 1.3e-2).
 ///   sphere-polyhedron  closest point of the polyhedron's surface to the sphere's centre (or, for a
 ///                      centre inside, the face of least depth).
