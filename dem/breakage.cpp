@@ -9,7 +9,7 @@ namespace st::dem {
 
 double advance(BreakageState& s, double cf, const BreakageRule& rule) {
   double due = 0.0;
-  if (s.cf_2 < s.cf_1 && cf < s.cf_1 && s.cf_1 >= rule.min_force && s.cf_1 > 0.0) {
+  if (s.cf_2 < s.cf_1 && cf < s.cf_1 && s.cf_1 >= rule.min_force) {  // forces >= 0: a peak is > 0
     s.max_cf = std::max(s.max_cf, s.cf_1);
     s.timer = std::max(1, rule.delay);
   }

@@ -490,8 +490,9 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   patch(vj, true, vi, mi, ni);   // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
   const double p_norm = support_norm, d_max = hits[deepest].second;
-  double sum = 1.0 - std::pow(d_max / depth, p_norm);
-  for (const auto& hv : hits) sum += std::pow(hv.second / depth, p_norm);
+  double sum = 1.0;  // D's own term; the deepest vertex is carried by it
+  for (std::size_t k = 0; k < hits.size(); ++k)
+    if (k != deepest) sum += std::pow(hits[k].second / depth, p_norm);
   const double ds = depth * std::pow(sum, 1.0 / p_norm);
   constexpr double sharp = 32.0;
   double lambda = 0.0;

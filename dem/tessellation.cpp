@@ -147,13 +147,6 @@ TriMesh ConvexCell::mesh() const {
   return m;
 }
 
-double ConvexCell::volume() const {
-  double v = 0.0;
-  for (const auto& f : m_faces)
-    for (std::size_t k = 1; k + 1 < f.size(); ++k) v += f[0].dot(f[k].cross(f[k + 1])) / 6.0;
-  return v;
-}
-
 std::vector<Vec3> random_seeds_inside(const TriMesh& convex, int count, std::mt19937& rng) {
   if (convex.vertices.empty()) throw std::invalid_argument("random_seeds_inside: empty mesh");
   Vec3 lo = convex.vertices[0], hi = convex.vertices[0];

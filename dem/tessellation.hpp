@@ -33,8 +33,6 @@ class ConvexCell {
   double max_distance(const Vec3& p) const;
   /// A closed triangle mesh (vertices merged, faces fanned).
   TriMesh mesh() const;
-  /// Volume by the divergence theorem [m3].
-  double volume() const;
 
  private:
   std::vector<std::vector<Vec3>> m_faces;
