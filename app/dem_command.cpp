@@ -39,6 +39,7 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
       const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart);
       if (!o->quiet) {
         std::cerr << "\n";
+        for (const auto& w : r.notes) std::cout << w << "\n";
         for (const auto& w : r.warnings) std::cout << "warning: " << w << "\n";
         std::cout << fmt::format("{}: {} steps in {:.2f} s ({:.3g} particle-steps/s), {} particles, {} snapshots\n", s.name, r.steps,
                                  r.wall_seconds, r.steps * static_cast<double>(r.particles) / std::max(r.wall_seconds, 1e-9),
@@ -48,6 +49,10 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
                                  "{:.4g}, wall work {:.4g}\n",
                                  e.kinetic, e.rotational, e.potential, e.elastic, e.dissipated, e.wall_work);
         std::cout << fmt::format("  largest compressive force on a particle: {:.4g} N\n", r.max_compressive_force);
+        if (s.breakage)
+          std::cout << fmt::format("  breakage: {} decisions, {} broke; fracture energy {:.4g} J; worst relative error at an "
+                                   "event: mass {:.2g}, momentum {:.2g}\n",
+                                   r.breakage_events, r.breakages, e.fracture, r.worst_mass_error, r.worst_momentum_error);
         double fed = 0.0, out_mass = 0.0;
         for (double m : r.fed_mass) fed += m;
         for (double m : r.outflow_mass) out_mass += m;

@@ -16,6 +16,7 @@ const std::vector<Dimension>& dimensions() {
       {"scaled_energy", "J/kg/m2"}, {"cost_per_mass", "EUR/kg"}, {"angle", "rad"},
       {"rate", "1/s"},         {"acceleration", "m/s2"},  {"energy", "J"},
       {"per_kelvin", "1/K"}, {"breakage_parameter", "kg/J/m"}, {"pressure", "Pa"},
+      {"energy_per_area", "J/m2"}, {"force_per_speed", "N s/m"}, {"force", "N"},
   };
   return dims;
 }
@@ -62,6 +63,14 @@ const std::vector<UnitSymbol>& unit_symbols() {
       {"density", "kg/m^3", 1.0, 0.0},
       {"density", "t/m3", 1000.0, 0.0},
       {"density", "g/cm3", 1000.0, 0.0},
+      {"energy_per_area", "J/m2", 1.0, 0.0},
+      {"energy_per_area", "J/m^2", 1.0, 0.0},
+      {"energy_per_area", "N/m", 1.0, 0.0},
+      {"force_per_speed", "N s/m", 1.0, 0.0},
+      {"force_per_speed", "Ns/m", 1.0, 0.0},
+      {"force_per_speed", "kg/s", 1.0, 0.0},
+      {"force", "N", 1.0, 0.0},
+      {"force", "kN", 1e3, 0.0},
       {"specific_energy", "J/kg", 1.0, 0.0},
       {"specific_energy", "kJ/kg", 1e3, 0.0},
       {"specific_energy", "MJ/t", 1e3, 0.0},

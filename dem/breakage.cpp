@@ -61,7 +61,12 @@ Replacement replace_particle(System& system, std::size_t index, const Pattern& p
   const Vec3 x = system.position(index), v = system.velocity(index), omega = system.angular_velocity(index);
   const Quat q = system.orientation(index);
   const Vec3 l_spin = system.angular_momentum(index);
+  const Vec3 force = system.force(index), torque = system.torque(index);
   const double m = parent.mass;
+  // the parent's angular acceleration from its torque (world inertia), shared rigidly by the fragments
+  const Mat3 rot = q.toRotationMatrix();
+  const Mat3 inertia_world = rot * parent.inertia.asDiagonal() * rot.transpose();
+  const Vec3 alpha = inertia_world.ldlt().solve(torque);
   const std::uint64_t id = system.id(index);
   Replacement out;
   double mass = 0.0;
@@ -72,7 +77,14 @@ Replacement replace_particle(System& system, std::size_t index, const Pattern& p
     const std::uint64_t fid = system.add_particle(pattern.templates[k], x + r, vk, q * pattern.rotations[k], omega);
     out.fragments.push_back(fid);
     const std::size_t fi = system.index_of(fid);
-    const double mk = system.particle_template(pattern.templates[k]).mass;
+    const ParticleTemplate& ft = system.particle_template(pattern.templates[k]);
+    const double mk = ft.mass;
+    {
+      // the next half kick: the fragments accelerate as the rigid parent would (their forces sum to
+      // the parent's, their torques and moments about its centre to the parent's torque)
+      const Mat3 rk = (q * pattern.rotations[k]).toRotationMatrix();
+      system.set_load(fi, mk / m * force + mk * alpha.cross(r), rk * ft.inertia.asDiagonal() * rk.transpose() * alpha);
+    }
     mass += mk;
     p += mk * vk;
     l += mk * r.cross(vk) + system.angular_momentum(fi);

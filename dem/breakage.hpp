@@ -66,7 +66,8 @@ struct Replacement {
   double angular_momentum_error = 0.0;   ///< about the parent's centre, relative [-]
 };
 
-/// Replaces particle `index` by the pattern's fragments in its pose and velocity field.
+/// Replaces particle `index` by the pattern's fragments in its pose and velocity field; the fragments'
+/// first half kick uses their rigid share of the parent's last force and torque.
 Replacement replace_particle(System& system, std::size_t index, const Pattern& pattern);
 
 }  // namespace st::dem

@@ -16,6 +16,15 @@
 
 namespace st::dem {
 
+double surface_area(const TriMesh& m) {
+  double a = 0.0;
+  for (const auto& t : m.triangles)
+    a += 0.5 * (m.vertices[static_cast<std::size_t>(t[1])] - m.vertices[static_cast<std::size_t>(t[0])])
+                   .cross(m.vertices[static_cast<std::size_t>(t[2])] - m.vertices[static_cast<std::size_t>(t[0])])
+                   .norm();
+  return a;
+}
+
 MassProperties mass_properties(const TriMesh& mesh) {
   // Integrals of 1, x, x x^T over the solid as sums over signed tetrahedra (0, a, b, c).
   double vol = 0.0;

@@ -29,6 +29,8 @@ struct MassProperties {
 /// Exact for any closed mesh (signed tetrahedra from the origin); throws if the volume is not positive
 /// (open or inward-oriented mesh).
 MassProperties mass_properties(const TriMesh& mesh);
+/// Surface area of a mesh [m2] (the new surface of a breakage pattern, Griffith's energy).
+double surface_area(const TriMesh& mesh);
 
 /// A rigid convex polyhedron in its body frame: centroid at the origin, axes along the principal axes
 /// of inertia (so the inertia tensor is diagonal).

@@ -490,6 +490,12 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   patch(vj, true, vi, mi, ni);   // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
   const double p_norm = support_norm, d_max = hits[deepest].second;
+  // no vertex of one convex body lies deeper in the other along n than the bodies' penetration along
+  // n, which is D; a deeper vertex means EPA stopped short (its tolerance is absolute, so it happens
+  // between bodies that barely touch, as the fragments of a breakage pattern): D is at least d_max,
+  // which also keeps the point's blend below a convex combination (unclamped it threw the point
+  // metres away: 8e11 rad/s on a fragment, measured)
+  depth = std::max(depth, d_max);
   double sum = 1.0;  // D's own term; the deepest vertex is carried by it
   for (std::size_t k = 0; k < hits.size(); ++k)
     if (k != deepest) sum += std::pow(hits[k].second / depth, p_norm);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
@@ -123,10 +124,19 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
   fs::create_directories(out_dir);
   System sys = sc.build();
   DemRunSummary sum;
-  sum.warnings = sys.set_time_step(sc.time_step, sc.max_speed);
+  // the breakage model's fragment templates join before the time-step check and the checkpoint
+  std::optional<BreakageModel> breakage;
+  if (sc.breakage) breakage.emplace(sc.breakage->build(sys, &sum.notes));
+  try {
+    const auto w = sys.set_time_step(sc.time_step, sc.max_speed);
+    sum.warnings.insert(sum.warnings.end(), w.begin(), w.end());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + (sc.breakage ? " (with the breakage fragments: fewer 'max_seeds' or a smaller time step)" : ""));
+  }
   if (!restart.empty()) {
     core::Hdf5Reader in(restart);
     sys.load_state(in, "/checkpoint");
+    if (breakage) breakage->load_state(in, "/checkpoint/breakage");
   }
   const auto n_steps = static_cast<std::uint64_t>(std::llround(sc.duration / sc.time_step));
   const std::uint64_t first = sys.steps();
@@ -180,8 +190,8 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
   // continuous factories: their own stream (seed + 1) and mass balances, restored on restart
   std::mt19937 feed_rng(sc.seed + 1);
   std::vector<double> owed(sc.factories.size(), 0.0);
-  sum.fed_mass.assign(sc.templates.size(), 0.0);
-  sum.outflow_mass.assign(sc.templates.size(), 0.0);
+  sum.fed_mass.assign(sys.template_count(), 0.0);
+  sum.outflow_mass.assign(sys.template_count(), 0.0);
   if (!restart.empty()) {
     core::Hdf5Reader in(restart);
     if (in.exists("/checkpoint/feed_rng")) {
@@ -200,6 +210,7 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
     for (std::size_t i = before; i < sys.size(); ++i)
       sum.fed_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
     sys.step();
+    if (breakage) breakage->after_step(sys);
     if (sc.has_domain)
       for (std::size_t i = sys.size(); i-- > 0;) {
         const Vec3& x = sys.position(i);
@@ -244,7 +255,7 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
     h5.write(g + "/power", wall_p[w], {ns}, "W (delivered to the particles)");
   }
   std::vector<std::string> names;
-  for (const auto& t : sc.templates) names.push_back(t.name);
+  for (std::size_t t = 0; t < sys.template_count(); ++t) names.push_back(sys.particle_template(static_cast<int>(t)).name);
   h5.write_strings("/template_names", names);
   for (std::size_t k = 0; k < snaps.size(); ++k) {
     const Snapshot& s = snaps[k];
@@ -279,6 +290,16 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
     h5.write(g + "/by_2d_passing", b2, {t.size(), nc}, "kg");
   }
   sys.save_state(h5, "/checkpoint");
+  if (breakage) {
+    breakage->save_state(h5, "/checkpoint/breakage");
+    breakage->write_events(h5, "/breakage");
+    sum.breakage_events = breakage->events().size();
+    sum.breakages = breakage->breakages();
+    for (const auto& e : breakage->events()) {
+      sum.worst_mass_error = std::max(sum.worst_mass_error, e.mass_error);
+      sum.worst_momentum_error = std::max({sum.worst_momentum_error, e.momentum_error, e.angular_momentum_error});
+    }
+  }
   {
     std::ostringstream ss;
     ss << feed_rng;

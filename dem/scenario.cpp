@@ -582,7 +582,8 @@ const core::Schema& Scenario::schema() {
           .node("factories", false, "list of particle factories")
           .node("sensors", false, "list of sensors (psd_box)")
           .node("output", false, "output interval and formats")
-          .node("domain", false, "{min, max}: particles leaving this box are deleted (and counted as outflow)");
+          .node("domain", false, "{min, max}: particles leaving this box are deleted (and counted as outflow)")
+          .node("breakage", false, "the particle-replacement breakage model (see the breakage schema)");
   return s;
 }
 
@@ -609,6 +610,12 @@ void Scenario::print_schemas(std::ostream& out) {
   psd_schema().print(out);
   output_schema().print(out);
   for (const auto& e : damping_laws().entries()) e.schema.print(out);
+  BreakageSetup::schema().print(out);
+  BreakageSetup::breakable_schema().print(out);
+  BreakageSetup::force_velocity_schema().print(out);
+  BreakageSetup::calibration_schema().print(out);
+  for (const auto& e : fracture_energies().entries()) e.schema.print(out);
+  for (const auto& e : damage_models().entries()) e.schema.print(out);
 }
 
 int Scenario::template_index(const std::string& name) const {
@@ -787,6 +794,7 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     s.domain_hi = vec3(d, "max");
     if (!((s.domain_hi - s.domain_lo).minCoeff() > 0.0)) p.node("domain").fail("max above min in x, y and z");
   }
+  if (p.given("breakage")) s.breakage = BreakageSetup::from_node(p.node("breakage"), s.file, s.templates);
   const core::Params o = core::read_params(p.node("output"), output_schema());
   s.output_interval = o.number("interval");
   s.vtk = o.flag("vtk");

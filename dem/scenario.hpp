@@ -11,6 +11,7 @@
 
 #include "core/config.hpp"
 #include "core/registry.hpp"
+#include "dem/breakage_setup.hpp"
 #include "dem/system.hpp"
 
 namespace st::dem {
@@ -64,6 +65,7 @@ struct Scenario {
   std::vector<Wall> walls;
   std::vector<std::shared_ptr<const Factory>> factories;
   std::vector<PsdBox> psd_boxes;
+  std::shared_ptr<const BreakageSetup> breakage;  ///< the `breakage:` section (null: nothing breaks)
   bool has_domain = false;        ///< particles leaving the domain box are deleted (and counted)
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();  ///< [m]
 
@@ -88,9 +90,14 @@ struct DemRunSummary {
   Energies energies;
   double max_compressive_force = 0.0;  ///< over the run [N]
   std::vector<std::string> warnings;
+  std::vector<std::string> notes;   ///< set-up facts (the breakage library's size and source)
   std::vector<std::pair<std::string, PsdResult>> psd;
   std::vector<double> fed_mass;     ///< per template, inserted after t = 0 [kg]
   std::vector<double> outflow_mass; ///< per template, deleted outside the domain [kg]
+  std::size_t breakage_events = 0;  ///< decisions of the breakage model [-]
+  std::size_t breakages = 0;        ///< of which replaced or relabelled [-]
+  double worst_mass_error = 0.0;    ///< over the events, relative [-]
+  double worst_momentum_error = 0.0;///< linear and angular, over the events, relative [-]
 };
 
 /// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, final

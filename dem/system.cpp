@@ -162,6 +162,7 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   m_f.push_back(Vec3::Zero());
   m_t.push_back(Vec3::Zero());
   m_cf.push_back(0.0);
+  m_slot.push_back(-1);
   m_x_at_build.push_back(x);
   m_pairs_valid = false;
   if (m_step > 0) m_inserted += particle_energy(m_id.size() - 1);
@@ -188,6 +189,7 @@ bool System::remove_particle(std::uint64_t id) {
   move(m_f);
   move(m_t);
   move(m_cf);
+  move(m_slot);
   move(m_x_at_build);
   m_index.erase(it);
   if (i < m_id.size()) m_index[m_id[i]] = i;
@@ -213,6 +215,33 @@ void System::set_wall_motion(int w, const WallMotion& motion) {
   const Vec3 axis_point = wall.motion.axis_point;
   wall.motion = motion;
   if (motion.kind != WallMotion::Kind::rotation) wall.motion.axis_point = axis_point;
+}
+
+int System::find_template(const std::string& name) const {
+  for (std::size_t k = 0; k < m_templates.size(); ++k)
+    if (m_templates[k].name == name) return static_cast<int>(k);
+  return -1;
+}
+
+void System::set_template(std::size_t i, int tmpl) {
+  const ParticleTemplate& from = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  const ParticleTemplate& to = m_templates.at(static_cast<std::size_t>(tmpl));
+  if (from.mass != to.mass || from.inertia != to.inertia || from.shape.polyhedron != to.shape.polyhedron ||
+      from.shape.sphere_radius != to.shape.sphere_radius || from.material != to.material)
+    throw std::invalid_argument("set_template: '" + to.name + "' differs from '" + from.name + "' in shape, mass or material");
+  m_tmpl[i] = tmpl;
+}
+
+void System::set_load(std::size_t i, const Vec3& force, const Vec3& torque) {
+  m_f[i] = force;
+  m_t[i] = torque;
+}
+
+void System::scale_motion(std::size_t i, double factor) {
+  const double before = particle_energy(i);
+  m_v[i] *= factor;
+  m_l[i] *= factor;
+  m_fracture += before - particle_energy(i);
 }
 
 std::size_t System::index_of(std::uint64_t id) const {
@@ -241,7 +270,8 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
   std::vector<std::string> warnings;
   double t_contact = std::numeric_limits<double>::infinity(), t_rayleigh = t_contact;
   std::string which;
-  auto consider = [&](double r, double m, int ma, int mb, const std::string& what) {
+  // names are built only for a new minimum: breakage libraries add thousands of fragment templates
+  auto consider = [&](double r, double m, int ma, int mb, std::size_t a, long b) {
     const PairParameters* p = nullptr;
     try {
       p = &m_materials.pair(ma, mb);
@@ -251,7 +281,8 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
     const double tc = m_model.elastic->contact_time(r, m, *p, max_speed);
     if (tc < t_contact) {
       t_contact = tc;
-      which = what;
+      which = b >= 0 ? m_templates[a].name + " - " + m_templates[static_cast<std::size_t>(b)].name
+                     : m_templates[a].name + " - wall " + m_walls[static_cast<std::size_t>(-b - 1)].name;
     }
   };
   for (std::size_t a = 0; a < m_templates.size(); ++a) {
@@ -262,9 +293,10 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
       const auto& tb = m_templates[b];
       const double r = 1.0 / (1.0 / ta.shape.contact_radius() + 1.0 / tb.shape.contact_radius());
       const double m = 1.0 / (1.0 / ta.mass + 1.0 / tb.mass);
-      consider(r, m, ta.material, tb.material, ta.name + " - " + tb.name);
+      consider(r, m, ta.material, tb.material, a, static_cast<long>(b));
     }
-    for (const auto& w : m_walls) consider(ta.shape.contact_radius(), ta.mass, ta.material, w.material, ta.name + " - wall " + w.name);
+    for (std::size_t w = 0; w < m_walls.size(); ++w)
+      consider(ta.shape.contact_radius(), ta.mass, ta.material, m_walls[w].material, a, -static_cast<long>(w) - 1);
   }
   if (std::isfinite(t_contact)) {
     if (dt > t_contact / 8.0)
@@ -631,6 +663,7 @@ Energies System::energies() const {
   e.dissipated = m_dissipated;
   e.wall_work = m_wall_work;
   e.inserted = m_inserted;
+  e.fracture = m_fracture;
   return e;
 }
 
@@ -653,6 +686,7 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   out.write(g + "/force", vec3(m_f), {n, 3}, "N");
   out.write(g + "/torque", vec3(m_t), {n, 3}, "N m");
   out.write(g + "/compressive_force", m_cf, {n}, "N");
+  out.write(g + "/state_slot", m_slot, {n});
   out.write(g + "/position_at_build", vec3(m_x_at_build), {n, 3}, "m");
   std::vector<std::uint64_t> pairs;
   for (const auto& [a, b] : m_pairs) pairs.insert(pairs.end(), {m_id[a], m_id[b]});
@@ -677,8 +711,8 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   for (const Wall& w : m_walls)
     for (const Vec3& v : w.normals) wn.insert(wn.end(), {v.x(), v.y(), v.z()});
   out.write(g + "/wall_normals", wn, {wn.size() / 3, 3});
-  out.write(g + "/clock", {m_time, m_dt, m_skin, m_dissipated, m_wall_work, m_last_total, m_inserted}, {7},
-            "time s, dt s, skin m, dissipated J, wall work J, last guard total J, inserted J");
+  out.write(g + "/clock", {m_time, m_dt, m_skin, m_dissipated, m_wall_work, m_last_total, m_inserted, m_fracture}, {8},
+            "time s, dt s, skin m, dissipated J, wall work J, last guard total J, inserted J, fracture J");
   out.write(g + "/counters", std::vector<std::uint64_t>{m_step, m_next_id, m_pairs_valid ? 1u : 0u, m_have_last ? 1u : 0u}, {4});
 }
 
@@ -705,6 +739,8 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_t = vec3("torque");
   m_x_at_build = vec3("position_at_build");
   m_cf = in.doubles(g + "/compressive_force");
+  m_slot = in.i64(g + "/state_slot");
+  if (m_cf.size() != n || m_slot.size() != n) throw std::runtime_error("checkpoint: per-particle data do not match the particle count");
   const std::vector<double> q = in.doubles(g + "/orientation");
   m_q.resize(n);
   for (std::size_t i = 0; i < n; ++i) m_q[i] = Quat(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);
@@ -749,6 +785,7 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_wall_work = clock.at(4);
   m_last_total = clock.at(5);
   m_inserted = clock.at(6);
+  m_fracture = clock.at(7);
   const std::vector<std::uint64_t> cnt = in.u64(g + "/counters");
   m_step = cnt.at(0);
   m_next_id = cnt.at(1);

@@ -123,7 +123,8 @@ struct Wall {
 struct Energies {
   double kinetic = 0.0, rotational = 0.0, potential = 0.0, elastic = 0.0, dissipated = 0.0, wall_work = 0.0;
   double inserted = 0.0;  ///< energy brought in by particles added after the start, minus that of removed ones
-  double total() const { return kinetic + rotational + potential + elastic + dissipated - wall_work - inserted; }
+  double fracture = 0.0;  ///< energy taken from fragments at breakage (the breakage model's energy option)
+  double total() const { return kinetic + rotational + potential + elastic + dissipated + fracture - wall_work - inserted; }
 };
 
 /// Thrown by the guards: names the particle, the contact and the step.
@@ -139,6 +140,8 @@ class System {
   const MaterialTable& materials() const { return m_materials; }
   int add_template(ParticleTemplate t);
   const ParticleTemplate& particle_template(int i) const { return m_templates.at(static_cast<std::size_t>(i)); }
+  std::size_t template_count() const { return m_templates.size(); }
+  int find_template(const std::string& name) const;  ///< -1 if unknown (set-up time only, never in loops)
   /// Adds a particle; returns its stable id. Orientation `q` maps body to world.
   std::uint64_t add_particle(int tmpl, const Vec3& x, const Vec3& v = Vec3::Zero(), const Quat& q = Quat::Identity(),
                              const Vec3& omega = Vec3::Zero());
@@ -187,10 +190,28 @@ class System {
   Vec3 angular_velocity(std::size_t i) const;
   const Vec3& angular_momentum(std::size_t i) const { return m_l[i]; }
   const Vec3& force(std::size_t i) const { return m_f[i]; }
+  /// Torque of the last force evaluation about the particle's centre [N m].
+  const Vec3& torque(std::size_t i) const { return m_t[i]; }
+  bool contains(std::uint64_t id) const { return m_index.count(id) != 0; }
   /// Compressive force of this step: the sum of the normal contact forces on the particle [N]
   /// (the quantity the breakage model watches, section 10.8).
   double compressive_force(std::size_t i) const { return m_cf[i]; }
   std::size_t index_of(std::uint64_t id) const;  ///< throws if unknown
+
+  // ---- hooks of the breakage model (section 10.8): between steps only ----
+  /// Gives particle i another template of the same mass and inertia (label-only breakage: the particle
+  /// keeps its shape and takes the name of its fictitious fragment size); throws if they differ.
+  void set_template(std::size_t i, int tmpl);
+  /// The load of particle i for the next half kick: a replacement hands its fragments their share of
+  /// the parent's force and torque, so the first half step after an event is the parent's [N, N m].
+  void set_load(std::size_t i, const Vec3& force, const Vec3& torque);
+  /// Scales velocity and angular momentum of particle i by `factor` and books the kinetic energy taken
+  /// away as fracture energy (the breakage energy option) [-].
+  void scale_motion(std::size_t i, double factor);
+  /// Index of particle i's record in an attached model's pool (the breakage history), -1: none; moves
+  /// with the particle and is part of the checkpoint.
+  std::int64_t state_slot(std::size_t i) const { return m_slot[i]; }
+  void set_state_slot(std::size_t i, std::int64_t slot) { m_slot[i] = slot; }
   const Wall& wall(int w) const { return m_walls.at(static_cast<std::size_t>(w)); }
   std::size_t wall_count() const { return m_walls.size(); }
   std::size_t contact_count() const { return m_contacts.size(); }
@@ -237,6 +258,7 @@ class System {
   std::vector<Vec3> m_x, m_v, m_l, m_f, m_t, m_x_at_build;
   std::vector<Quat> m_q;
   std::vector<double> m_cf;
+  std::vector<std::int64_t> m_slot;
   std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
   std::vector<char> m_needs_world;                       // polyhedra whose world vertices this step needs
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
@@ -254,7 +276,7 @@ class System {
   std::uint64_t m_step = 0, m_next_id = 1;
   double m_max_overlap = 0.5;
   double m_energy_guard = 0.5;
-  double m_dissipated = 0.0, m_wall_work = 0.0, m_inserted = 0.0;
+  double m_dissipated = 0.0, m_wall_work = 0.0, m_inserted = 0.0, m_fracture = 0.0;
   double particle_energy(std::size_t i) const;
   double m_last_total = 0.0;
   bool m_have_last = false;
