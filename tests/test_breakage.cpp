@@ -2,9 +2,18 @@
 // convexity, fragment count, tiling and determinism over many seeds and parent shapes.
 #include <gtest/gtest.h>
 
-#include <random>
+#include <fmt/format.h>
 
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <tuple>
+
+#include "core/hdf5.hpp"
+#include "dem/breakage_model.hpp"
+#include "dem/scenario.hpp"
 #include "dem/tessellation.hpp"
+#include "test_util.hpp"
 
 using namespace st::dem;
 
@@ -218,6 +227,327 @@ TEST(Breakage, ReplacementConservesMassMomentumAndAngularMomentum) {
   Vec3 p2 = Vec3::Zero();
   for (std::size_t i = 0; i < sys.size(); ++i) p2 += sys.particle_template(sys.template_of(i)).mass * sys.velocity(i);
   EXPECT_LT((p2 - p).norm(), 1e-9 * m);
+}
+
+}  // namespace
+
+namespace {
+
+/// A system with one breakable sinter template (a UV sphere of diameter d) and a steel plate.
+struct OneTemplate {
+  System sys;
+  int root = -1;
+};
+OneTemplate one_template(double d = 0.050, int n_phi = 12, int n_theta = 10) {
+  MaterialTable mats;
+  const int sinter = mats.add("sinter_B", 1800.0, 10e6, 0.25);
+  const int steel = mats.add("steel", 7850.0, 210e9, 0.3);
+  mats.set_pair(sinter, sinter, 0.75, 0.62, 0.5);
+  mats.set_pair(sinter, steel, 0.43, 0.54, 0.2);
+  OneTemplate o{System(mats, make_contact_model("hooke")), -1};
+  Shape shape;
+  shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(uv_sphere(d, n_phi, n_theta)));
+  o.root = o.sys.add_template(ParticleTemplate::make(fmt::format("{:g}_sinter", d * 1e3), sinter, shape, 0.0, o.sys.materials()));
+  o.sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
+  return o;
+}
+
+LibraryOptions sinter_b_options(int levels) {
+  LibraryOptions o;
+  o.class_upper = {0.050, 0.040, 0.025, 0.016, 0.010, 0.0063};
+  for (double x : o.class_upper) o.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
+  o.levels = levels;
+  o.seeds_per_level = 2;
+  o.max_seeds = 6;
+  o.seed = 4;
+  return o;
+}
+
+// Figure 10.10 / 10.11 and Table 10.3: a 50 mm sphere, L = 3, s = 2.
+TEST(PatternLibrary, NamesAndLevelsFollowFigure10_11AndTable10_3) {
+  OneTemplate o = one_template();
+  PatternLibrary lib(sinter_b_options(3));
+  lib.add_root(o.sys, o.root, 0);
+  ASSERT_EQ(lib.bodies().size(), 7u);  // 1 + 2 + 4
+  const std::vector<int> levels{1, 2, 2, 3, 3, 3, 3};
+  for (std::size_t b = 0; b < 7; ++b) EXPECT_EQ(lib.bodies()[b].level, levels[b]);
+  auto step_name = [&](std::size_t b) {
+    return lib.patterns()[static_cast<std::size_t>(lib.bodies()[b].pattern[lib.bodies()[b].cls + 1])].pattern.name;
+  };
+  EXPECT_EQ(step_name(0), "40_ptc_2");
+  EXPECT_EQ(step_name(1), "25_ptc_3");
+  EXPECT_EQ(step_name(2), "25_ptc_4");
+  EXPECT_EQ(step_name(3), "16_ptc_5");
+  EXPECT_EQ(step_name(6), "16_ptc_8");
+  EXPECT_EQ(o.sys.particle_template(lib.bodies()[1].tmpl).name, "40_ptc_2_v0");
+  EXPECT_EQ(o.sys.particle_template(lib.bodies()[2].tmpl).name, "40_ptc_2_v1");
+  EXPECT_EQ(o.sys.particle_template(lib.bodies()[4].tmpl).name, "25_ptc_3_v1");
+  EXPECT_EQ(o.sys.particle_template(lib.bodies()[5].tmpl).name, "25_ptc_4_v0");
+  // every body has a pattern for every finer class, none for its own
+  for (const auto& b : lib.bodies()) {
+    EXPECT_EQ(b.pattern[b.cls], -1);
+    for (std::size_t c = b.cls + 1; c < 6; ++c) EXPECT_GE(b.pattern[c], 0);
+  }
+  // the root's jumps are compounds of the chain: 25 mm = the four quarters, 16 mm = eight pieces
+  const LibraryPattern& to25 = lib.patterns()[static_cast<std::size_t>(lib.bodies()[0].pattern[2])];
+  EXPECT_EQ(to25.kind, LibraryPattern::Kind::compound);
+  EXPECT_EQ(to25.pattern.templates.size(), 4u);
+  EXPECT_EQ(o.sys.particle_template(to25.pattern.templates[0]).name, "25_ptc_3_v0");
+  EXPECT_EQ(o.sys.particle_template(to25.pattern.templates[3]).name, "25_ptc_4_v1");
+  EXPECT_EQ(lib.patterns()[static_cast<std::size_t>(lib.bodies()[0].pattern[3])].pattern.templates.size(), 8u);
+  // level-3 bodies (the quarters) break into 10 mm and fines directly (eq. 10.1 seeds, at most max_seeds)
+  const LibraryPattern& q10 = lib.patterns()[static_cast<std::size_t>(lib.bodies()[3].pattern[4])];
+  EXPECT_EQ(q10.kind, LibraryPattern::Kind::direct);
+  EXPECT_LE(q10.pattern.templates.size(), 6u);
+  EXPECT_EQ(lib.body_of_template()[static_cast<std::size_t>(q10.pattern.templates[0])], -1);  // not breakable
+}
+
+// Every pattern of every body conserves the body's mass (the fragments tile it), and the fragments'
+// class prefix is the pattern's target class.
+TEST(PatternLibrary, EveryPatternConservesItsBodysMass) {
+  OneTemplate o = one_template();
+  PatternLibrary lib(sinter_b_options(3));
+  lib.add_root(o.sys, o.root, 0);
+  for (const auto& p : lib.patterns()) {
+    const double m = o.sys.particle_template(lib.bodies()[static_cast<std::size_t>(p.body)].tmpl).mass;
+    double sum = 0.0;
+    for (int t : p.pattern.templates) {
+      sum += o.sys.particle_template(t).mass;
+      EXPECT_NEAR(std::stod(o.sys.particle_template(t).name) * 1e-3, lib.options().class_upper[p.target], 1e-12) << p.pattern.name;
+    }
+    EXPECT_NEAR(sum / m, 1.0, 1e-9) << p.pattern.name;
+    EXPECT_GT(p.new_surface, 0.0) << p.pattern.name;
+  }
+}
+
+/// (template, position, orientation) of every particle, sorted by template then position.
+std::vector<std::tuple<int, Vec3, Quat>> poses(const System& s) {
+  std::vector<std::tuple<int, Vec3, Quat>> out;
+  for (std::size_t i = 0; i < s.size(); ++i) out.emplace_back(s.template_of(i), s.position(i), s.orientation(i));
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) < std::get<0>(b) : std::get<1>(a).x() < std::get<1>(b).x();
+  });
+  return out;
+}
+
+// Section 10.7: a direct jump 50 -> 25 mm gives exactly the fragments of 50 -> 40 -> 25.
+TEST(PatternLibrary, CompoundJumpEqualsTwoSteps) {
+  OneTemplate o = one_template();
+  PatternLibrary lib(sinter_b_options(2));
+  lib.add_root(o.sys, o.root, 0);
+  o.sys.set_gravity(Vec3::Zero());
+  const Quat q(Eigen::AngleAxisd(1.1, Vec3(0.3, -1.0, 0.4).normalized()));
+  const Vec3 x(0.2, 0.1, 0.3), v(1.0, 2.0, -3.0), w(20.0, -5.0, 8.0);
+  System two = o.sys, one = o.sys;
+  two.add_particle(o.root, x, v, q, w);
+  one.add_particle(o.root, x, v, q, w);
+  const BreakableBody& root = lib.bodies()[0];
+  replace_particle(two, 0, lib.patterns()[static_cast<std::size_t>(root.pattern[1])].pattern);
+  for (std::uint64_t id : {2u, 3u}) {
+    const std::size_t i = two.index_of(id);
+    const int b = lib.body_of_template()[static_cast<std::size_t>(two.template_of(i))];
+    ASSERT_GE(b, 0);
+    replace_particle(two, i, lib.patterns()[static_cast<std::size_t>(lib.bodies()[static_cast<std::size_t>(b)].pattern[2])].pattern);
+  }
+  replace_particle(one, 0, lib.patterns()[static_cast<std::size_t>(root.pattern[2])].pattern);
+  const auto a = poses(two), b = poses(one);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), 4u);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(std::get<0>(a[k]), std::get<0>(b[k]));
+    EXPECT_LT((std::get<1>(a[k]) - std::get<1>(b[k])).norm(), 1e-14);
+    EXPECT_LT(std::get<2>(a[k]).angularDistance(std::get<2>(b[k])), 1e-12);
+  }
+  // and the same velocities: the rigid-body field of the parent either way
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    const Vec3 r = one.position(i) - x;
+    EXPECT_LT((one.velocity(i) - (v + w.cross(r))).norm(), 1e-12);
+  }
+}
+
+// Built once, cached: the cache replays the same templates in the same order; other options miss.
+TEST(PatternLibrary, CacheReplaysTheSameTemplates) {
+  const std::string path = (std::filesystem::temp_directory_path() / "st_pattern_cache" / "lib.h5").string();
+  std::filesystem::remove(path);
+  OneTemplate a = one_template();
+  PatternLibrary built(sinter_b_options(2));
+  built.add_root(a.sys, a.root, 0);
+  built.save(path);
+  OneTemplate b = one_template();
+  PatternLibrary read(sinter_b_options(1));
+  ASSERT_TRUE(PatternLibrary::load(path, b.sys, sinter_b_options(2), {{b.root, 0}}, read));
+  ASSERT_EQ(a.sys.template_count(), b.sys.template_count());
+  for (std::size_t t = 0; t < a.sys.template_count(); ++t) {
+    const auto &ta = a.sys.particle_template(static_cast<int>(t)), &tb = b.sys.particle_template(static_cast<int>(t));
+    EXPECT_EQ(ta.name, tb.name);
+    EXPECT_EQ(ta.mass, tb.mass);
+    EXPECT_EQ(ta.shape.polyhedron->vertices(), tb.shape.polyhedron->vertices());
+  }
+  EXPECT_EQ(read.patterns().size(), built.patterns().size());
+  // other options, another root class: no match, nothing registered
+  OneTemplate c = one_template();
+  LibraryOptions other = sinter_b_options(2);
+  other.seed = 5;
+  PatternLibrary miss(other);
+  EXPECT_FALSE(PatternLibrary::load(path, c.sys, other, {{c.root, 0}}, miss));
+  EXPECT_FALSE(PatternLibrary::load(path, c.sys, sinter_b_options(2), {{c.root, 1}}, miss));
+  EXPECT_EQ(c.sys.template_count(), 1u);
+}
+
+/// A model on one 50 mm body whose table sends it to the 40 mm class at every energy.
+BreakageModel always_breaks(OneTemplate& o, std::shared_ptr<const FractureEnergy> energy) {
+  PatternLibrary lib(sinter_b_options(1));
+  lib.add_root(o.sys, o.root, 0);
+  BodyLaw law;
+  law.a = 400.0;
+  law.min_force = 50.0;
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(2, 6);
+  p(0, 1) = p(1, 1) = 1.0;
+  law.table = st::pbm::ReplacementTable(0.040, 0.050, lib.options().class_upper, {0.0, 100.0}, p);
+  for (std::size_t k = 0; k < 6; ++k) law.table_class.push_back(k);
+  law.reference_energy = 50.0;
+  BreakageSettings set;
+  set.delay = 20;
+  set.energy = std::move(energy);
+  return BreakageModel(o.sys, std::move(lib), {law}, set);
+}
+
+double kinetic(const System& s) {
+  const Energies e = s.energies();
+  return e.kinetic + e.rotational;
+}
+
+// The energy option: the fragments' kinetic energy drops by exactly the configured breakage energy,
+// and the ledger books it as fracture energy.
+TEST(BreakageModel, FractureEnergyIsTakenExactlyFromTheFragments) {
+  for (const std::string model : {"fraction", "griffith"}) {
+    OneTemplate o = one_template();
+    const auto node = st::core::load_yaml_string(model == "fraction" ? "{model: fraction, fraction: 0.02}"
+                                                                     : "{model: griffith, surface_energy: 20 J/m2}", "<test>");
+    BreakageModel bm = always_breaks(o, fracture_energies().create(node, {}));
+    o.sys.set_time_step(2e-6, 10.0);
+    o.sys.add_particle(o.root, Vec3(0, 0, 0.0252), Vec3(0, 0, -8.0), Quat(Eigen::AngleAxisd(0.4, Vec3::UnitX())));
+    bool seen = false;
+    for (int k = 0; k < 3000 && !seen; ++k) {
+      o.sys.step();
+      const double before = kinetic(o.sys);
+      bm.after_step(o.sys);
+      if (bm.breakages() == 0) continue;
+      seen = true;
+      const BreakageEvent& e = bm.events().back();
+      const double mass = o.sys.particle_template(o.root).mass;
+      const double expected =
+          model == "fraction" ? 0.02 * mass * e.e_cs : 20.0 * bm.library().patterns()[static_cast<std::size_t>(e.pattern)].new_surface;
+      EXPECT_NEAR(e.energy_requested / expected, 1.0, 1e-12) << model;
+      ASSERT_LT(e.energy_requested, before) << model;  // enough kinetic energy to take it from
+      EXPECT_NEAR((before - kinetic(o.sys)) / e.energy_requested, 1.0, 1e-9) << model;
+      EXPECT_NEAR(e.energy_removed / e.energy_requested, 1.0, 1e-12) << model;
+      EXPECT_NEAR(o.sys.energies().fracture / e.energy_requested, 1.0, 1e-12) << model;
+      EXPECT_EQ(o.sys.size(), 2u);
+    }
+    EXPECT_TRUE(seen) << model;
+  }
+}
+
+// Eq. 2.44 solved: D = [2 gamma / (2 gamma - 5 D + 5) x]^(2 gamma / 5), 0 at x = 0, 1 at x = 1,
+// increasing; repeated sub-critical impacts accumulate (eq. 2.43) and raise the effective energy.
+TEST(Damage, TavaresSolvesEquation2_44AndAccumulates) {
+  for (double gamma : {2.0, 5.0, 8.0}) {
+    double last = 0.0;
+    for (double x : {0.05, 0.2, 0.5, 0.8, 0.95}) {
+      const double d = tavares_damage(x, gamma);
+      EXPECT_NEAR(d, std::pow(2.0 * gamma / (2.0 * gamma - 5.0 * d + 5.0) * x, 2.0 * gamma / 5.0), 1e-12);
+      EXPECT_GT(d, last);
+      EXPECT_LT(d, 1.0);
+      last = d;
+    }
+    EXPECT_EQ(tavares_damage(0.0, gamma), 0.0);
+    EXPECT_EQ(tavares_damage(1.0, gamma), 1.0);
+  }
+  const auto model = damage_models().create(st::core::load_yaml_string("{model: tavares, gamma: 5}", "<test>"), {});
+  double d = 0.0, e_eff = 10.0;
+  for (int k = 0; k < 5; ++k) {  // five impacts at 20 % of the fresh fracture energy
+    const double next = model->after_survival(d, 10.0, 50.0);
+    EXPECT_GT(next, d);
+    d = next;
+    EXPECT_GT(model->effective_energy(10.0, d), e_eff);
+    e_eff = model->effective_energy(10.0, d);
+  }
+  // E_n = E_0 prod (1 - D_k): the strength left after the five impacts
+  EXPECT_NEAR(10.0 / e_eff, 1.0 - d, 1e-12);
+}
+
+/// Masses per template index, from the scenario's system with its breakage library.
+std::vector<double> template_masses(const Scenario& s) {
+  System sys = s.build();
+  if (s.breakage) (void)s.breakage->build(sys);
+  std::vector<double> m;
+  for (std::size_t t = 0; t < sys.template_count(); ++t) m.push_back(sys.particle_template(static_cast<int>(t)).mass);
+  return m;
+}
+
+// Data-driven breakage cases (tests/data/dem/breakage/*.yaml): breakages happen, every event conserves
+// mass, momentum and angular momentum, the system's mass is the initial one, the events read back from
+// results.h5, a second run repeats every draw, and two halves with a restart end bit for bit where
+// the full run ends.
+TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
+  std::size_t cases = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(st::test::source_path("tests/data/dem/breakage"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++cases;
+    std::ifstream in(entry.path());
+    std::string line, expect;
+    while (std::getline(in, line))
+      if (line.rfind("# expect_breakages_at_least:", 0) == 0) expect = line.substr(28);
+    ASSERT_FALSE(expect.empty()) << entry.path();
+    const std::string name = entry.path().stem().string();
+    const std::string dir = (std::filesystem::temp_directory_path() / "st_breakage_cases" / name).string();
+    const Scenario s = Scenario::load(entry.path().string());
+    const DemRunSummary full = run_scenario(s, dir + "/full", nullptr);
+    EXPECT_GE(full.breakages, static_cast<std::size_t>(std::stoul(expect))) << name;
+    st::core::Hdf5Reader r(dir + "/full/results.h5");
+    const auto pattern = r.i64("/breakage/pattern");
+    ASSERT_EQ(pattern.size(), full.breakage_events) << name;
+    for (double e : r.doubles("/breakage/mass_error")) EXPECT_LT(e, 1e-12) << name;
+    for (double e : r.doubles("/breakage/momentum_error")) EXPECT_LT(e, 1e-12) << name;
+    for (double e : r.doubles("/breakage/angular_momentum_error")) EXPECT_LT(e, 1e-9) << name;
+    const auto removed = r.doubles("/breakage/energy_removed"), requested = r.doubles("/breakage/energy_requested");
+    for (std::size_t k = 0; k < removed.size(); ++k) EXPECT_LE(removed[k], requested[k] * (1.0 + 1e-12)) << name;
+    // the system's mass at the end is the mass at the start
+    const std::vector<double> m = template_masses(s);
+    auto total = [&](const std::vector<std::int64_t>& tmpl) {
+      double sum = 0.0;
+      for (auto t : tmpl) sum += m.at(static_cast<std::size_t>(t));
+      return sum;
+    };
+    const auto start = r.i64("/snapshots/000000/template"), end = r.i64("/checkpoint/template");
+    EXPECT_NEAR(total(end) / total(start), 1.0, 1e-12) << name;
+    if (s.breakage->settings.label_only) {
+      EXPECT_EQ(end.size(), start.size()) << name;
+      std::size_t labelled = 0;
+      const auto names = r.strings("/template_names");
+      for (auto t : end) labelled += names.at(static_cast<std::size_t>(t)).find("_label") != std::string::npos ? 1 : 0;
+      EXPECT_EQ(labelled, full.breakages) << name;
+    } else {
+      EXPECT_GT(end.size(), start.size()) << name;
+    }
+    // the same seed repeats every draw
+    run_scenario(s, dir + "/again", nullptr);
+    st::core::Hdf5Reader r2(dir + "/again/results.h5");
+    EXPECT_EQ(r2.doubles("/breakage/draw"), r.doubles("/breakage/draw")) << name;
+    EXPECT_EQ(r2.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
+    // restart: two halves
+    Scenario half = s;
+    half.duration = 0.5 * s.duration;
+    const DemRunSummary a = run_scenario(half, dir + "/a", nullptr);
+    const DemRunSummary b = run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
+    st::core::Hdf5Reader rb(dir + "/b/results.h5");
+    EXPECT_EQ(a.breakage_events + b.breakage_events, full.breakage_events) << name;
+    EXPECT_EQ(rb.u64("/checkpoint/id"), r.u64("/checkpoint/id")) << name;
+    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
+    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
+  }
+  EXPECT_GE(cases, 3u);
 }
 
 }  // namespace
