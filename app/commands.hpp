@@ -10,6 +10,8 @@ namespace st::app {
 void add_fit_material(CLI::App& app, std::function<int()>& action);
 /// dem.
 void add_dem(CLI::App& app, std::function<int()>& action);
+/// calibrate-force and calibrate-restitution.
+void add_calibrate(CLI::App& app, std::function<int()>& action);
 /// bench-drop (the peers' drop scenario).
 void add_bench_drop(CLI::App& app, std::function<int()>& action);
 

@@ -185,6 +185,7 @@ int main(int argc, char** argv) {
   std::function<int()> action;
   app::add_fit_material(app, action);
   app::add_dem(app, action);
+  app::add_calibrate(app, action);
   app::add_bench_drop(app, action);
 
   CLI11_PARSE(app, argc, argv);

@@ -551,3 +551,94 @@ TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
 }
 
 }  // namespace
+
+#include "dem/force_calibration.hpp"
+
+namespace {
+
+/// A scenario of one sphere template and one 40 mm UV-sphere polyhedron over a steel plate.
+Scenario impact_scenario(double e_sinter_steel, double mu) {
+  const std::string y = fmt::format(R"(
+name: calibration
+duration: 1 ms
+time_step: 2e-6 s
+max_speed: 20 m/s
+materials:
+  - {{name: sinter, density: 1800 kg/m3, shear_modulus: 10 MPa, poisson: 0.25}}
+  - {{name: steel, density: 7850 kg/m3, shear_modulus: 210000 MPa, poisson: 0.3}}
+interactions:
+  - {{pair: [sinter, sinter], restitution: 0.5, static_friction: 0.5, rolling_friction: 0.1}}
+  - {{pair: [sinter, steel], restitution: {}, static_friction: {}, rolling_friction: 0}}
+templates:
+  - {{name: 30_ball, material: sinter, shape: {{type: sphere, diameter: 30 mm}}}}
+  - {{name: 40_poly, material: sinter, shape: {{type: uv_sphere, diameter: 40 mm, n_phi: 12, n_theta: 10}}}}
+walls:
+  - {{name: plate, type: plane, material: steel, point: [0, 0, 0], normal: [0, 0, 1]}}
+)",
+                                    e_sinter_steel, mu);
+  return Scenario::from_node(st::core::load_yaml_string(y, "<calibration>"));
+}
+
+// Section 10.4 against the analytic limit: an elastic Hooke sphere on a rigid-enough plate peaks at
+// F = v sqrt(k m), so a = m pi / t_c (t_c the law's undamped contact time), at every speed.
+TEST(CalibrateForce, ElasticSphereGivesTheSpringsAnalyticSlope) {
+  const Scenario s = impact_scenario(1.0, 0.0);
+  const ParticleTemplate& ball = s.templates[0];
+  const PairParameters& p = s.materials.pair(ball.material, s.walls[0].material);
+  const double tc = s.model.elastic->contact_time(ball.shape.contact_radius(), ball.mass, p, 10.0);
+  const double a_exact = ball.mass * M_PI / tc;
+  std::mt19937 rng(1);
+  for (double v : {3.0, 10.0, 20.0}) {
+    const std::vector<double> f = impact_peak_forces(s.materials, s.model, ball, s.walls[0].material, v, s.time_step, 4, rng);
+    for (double x : f) EXPECT_NEAR(x / v / a_exact, 1.0, 2e-3) << v;
+  }
+}
+
+// The polyhedra: a positive slope per body with a good line through the origin, and the power law
+// over the bodies' masses (Figure 10.12).
+TEST(CalibrateForce, BodiesOfALibraryGetSlopesAndAPowerLaw) {
+  Scenario s = impact_scenario(0.43, 0.54);
+  s.breakage = BreakageSetup::from_node(st::core::load_yaml_string(fmt::format(R"(
+material: {}
+classes: [50 mm, 40 mm, 25 mm, 16 mm, 10 mm, 6.3 mm]
+breakable: [{{template: 40_poly}}]
+levels: 2
+max_seeds: 4
+)", st::test::source_path("configs/materials/sinter_C.yaml")), "<breakage>"), s.file, s.templates);
+  ImpactOptions o;
+  o.impacts = 40;
+  o.velocities = {6.0, 12.0, 18.0};
+  const ForceCalibrationResult r = calibrate_force(s, o);
+  ASSERT_EQ(r.templates.size(), 3u);  // the root and its two halves
+  for (const auto& t : r.templates) {
+    EXPECT_GT(t.a, 0.0) << t.name;
+    EXPECT_GT(t.r2, 0.9) << t.name;
+    for (std::size_t k = 1; k < t.median_force.size(); ++k) EXPECT_GT(t.median_force[k], t.median_force[k - 1]) << t.name;
+  }
+  EXPECT_GT(r.templates[0].a, r.templates[1].a);  // heavier, stiffer response
+  EXPECT_GT(r.exponent, 0.3);
+  EXPECT_LT(r.exponent, 0.9);
+  for (const auto& t : r.templates) EXPECT_NEAR(r.coefficient * std::pow(t.mass, r.exponent) / t.a, 1.0, 0.05) << t.name;
+  // the written file reads back as the scenario's calibration
+  const std::string path = (std::filesystem::temp_directory_path() / "st_calibrate_force.yaml").string();
+  write_force_calibration(path, r, "test");
+  ForceVelocity fv;
+  read_force_calibration(path, fv);
+  EXPECT_NEAR(fv.coefficient / r.coefficient, 1.0, 1e-5);
+  EXPECT_NEAR(fv.a(r.templates[1].name, 1.0) / r.templates[1].a, 1.0, 1e-5);
+  EXPECT_NEAR(fv.a("unknown", 0.01) / (r.coefficient * std::pow(0.01, r.exponent)), 1.0, 1e-5);
+}
+
+// Section 10.5: for spheres the rebound equals the law's restitution, so bisection must return the target.
+TEST(CalibrateRestitution, SpheresReturnTheTargetAndPolyhedraAnotherValue) {
+  const Scenario s = impact_scenario(0.5, 0.0);
+  const RestitutionResult sphere = calibrate_restitution(s, "30_ball", 0.43, 5.0, 4, "steel", 1);
+  EXPECT_NEAR(sphere.pair_restitution, 0.43, 4e-3);  // 0.4276: the law is exact to the time step (2e-6 s)
+  EXPECT_NEAR(sphere.measured, 0.43, 2e-3);
+  const RestitutionResult poly = calibrate_restitution(s, "40_poly", 0.43, 5.0, 30, "steel", 1);
+  EXPECT_NEAR(poly.measured, 0.43, 5e-3);  // the bisection reached the target
+  EXPECT_GT(poly.pair_restitution, 0.0);
+  EXPECT_LE(poly.pair_restitution, 1.0);
+}
+
+}  // namespace
