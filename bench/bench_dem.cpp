@@ -6,8 +6,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
+#include "dem/breakage_setup.hpp"
 #include "dem/peer_drop.hpp"
 #include "dem/tessellation.hpp"
 
@@ -15,8 +17,9 @@ namespace {
 
 using namespace st::dem;
 
-System drop(int n, bool poly, const std::string& law, double = 1.25) {
+System drop(int n, bool poly, const std::string& law, double speed = 0.0) {
   PeerDropOptions o;
+  o.initial_speed = speed;
   o.particles = n;
   o.shape = poly ? "poly200" : "sphere";
   o.model = law;
@@ -60,6 +63,42 @@ void BM_DemDrop(benchmark::State& state, bool poly, const std::string& law) {
 }
 BENCHMARK_CAPTURE(BM_DemDrop, SpheresHertz, false, std::string("hertz_mindlin"))->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_DemDrop, PolyhedraHooke, true, std::string("hooke"))->Arg(250)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
+
+/// The cost of breakage (issue 4): the drop of BM_DemDrop/PolyhedraHooke with the breakage model
+/// off, replacing (fragments join the run) and label-only (particles keep their shape). Counted
+/// particle-steps are the particles actually present at every step. The lattice starts at 10 m/s
+/// downwards so that the layers break on the plate and on each other within the 6000 steps.
+void BM_DropBreakage(benchmark::State& state, const std::string& mode) {
+  for (auto _ : state) {
+    state.PauseTiming();
+    System sys = drop(static_cast<int>(state.range(0)), true, "hooke", 10.0);
+    std::optional<BreakageModel> model;
+    if (mode != "off") {
+      std::vector<ParticleTemplate> templates{sys.particle_template(0)};
+      const auto setup = BreakageSetup::from_node(
+          st::core::load_yaml_string(std::string("{material: ") + SINTERTWIN_SOURCE_DIR + "/configs/materials/sinter_C.yaml, " +
+                                         "classes: [40 mm, 25 mm, 16 mm, 10 mm, 6.3 mm], breakable: [{template: 40_particle}], " +
+                                         "max_seeds: 4, force_velocity: {coefficient: 1673 N s/m, exponent: 0.495}, mode: " +
+                                         (mode == "label" ? "label" : "replace") + "}",
+                                     "<bench>"),
+          "<bench>", templates);
+      model.emplace(setup->build(sys));
+    }
+    state.ResumeTiming();
+    double particle_steps = 0.0;
+    for (int k = 0; k < 6000; ++k) {
+      sys.step();
+      if (model) model->after_step(sys);
+      particle_steps += static_cast<double>(sys.size());
+    }
+    state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+    state.counters["breakages"] = model ? static_cast<double>(model->breakages()) : 0.0;
+    state.counters["particles_end"] = static_cast<double>(sys.size());
+  }
+}
+BENCHMARK_CAPTURE(BM_DropBreakage, off, std::string("off"))->Arg(250)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DropBreakage, replace, std::string("replace"))->Arg(250)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DropBreakage, label, std::string("label"))->Arg(250)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

@@ -45,7 +45,7 @@ System peer_drop_system(const PeerDropOptions& o) {
   for (int k = 0; k < o.particles; ++k) {
     const int ix = k % side, iy = (k / side) % side, iz = k / (side * side);
     const Vec3 x(ix * pitch + jitter(rng), iy * pitch + jitter(rng), 0.02 + 0.002 + iz * pitch + jitter(rng));
-    sys.add_particle(t, x, Vec3::Zero(), sphere ? Quat::Identity() : Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
+    sys.add_particle(t, x, Vec3(0, 0, -o.initial_speed), sphere ? Quat::Identity() : Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
   }
   return sys;
 }
