@@ -496,9 +496,11 @@ TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
     if (entry.path().extension() != ".yaml") continue;
     ++cases;
     std::ifstream in(entry.path());
-    std::string line, expect;
-    while (std::getline(in, line))
+    std::string line, expect, expect_fragments;
+    while (std::getline(in, line)) {
       if (line.rfind("# expect_breakages_at_least:", 0) == 0) expect = line.substr(28);
+      if (line.rfind("# expect_fragment_decisions_at_least:", 0) == 0) expect_fragments = line.substr(37);
+    }
     ASSERT_FALSE(expect.empty()) << entry.path();
     const std::string name = entry.path().stem().string();
     const std::string dir = (std::filesystem::temp_directory_path() / "st_breakage_cases" / name).string();
@@ -508,6 +510,11 @@ TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
     st::core::Hdf5Reader r(dir + "/full/results.h5");
     const auto pattern = r.i64("/breakage/pattern");
     ASSERT_EQ(pattern.size(), full.breakage_events) << name;
+    if (!expect_fragments.empty()) {  // multiple breakage: fragments (templates beyond the scenario's) judged again
+      std::size_t judged = 0;
+      for (auto t : r.i64("/breakage/parent_template")) judged += static_cast<std::size_t>(t) >= s.templates.size() ? 1 : 0;
+      EXPECT_GE(judged, static_cast<std::size_t>(std::stoul(expect_fragments))) << name;
+    }
     for (double e : r.doubles("/breakage/mass_error")) EXPECT_LT(e, 1e-12) << name;
     for (double e : r.doubles("/breakage/momentum_error")) EXPECT_LT(e, 1e-12) << name;
     for (double e : r.doubles("/breakage/angular_momentum_error")) EXPECT_LT(e, 1e-9) << name;
@@ -639,6 +646,64 @@ TEST(CalibrateRestitution, SpheresReturnTheTargetAndPolyhedraAnotherValue) {
   EXPECT_NEAR(poly.measured, 0.43, 5e-3);  // the bisection reached the target
   EXPECT_GT(poly.pair_restitution, 0.0);
   EXPECT_LE(poly.pair_restitution, 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+// Section 10.8: the decisions follow the piecewise-linear table at each judged energy. 400 random
+// orientations hit a plate at 8 m/s (their judged E_cs spread with the orientation); the classes drawn
+// are compared with the sum of the table's probabilities at every judged energy by chi-square
+// (3 degrees of freedom; the 99.9 % quantile is 16.27).
+TEST(BreakageModel, ChoicesFollowTheTableAtTheJudgedEnergies) {
+  OneTemplate o = one_template(0.040);
+  LibraryOptions lo;
+  lo.class_upper = {0.040, 0.025, 0.016, 0.0063};
+  for (double x : lo.class_upper) lo.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
+  lo.max_seeds = 4;
+  PatternLibrary lib(lo);
+  lib.add_root(o.sys, o.root, 0);
+  BodyLaw law;
+  law.a = 450.0;
+  law.min_force = 100.0;
+  Eigen::MatrixXd p(3, 4);
+  p << 1.0, 0.0, 0.0, 0.0, 0.6, 0.3, 0.1, 0.0, 0.2, 0.4, 0.3, 0.1;
+  law.table = st::pbm::ReplacementTable(0.025, 0.040, lo.class_upper, {0.0, 20.0, 60.0}, p);
+  law.table_class = {0, 1, 2, 3};
+  BreakageSettings set;
+  set.delay = 20;
+  set.seed = 99;
+  BreakageModel bm(o.sys, std::move(lib), {law}, set);
+  o.sys.set_time_step(4e-6, 10.0);
+  o.sys.set_gravity(Vec3::Zero());
+  std::mt19937 rng(5);
+  const double r = o.sys.particle_template(o.root).shape.bounding_radius();
+  for (int k = 0; k < 400; ++k)
+    o.sys.add_particle(o.root, Vec3(3 * r * (k % 20), 3 * r * (k / 20), 1.02 * r), Vec3(0, 0, -8.0), random_orientation(rng));
+  for (int k = 0; k < 800; ++k) {
+    o.sys.step();
+    bm.after_step(o.sys);
+  }
+  std::vector<double> observed(4, 0.0), expected(4, 0.0);
+  std::size_t judged = 0;
+  for (const auto& e : bm.events()) {
+    if (e.parent > 400) continue;  // fragments (none here: they fly off)
+    ++judged;
+    const Eigen::VectorXd q = law.table.at(e.e_cs);
+    for (int k = 0; k < 4; ++k) expected[static_cast<std::size_t>(k)] += q(k);
+    const std::size_t cls = e.pattern < 0 ? 0 : bm.library().patterns()[static_cast<std::size_t>(e.pattern)].target;
+    observed[cls] += 1.0;
+  }
+  EXPECT_EQ(judged, 400u);
+  double chi2 = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) chi2 += std::pow(observed[k] - expected[k], 2) / expected[k];
+  RecordProperty("chi2", std::to_string(chi2));
+  RecordProperty("observed", fmt::format("{} {} {} {}", observed[0], observed[1], observed[2], observed[3]));
+  RecordProperty("expected", fmt::format("{:.1f} {:.1f} {:.1f} {:.1f}", expected[0], expected[1], expected[2], expected[3]));
+  EXPECT_LT(chi2, 16.27) << observed[0] << " " << observed[1] << " " << observed[2] << " " << observed[3] << " vs " << expected[0]
+                         << " " << expected[1] << " " << expected[2] << " " << expected[3];
+  EXPECT_GT(observed[1] + observed[2] + observed[3], 50.0);  // the test has teeth: many broke
 }
 
 }  // namespace
