@@ -23,6 +23,21 @@ struct Snapshot {
   std::vector<double> x, v, q, w, cf;
 };
 
+/// Writes one snapshot group straight into the open results file (nothing is kept in memory).
+void write_snapshot(core::Hdf5Writer& h5, std::size_t k, const Snapshot& s) {
+  const std::string g = fmt::format("/snapshots/{:06d}", k);
+  const auto n = static_cast<std::uint64_t>(s.id.size());
+  h5.group(g);
+  h5.write(g + "/time", std::vector<double>{s.time}, {1}, "s");
+  h5.write(g + "/id", s.id, {n});
+  h5.write(g + "/template", s.tmpl, {n});
+  h5.write(g + "/position", s.x, {n, 3}, "m");
+  h5.write(g + "/velocity", s.v, {n, 3}, "m/s");
+  h5.write(g + "/orientation", s.q, {n, 4}, "quaternion w x y z");
+  h5.write(g + "/angular_velocity", s.w, {n, 3}, "1/s");
+  h5.write(g + "/compressive_force", s.cf, {n}, "N");
+}
+
 Snapshot take(const System& sys) {
   Snapshot s;
   s.time = sys.time();
@@ -147,7 +162,11 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
   // series
   std::vector<double> t_s, kin, rot, pot, el, diss, work, cf_max, contacts;
   std::vector<std::vector<double>> wall_f(sys.wall_count()), wall_t(sys.wall_count()), wall_p(sys.wall_count());
-  std::vector<Snapshot> snaps;
+  // results.h5 is open (under a temporary name) for the whole run: snapshots go to disk as they are
+  // taken, so memory does not grow with the run's length; the file is renamed into place at the end
+  // and removed if the run fails
+  core::Hdf5Writer h5((fs::path(out_dir) / "results.h5").string());
+  std::size_t snapshots = 0;
   std::vector<std::pair<double, std::vector<PsdResult>>> psd;
   std::vector<std::pair<double, std::string>> pvd;
   auto record = [&](bool snapshot) {
@@ -170,12 +189,12 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
       wall_p[w].push_back(wall.power);
     }
     if (!snapshot) return;
-    snaps.push_back(take(sys));
+    write_snapshot(h5, snapshots++, take(sys));
     std::vector<PsdResult> ps;
     for (const auto& b : sc.psd_boxes) ps.push_back(measure_psd(sys, b));
     psd.emplace_back(sys.time(), ps);
     if (sc.vtk) {
-      const std::size_t k = snaps.size() - 1;
+      const std::size_t k = snapshots - 1;
       const std::string pf = fmt::format("particles_{:04d}.vtk", k), sf = fmt::format("shapes_{:04d}.vtk", k),
                         wf = fmt::format("walls_{:04d}.vtk", k);
       write_particles_vtk((fs::path(out_dir) / pf).string(), sys);
@@ -231,11 +250,10 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
   sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   sum.steps = n_steps;
   sum.particles = sys.size();
-  sum.snapshots = snaps.size();
+  sum.snapshots = snapshots;
   sum.energies = sys.energies();
   for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) sum.psd.emplace_back(sc.psd_boxes[b].name, psd.back().second[b]);
   // results.h5
-  core::Hdf5Writer h5((fs::path(out_dir) / "results.h5").string());
   h5.group("/series");
   const std::uint64_t ns = t_s.size();
   h5.write("/series/time", t_s, {ns}, "s");
@@ -257,20 +275,6 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
   std::vector<std::string> names;
   for (std::size_t t = 0; t < sys.template_count(); ++t) names.push_back(sys.particle_template(static_cast<int>(t)).name);
   h5.write_strings("/template_names", names);
-  for (std::size_t k = 0; k < snaps.size(); ++k) {
-    const Snapshot& s = snaps[k];
-    const std::string g = fmt::format("/snapshots/{:06d}", k);
-    const auto n = static_cast<std::uint64_t>(s.id.size());
-    h5.group(g);
-    h5.write(g + "/time", std::vector<double>{s.time}, {1}, "s");
-    h5.write(g + "/id", s.id, {n});
-    h5.write(g + "/template", s.tmpl, {n});
-    h5.write(g + "/position", s.x, {n, 3}, "m");
-    h5.write(g + "/velocity", s.v, {n, 3}, "m/s");
-    h5.write(g + "/orientation", s.q, {n, 4}, "quaternion w x y z");
-    h5.write(g + "/angular_velocity", s.w, {n, 3}, "1/s");
-    h5.write(g + "/compressive_force", s.cf, {n}, "N");
-  }
   for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) {
     const PsdBox& box = sc.psd_boxes[b];
     const std::string g = "/psd/" + box.name;
