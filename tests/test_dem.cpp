@@ -735,6 +735,80 @@ TEST(Regression, ScenarioCasesReboundRestartAndReadBack) {
   EXPECT_GE(cases, 4u);
 }
 
+// Data-driven unit cases (tests/data/dem/units/*.yaml), one per wall type, motion and factory: each
+// states its expectations in "# expect_...:" lines (mean velocity at the end, a wall carrying the
+// particles' weight, the feed's mass balance and rate, a rotor delivering power); the driver checks
+// them from results.h5, then runs the case in two halves with a restart and compares bit for bit.
+TEST(Regression, UnitCasesMeetTheirExpectationsAndRestart) {
+  std::size_t cases = 0, checks = 0;
+  for (const auto& e : std::filesystem::directory_iterator(source("tests/data/dem/units"))) {
+    if (e.path().extension() != ".yaml") continue;
+    ++cases;
+    const std::string name = e.path().stem().string();
+    const std::string dir = (std::filesystem::temp_directory_path() / "st_dem_units" / name).string();
+    const Scenario s = Scenario::load(e.path().string());
+    const DemRunSummary full = run_scenario(s, dir + "/full", nullptr);
+    st::core::Hdf5Reader r(dir + "/full/results.h5");
+    const auto tm = r.i64("/checkpoint/template");
+    const auto v = r.doubles("/checkpoint/velocity");
+    auto mass_of = [&](const std::vector<std::int64_t>& t) {
+      double m = 0.0;
+      for (auto k : t) m += s.templates.at(static_cast<std::size_t>(k)).mass;
+      return m;
+    };
+    std::ifstream in(e.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      std::smatch m;
+      if (std::regex_search(line, m, std::regex("^# expect_mean_velocity: (\\S+) (\\S+) (\\S+) (\\S+)"))) {
+        Vec3 mean = Vec3::Zero();
+        for (std::size_t k = 0; k + 2 < v.size(); k += 3) mean += Vec3(v[k], v[k + 1], v[k + 2]) / static_cast<double>(v.size() / 3);
+        EXPECT_LT((mean - Vec3(std::stod(m[1]), std::stod(m[2]), std::stod(m[3]))).norm(), std::stod(m[4])) << name << ": " << mean.transpose();
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_wall_force_z: (\\S+) weight (\\S+)"))) {
+        const auto f = r.doubles("/walls/" + std::string(m[1]) + "/force");
+        const double weight = mass_of(tm) * 9.81;
+        EXPECT_NEAR(-f.back() / weight, 1.0, std::stod(m[2])) << name;  // the force on the wall points down
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_mass_balance: (\\S+)"))) {
+        double fed = 0.0, out = 0.0;
+        for (double x : full.fed_mass) fed += x;
+        for (double x : full.outflow_mass) out += x;
+        const double initial = mass_of(r.i64("/snapshots/000000/template"));
+        EXPECT_GT(fed, 0.0) << name;
+        EXPECT_GT(out, 0.0) << name;
+        EXPECT_NEAR((mass_of(tm) + out) / (initial + fed), 1.0, std::stod(m[1])) << name;
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_fed_rate: (\\S+) t/h (\\S+)"))) {
+        double fed = 0.0;
+        for (double x : full.fed_mass) fed += x;
+        EXPECT_NEAR(fed / s.duration / (std::stod(m[1]) / 3.6), 1.0, std::stod(m[2])) << name;
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_wall_power_positive: (\\S+)"))) {
+        const auto p = r.doubles("/walls/" + std::string(m[1]) + "/power");
+        const auto t = r.doubles("/walls/" + std::string(m[1]) + "/torque");
+        double work = 0.0, torque = 0.0;
+        for (double x : p) work += x;
+        for (double x : t) torque = std::max(torque, std::abs(x));
+        EXPECT_GT(work, 0.0) << name;
+        EXPECT_GT(torque, 0.0) << name;
+        EXPECT_GT(full.energies.wall_work, 0.0) << name;
+        ++checks;
+      }
+    }
+    Scenario half = s;
+    half.duration = 0.5 * s.duration;
+    run_scenario(half, dir + "/a", nullptr);
+    run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
+    st::core::Hdf5Reader rb(dir + "/b/results.h5");
+    EXPECT_EQ(rb.u64("/checkpoint/id"), r.u64("/checkpoint/id")) << name;
+    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
+    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
+  }
+  EXPECT_GE(cases, 4u);
+  EXPECT_GE(checks, 6u);
+}
+
 }  // namespace
 
 namespace {
