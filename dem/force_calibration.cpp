@@ -10,13 +10,6 @@
 
 namespace st::dem {
 
-Quat random_orientation(std::mt19937& rng) {
-  auto u = [&] { return static_cast<double>(rng()) / 4294967296.0; };
-  const double u1 = u(), u2 = 2.0 * M_PI * u(), u3 = 2.0 * M_PI * u();
-  const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
-  return Quat(a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3)).normalized();
-}
-
 std::vector<double> impact_peak_forces(const MaterialTable& materials, const ContactModel& model, const ParticleTemplate& t,
                                        int wall_material, double speed, double dt, int impacts, std::mt19937& rng,
                                        std::vector<double>* rebound) {

@@ -51,8 +51,7 @@ using CalibrationProgress = std::function<void(const std::string& what, std::siz
 std::vector<double> impact_peak_forces(const MaterialTable& materials, const ContactModel& model, const ParticleTemplate& t,
                                        int wall_material, double speed, double dt, int impacts, std::mt19937& rng,
                                        std::vector<double>* rebound = nullptr);
-/// A uniformly distributed orientation from three draws of `rng` (Shoemake).
-Quat random_orientation(std::mt19937& rng);
+
 
 /// The breakage section's bodies (or, without one, every polyhedral template).
 ForceCalibrationResult calibrate_force(const Scenario& s, const ImpactOptions& options, const CalibrationProgress& progress = {});

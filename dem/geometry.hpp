@@ -4,6 +4,7 @@
 /// thesis uses: the UV sphere (section 10.1, phi = theta = 18), ellipsoid-like polyhedra from
 /// d_min / d_med / d_max (Table 5.1), boxes, the convex hull of a point set, and STL files.
 #include <Eigen/Dense>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,10 @@ namespace st::dem {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Quat = Eigen::Quaterniond;
+
+/// A uniformly distributed orientation from three raw draws of `rng` (Shoemake's method; portable: no
+/// library distribution is involved, so a seed gives the same orientations with any standard library).
+Quat random_orientation(std::mt19937& rng);
 
 /// A closed, outward-oriented triangle mesh.
 struct TriMesh {

@@ -331,12 +331,6 @@ const core::Schema& motion_schema() {
 
 // ------------------------------------------------------------------------------------------ factories
 
-Quat random_orientation(std::mt19937& rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  Quat q(g(rng), g(rng), g(rng), g(rng));
-  return q.normalized();
-}
-
 class Lattice final : public Factory {
  public:
   Lattice(int tmpl, long count, Vec3 origin, double spacing, long per_row, long per_layer, Vec3 velocity, bool random)

@@ -817,14 +817,22 @@ namespace {
 /// and friction (the realistic case), or elastic and frictionless when `drift` is given (then it
 /// receives the largest relative error of the total energy). Returns the largest tilt of the top box
 /// [rad] and its largest angular speed [rad/s] over the second half of the run.
-std::pair<double, double> stack_rocking(int steps, double* drift = nullptr) {
+std::pair<double, double> stack_rocking(int steps, double* drift = nullptr, bool mesh_plate = false) {
   SinterSteel s = drift ? sinter_steel(1.0, 0.0, 0.0) : sinter_steel(0.43);
   if (drift) s.mats.set_pair(s.sinter, s.sinter, 1.0, 0.0, 0.0);
   System sys(s.mats, make_contact_model("hooke"));
   const int t = sys.add_template(ParticleTemplate::make("40_box", s.sinter, poly(box(0.04, 0.04, 0.02)), 0.0, sys.materials()));
-  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  if (mesh_plate) {
+    TriMesh plate;
+    plate.vertices = {Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)};
+    plate.triangles = {{0, 1, 2}, {0, 2, 3}};
+    sys.add_wall(System::mesh_wall("plate", s.steel, plate));
+  } else {
+    sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  }
   sys.set_time_step(5e-6);
-  for (int k = 0; k < 3; ++k) sys.add_particle(t, Vec3(0.004 * k, -0.003 * k, 0.0101 + 0.0201 * k), Vec3::Zero());
+  // offset so that the lowest box also covers the plate's diagonal edge
+  for (int k = 0; k < 3; ++k) sys.add_particle(t, Vec3(0.004 * k + 0.003, -0.003 * k + 0.002, 0.0101 + 0.0201 * k), Vec3::Zero());
   double tilt = 0.0, spin = 0.0;
   const double e0 = sys.energies().total();
   for (int k = 0; k < steps; ++k) {
@@ -842,6 +850,12 @@ std::pair<double, double> stack_rocking(int steps, double* drift = nullptr) {
 TEST(Stability, BoxesStackedFaceOnFaceDoNotRock) {
   const auto [tilt, spin] = stack_rocking(200000);  // 1 s
   // before the patch point (EPA's witness point alone): spin 1.9e-2 rad/s that never decayed
+  EXPECT_LT(tilt, 1e-4);
+  EXPECT_LT(spin, 1e-4);
+}
+
+TEST(Stability, BoxesStackedOnAMeshPlateDoNotRock) {
+  const auto [tilt, spin] = stack_rocking(200000, nullptr, true);  // 1 s; measured 9.6e-7 rad/s, 9.9e-7 rad
   EXPECT_LT(tilt, 1e-4);
   EXPECT_LT(spin, 1e-4);
 }

@@ -1,7 +1,9 @@
-# expect_restitution: 0.43 0.06
-# A regression case of the data-driven driver (tests/test_dem.cpp, Regression.*): 9 particles hit a steel
+# expect_restitution: 0.37 0.025
+# A regression case of the data-driven driver (tests/test_dem.cpp, Regression.*): 25 particles hit a steel
 # plate at 5 m/s without gravity; the rebound speed ratio must match the configured sinter-steel e, and a
-# run cut in half and restarted must end exactly where the full run ends.
+# run cut in half and restarted must end exactly where the full run ends. For UV-sphere polyhedra
+# the translational rebound of random orientations is 0.37, below e = 0.43:
+# part of the impact turns into spin (100 orientations, seeds 1-3: 0.368, 0.377, 0.380).
 name: hooke_uv_sphere
 duration: 2 ms
 time_step: 2e-6 s
@@ -19,6 +21,6 @@ templates:
 walls:
   - {name: plate, type: plane, material: steel}
 factories:
-  - {type: lattice, template: 40_sinterC, count: 9, origin: [0, 0, 0.0215], spacing: 60 mm, per_row: 3, per_layer: 3,
+  - {type: lattice, template: 40_sinterC, count: 25, origin: [0, 0, 0.0215], spacing: 60 mm, per_row: 5, per_layer: 25,
      velocity: [0, 0, -5], random_orientation: true}
 output: {interval: 0.5 ms, vtk: false}

@@ -3,7 +3,7 @@
 # expect_wall_force_z: container weight 0.03
 # expect_mean_velocity: 0.0 0.0 0.0 0.02
 name: box_fill_settles
-duration: 0.45 s
+duration: 0.6 s
 time_step: 2e-5 s
 max_speed: 3 m/s
 seed: 4
