@@ -48,3 +48,14 @@ add_test(NAME cli_dem_bad_scenario COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_bad)
 set_tests_properties(cli_dem_bad_scenario PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_schema_dem COMMAND sintertwin schema dem)
+
+# breakage from the command line: a breakage case prints its decisions, calibrate-force writes a file the
+# case can read back, calibrate-restitution reaches its target
+add_test(NAME cli_dem_breakage COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/tests/data/dem/breakage/label_only.yaml
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_breakage)
+set_tests_properties(cli_dem_breakage PROPERTIES PASS_REGULAR_EXPRESSION "breakage: 9 decisions, [0-9]+ broke")
+add_test(NAME cli_calibrate_force COMMAND sintertwin calibrate-force ${PROJECT_SOURCE_DIR}/tests/data/dem/breakage/label_only.yaml
+         --impacts 20 --velocities 6,12 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_calibration/force.yaml)
+set_tests_properties(cli_calibrate_force PROPERTIES PASS_REGULAR_EXPRESSION "power law: a = [0-9.]+ N s/m")
+add_test(NAME cli_calibrate_restitution COMMAND sintertwin calibrate-restitution
+         ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --template 40_sinterC --target 0.4 --impacts 10 --quiet)
