@@ -176,15 +176,14 @@ void PatternLibrary::add_root(System& system, int root_template, std::size_t cls
   const std::size_t last = m_bodies.size();
   for (std::size_t b = first; b < last; ++b)
     for (std::size_t c = m_bodies[b].cls + 2; c < n; ++c) ensure_pattern(system, static_cast<int>(b), c);
-  index_templates(system);
+  index_templates();
 }
 
-void PatternLibrary::index_templates(const System& system) {
+void PatternLibrary::index_templates() {
   std::size_t count = 0;
   for (const auto& p : m_patterns)
     for (int t : p.pattern.templates) count = std::max(count, static_cast<std::size_t>(t) + 1);
   for (const auto& b : m_bodies) count = std::max(count, static_cast<std::size_t>(b.tmpl) + 1);
-  (void)system;
   m_body_of_template.assign(count, -1);
   for (std::size_t b = 0; b < m_bodies.size(); ++b) m_body_of_template[static_cast<std::size_t>(m_bodies[b].tmpl)] = static_cast<int>(b);
 }

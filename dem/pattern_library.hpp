@@ -87,7 +87,7 @@ class PatternLibrary {
   int register_pattern(System& system, int body, std::size_t target, LibraryPattern::Kind kind,
                        const std::vector<Fragment>& fragments);
   std::vector<Fragment> body_fragments(const System& system, int body, int seeds, int number) const;
-  void index_templates(const System& system);
+  void index_templates();
 
   LibraryOptions m_options;
   std::vector<BreakableBody> m_bodies;
