@@ -169,13 +169,7 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
     if (!t.shape.polyhedron) q.node("template").fail("a polyhedral template (spheres cannot be tessellated)", "a sphere");
     double upper = q.number("class");
     if (upper == 0.0) {
-      try {
-        std::size_t used = 0;
-        upper = std::stod(name, &used) * 1e-3;
-        if (used == 0) upper = 0.0;
-      } catch (const std::exception&) {
-        upper = 0.0;
-      }
+      upper = ParticleTemplate::named_size(name);
       if (upper == 0.0) q.node("template").fail("a name with a leading size in mm, or a 'class' key", "'" + name + "'");
     }
     std::size_t cls = nc;
@@ -188,13 +182,13 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
     s->roots.emplace_back(name, cls);
   }
   if (s->roots.empty()) list.fail("at least one breakable template", "an empty list");
-  // every class a body can have must have a usable table (checked now, with the location)
+  // every class a body can have gets its table now, so that a bad one is reported with the location
   for (std::size_t c = 0; c + 1 < nc; ++c) {
     bool used = false;
     for (const auto& r : s->roots) used = used || (c >= r.second && c < r.second + static_cast<std::size_t>(s->library.levels));
     if (!used) continue;
     try {
-      (void)s->table_for(c);
+      s->tables.emplace(c, s->table_for(c));
     } catch (const std::exception& ex) {
       p.node("material").fail(fmt::format("replacement probabilities for the {:g} mm class ({})", cu[c] * 1e3, ex.what()));
     }
@@ -245,7 +239,6 @@ BreakageModel BreakageSetup::build(System& system, std::vector<std::string>* not
     notes->push_back(fmt::format("breakage: {} bodies, {} patterns, {} fragment templates ({})", lib.bodies().size(),
                                  lib.patterns().size(), lib.fragment_templates(),
                                  cached ? "read from the cache " + cache : cache.empty() ? "tessellated" : "tessellated, cached in " + cache));
-  std::map<std::size_t, pbm::ReplacementTable> tables;
   std::vector<BodyLaw> laws;
   for (const BreakableBody& b : lib.bodies()) {
     const ParticleTemplate& t = system.particle_template(b.tmpl);
@@ -253,8 +246,8 @@ BreakageModel BreakageSetup::build(System& system, std::vector<std::string>* not
     law.a = force_velocity.a(t.name, t.mass);
     // minimum breakage force: E_min of the class (Table 6.1, at its passing size) through eq. 10.3
     law.min_force = law.a * std::sqrt(2.0 * material->breakage_threshold(library.class_upper[b.cls]));
-    if (!tables.count(b.cls)) tables.emplace(b.cls, table_for(b.cls));
-    law.table = tables.at(b.cls);
+    const auto table = tables.find(b.cls);
+    law.table = table != tables.end() ? table->second : table_for(b.cls);  // set-ups made in code may lack it
     for (std::size_t k = 0; k < law.table.n_classes(); ++k) law.table_class.push_back(b.cls + k);
     // reference fracture energy (damage): where the own-class probability falls to 1/2
     const auto& e = law.table.energy();

@@ -47,6 +47,7 @@ struct BreakageSetup {
   double surface_factor = 1.0;               ///< of the impact surface for generated tables [-]
   double temperature = 298.15;               ///< [K]
   std::string cache;                         ///< HDF5 pattern cache (absolute), empty: none
+  std::map<std::size_t, pbm::ReplacementTable> tables;  ///< per breakable class, made when the section is read
 
   /// Reads the section; `templates` are the scenario's (checked: known, polyhedral).
   static std::shared_ptr<const BreakageSetup> from_node(const core::ConfigNode& node, const std::string& scenario_file,

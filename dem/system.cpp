@@ -70,6 +70,16 @@ ParticleTemplate ParticleTemplate::make(std::string name, int material, Shape sh
 
 double ParticleTemplate::density_for_mass(const Shape& shape, double mass) { return mass / shape.volume(); }
 
+double ParticleTemplate::named_size(const std::string& name) {
+  try {
+    std::size_t used = 0;
+    const double mm = std::stod(name, &used);
+    return used > 0 && mm > 0.0 ? mm * 1e-3 : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
 // ------------------------------------------------------------------------------------------ walls
 
 Vec3 WallMotion::offset_at(double t) const {

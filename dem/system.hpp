@@ -81,6 +81,8 @@ struct ParticleTemplate {
   static ParticleTemplate make(std::string name, int material, Shape shape, double density, const MaterialTable& mats);
   /// Density that gives `mass` for this shape (eq. 10.2 generalised to any volume) [kg/m3].
   static double density_for_mass(const Shape& shape, double mass);
+  /// The size class a name gives: its leading number in mm, "40_sinterC" -> 0.040 [m]; 0 without one.
+  static double named_size(const std::string& name);
 };
 
 /// How a wall moves.

@@ -13,6 +13,7 @@
 #include "dem/breakage_model.hpp"
 #include "dem/scenario.hpp"
 #include "dem/tessellation.hpp"
+#include "dem_test_util.hpp"
 #include "test_util.hpp"
 
 using namespace st::dem;
@@ -544,15 +545,8 @@ TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
     EXPECT_EQ(r2.doubles("/breakage/draw"), r.doubles("/breakage/draw")) << name;
     EXPECT_EQ(r2.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
     // restart: two halves
-    Scenario half = s;
-    half.duration = 0.5 * s.duration;
-    const DemRunSummary a = run_scenario(half, dir + "/a", nullptr);
-    const DemRunSummary b = run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
-    st::core::Hdf5Reader rb(dir + "/b/results.h5");
+    const auto [a, b] = st::test::expect_restart_matches(s, dir, r, name);
     EXPECT_EQ(a.breakage_events + b.breakage_events, full.breakage_events) << name;
-    EXPECT_EQ(rb.u64("/checkpoint/id"), r.u64("/checkpoint/id")) << name;
-    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
-    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
   }
   EXPECT_GE(cases, 3u);
 }

@@ -494,6 +494,7 @@ TEST(Pile, SettlesOnTheBeltWithoutExploding) {
 
 #include "core/config.hpp"
 #include "dem/scenario.hpp"
+#include "dem_test_util.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -724,13 +725,7 @@ TEST(Regression, ScenarioCasesReboundRestartAndReadBack) {
     EXPECT_EQ(full.snapshots, 5u);  // 2 ms at 0.5 ms: the start and four more
     EXPECT_GE(r.doubles("/series/time").size(), full.snapshots);
     EXPECT_EQ(r.u64("/snapshots/000000/id").size(), full.particles) << name;
-    Scenario half = s;
-    half.duration = 0.5 * s.duration;
-    run_scenario(half, dir + "/a", nullptr);
-    run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
-    st::core::Hdf5Reader rb(dir + "/b/results.h5");
-    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
-    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
+    st::test::expect_restart_matches(s, dir, r, name);
   }
   EXPECT_GE(cases, 4u);
 }
@@ -796,14 +791,7 @@ TEST(Regression, UnitCasesMeetTheirExpectationsAndRestart) {
         ++checks;
       }
     }
-    Scenario half = s;
-    half.duration = 0.5 * s.duration;
-    run_scenario(half, dir + "/a", nullptr);
-    run_scenario(half, dir + "/b", nullptr, dir + "/a/results.h5");
-    st::core::Hdf5Reader rb(dir + "/b/results.h5");
-    EXPECT_EQ(rb.u64("/checkpoint/id"), r.u64("/checkpoint/id")) << name;
-    EXPECT_EQ(rb.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
-    EXPECT_EQ(rb.doubles("/checkpoint/angular_momentum"), r.doubles("/checkpoint/angular_momentum")) << name;
+    st::test::expect_restart_matches(s, dir, r, name);
   }
   EXPECT_GE(cases, 4u);
   EXPECT_GE(checks, 6u);
