@@ -42,6 +42,8 @@ void print_schemas(std::ostream& out, const std::string& only) {
     plant::Flowsheet::economics_schema().print(out);
     plant::Flowsheet::steady_schema().print(out);
     plant::Flowsheet::dynamic_schema().print(out);
+    section("tear-stream methods (key 'method' of the steady section)");
+    for (const auto& e : plant::tear_methods().entries()) e.schema.print(out);
   }
   if (want("units")) {
     section("unit types (every unit also takes: name, type, feed, material, doc)");
@@ -120,6 +122,9 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
       for (std::size_t k = 1; k < r.time.size(); ++k) mean += 0.5 * (rf[k] + rf[k - 1]) * (r.time[k] - r.time[k - 1]);
       mean /= r.time.back();
       std::cout << fmt::format("  mean return fines {:.2f} t/h, {} events\n", mean, r.events.size());
+      const auto& held = r.series("holdup_change_t");
+      std::cout << fmt::format("  mass balance error {:.2e} (relative, largest at an output time; holdup change {:.3f} t, "
+                               "steady {:.2e})\n", r.max_mass_balance_error, held.back(), f.mass_balance_error);
       for (const auto& e : r.events) std::cout << fmt::format("  {:8.2f} h  {}\n", e.time / 3600.0, e.text);
     }
   }

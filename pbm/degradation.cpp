@@ -50,6 +50,15 @@ void DegradationKinetics::rate(const double* m, double age, double* dmdt) const 
   }
 }
 
+void DegradationKinetics::add_coarse_part_rate(const double* p, double factor, double* dpdt) const {
+  const auto nc = static_cast<Eigen::Index>(m_first_fines);
+  for (Eigen::Index j = 0; j < nc; ++j) {
+    const double loss = factor * m_s0(j) * std::max(0.0, p[j]);
+    dpdt[j] -= loss;
+    for (Eigen::Index i = j + 1; i < nc; ++i) dpdt[i] += m_b(i, j) * loss;
+  }
+}
+
 namespace {
 class PlugFlow final : public OdeSystem {
  public:
@@ -71,7 +80,9 @@ double degrade_plug_flow(Stream& s, const SizeClasses& c, const DegradationKinet
                          std::size_t origin, double* exposure) {
   if (exposure) *exposure = 0.0;
   if (!k.active() || tau <= 0.0 || s.total() <= 0.0) return 0.0;
-  PlugFlow system(k, exposure != nullptr);
+  // the exposure is needed to carry the misplaced coarse mass through the same operator
+  const bool marks = s.misplaced.size() > 0 && s.misplaced.cwiseAbs().maxCoeff() > 0.0;
+  PlugFlow system(k, exposure != nullptr || marks);
   CvodeOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-14 * std::max(1.0, s.total());
@@ -81,7 +92,8 @@ double degrade_plug_flow(Stream& s, const SizeClasses& c, const DegradationKinet
   Cvode cv(system, 0.0, y0, opt);
   cv.advance(tau);
   const Eigen::VectorXd y = cv.state();
-  if (exposure) *exposure = y(m0.size());
+  const double exposed = system.size() > k.size() ? y(m0.size()) : 0.0;
+  if (exposure) *exposure = exposed;
   Eigen::VectorXd m = y.head(m0.size()).cwiseMax(0.0);
   const auto nc = static_cast<Eigen::Index>(c.n_coarse());
   const auto nf = static_cast<Eigen::Index>(c.n_fines());
@@ -98,6 +110,16 @@ double degrade_plug_flow(Stream& s, const SizeClasses& c, const DegradationKinet
   m.tail(nf) = m0.tail(nf) + made;
   s.mass = m;
   s.fines_origin.row(static_cast<Eigen::Index>(origin)) += made.transpose();
+  if (marks) {
+    // marked and unmarked coarse mass through the same operator; each class's marks then take their share
+    // of the integrated class mass, so marks never exceed it
+    const Eigen::MatrixXd op = plug_flow_operator(k, exposed).matrix().topLeftCorner(nc, nc);
+    const Eigen::VectorXd unmarked0 = m0.head(nc) - s.misplaced.colwise().sum().transpose();
+    const Eigen::MatrixXd marks = s.misplaced * op.transpose();
+    const Eigen::VectorXd all = op * unmarked0.cwiseMax(0.0) + marks.colwise().sum().transpose();
+    for (Eigen::Index i = 0; i < nc; ++i)
+      s.misplaced.col(i) = all(i) > 0.0 ? Eigen::VectorXd(marks.col(i) * (m(i) / all(i))) : Eigen::VectorXd::Zero(marks.rows());
+  }
   return correction;
 }
 

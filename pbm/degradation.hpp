@@ -20,6 +20,10 @@ class DegradationKinetics {
   /// dm/dt [kg/s per s] of class masses `m` [kg or kg/s] of material aged `age` [s]. Fines entries
   /// of dmdt are the fines made (fines are not broken further).
   void rate(const double* m, double age, double* dmdt) const;
+  /// Adds factor K p to `dpdt` for a part `p` of the coarse classes [kg or kg/s] (for example the mass a
+  /// screen misplaced): the part breaks at the rates of the whole, whose `factor` it shares. Rates into
+  /// the fines are not added (they are the fines made, counted by rate()).
+  void add_coarse_part_rate(const double* p, double factor, double* dpdt) const;
   /// The scalar that multiplies the base rates: cushioning by the fines of `m` over the age trend [-].
   double factor(const double* m, double age) const;
   /// The rate matrix K (dm/dt = factor * K m): K_jj = -S0_j, K_ij = b_ij S0_j [1/s].
@@ -38,7 +42,8 @@ class DegradationKinetics {
 /// Plug flow through a unit: integrates the kinetics with CVODE over `residence_time` [s] and
 /// attributes the fines made to `origin`. Mass is conserved to round-off (the CVODE result is
 /// projected onto the mass invariant; the correction is below the tolerance). Returns the
-/// relative correction applied (a diagnostic).
+/// relative correction applied (a diagnostic). Misplaced coarse mass (Stream::misplaced) is carried
+/// through the transfer matrix of the same exposure, exactly (the kinetics are linear at a given factor).
 /// `exposure`, when given, receives the integral of factor() over the residence time [s]: the
 /// exposure that plug_flow_operator() turns into the unit's transfer matrix.
 double degrade_plug_flow(Stream& stream, const SizeClasses& classes, const DegradationKinetics& kinetics,

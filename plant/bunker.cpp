@@ -113,7 +113,7 @@ class Bunker final : public Unit {
     return outs;
   }
   void derivative(double t, const double* y, const std::vector<Stream>& inlets, double* dydt) const override {
-    const std::size_t ps = packed_size(), n = classes().size(), nf = classes().n_fines();
+    const std::size_t ps = packed_size();
     const double m = holdup(y);
     const Stream in = broken_inlet(inlets, m);
     const double r = rate(t);
@@ -129,13 +129,7 @@ class Bunker final : public Unit {
       pack(h.scaled(r / m), pout.data());
     }
     for (std::size_t i = 0; i < ps; ++i) dydt[i] = pin[i] - pout[i];
-    if (m_kinetics.active() && m > 0.0) {
-      std::vector<double> rate_v(n);
-      const double age = m / std::max({in.total(), r, 1e-9});
-      m_kinetics.rate(y, age, rate_v.data());
-      for (std::size_t i = 0; i < n; ++i) dydt[i] += rate_v[i];
-      for (std::size_t f = 0; f < nf; ++f) dydt[n + index() * nf + f] += rate_v[classes().first_fines() + f];
-    }
+    if (m > 0.0) add_degradation(m_kinetics, y, m / std::max({in.total(), r, 1e-9}), dydt);
   }
   std::size_t n_roots() const override { return 2; }
   void roots(double t, const double* y, const std::vector<Stream>& inlets, double* gv) const override {

@@ -157,7 +157,10 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
   DynamicResult r;
   r.state_size = ode.size();
   // series
-  r.names = {"produced_t_per_h", "charged_t_per_h", "return_fines_t_per_h", "spilled_t_per_h", "inventory_t"};
+  // the balance columns: cumulative in, cumulative out and holdup change, so that
+  // produced_cum_t = left_cum_t + holdup_change_t can be checked from the files
+  r.names = {"produced_t_per_h", "charged_t_per_h", "return_fines_t_per_h", "spilled_t_per_h", "inventory_t",
+             "produced_cum_t", "left_cum_t", "holdup_change_t", "mass_balance_error"};
   for (std::size_t u = 0; u < units.size(); ++u)
     for (const auto& [name, v] : units[u]->monitors(y0.data() + ode.offset(u))) r.names.push_back(units[u]->name() + "." + name);
   r.values.assign(r.names.size(), {});
@@ -170,11 +173,13 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
     for (std::size_t u = 0; u < units.size(); ++u) inventory += units[u]->holdup(y.data() + ode.offset(u));
     if (r.time.empty()) inv0 = inventory;
     const double produced_total = y(y.size() - 2), left_total = y(y.size() - 1);
+    double err = 0.0;
     if (produced_total > 0.0) {
-      const double err = std::abs((inventory - inv0) - (produced_total - left_total)) / produced_total;
+      err = std::abs((inventory - inv0) - (produced_total - left_total)) / produced_total;
       r.max_mass_balance_error = std::max(r.max_mass_balance_error, err);
     }
-    std::vector<double> row = {fl.produced * 3.6, fl.charged * 3.6, fl.returned * 3.6, fl.spilled * 3.6, inventory / 1e3};
+    std::vector<double> row = {fl.produced * 3.6, fl.charged * 3.6, fl.returned * 3.6, fl.spilled * 3.6, inventory / 1e3,
+                               produced_total / 1e3, left_total / 1e3, (inventory - inv0) / 1e3, err};
     for (std::size_t u = 0; u < units.size(); ++u)
       for (const auto& [name, v] : units[u]->monitors(y.data() + ode.offset(u))) row.push_back(v);
     for (std::size_t i = 0; i < row.size(); ++i) r.values[i].push_back(row[i]);
@@ -233,8 +238,9 @@ void write_dynamic_csv(const std::string& path, const DynamicResult& r) {
     for (const auto& n : r.names) o << "," << n;
     o << "\n";
     for (std::size_t k = 0; k < r.time.size(); ++k) {
-      o << fmt::format("{:.6g}", r.time[k] / 3600.0);
-      for (const auto& v : r.values) o << fmt::format(",{:.9g}", v[k]);
+      // shortest text that reads back to the same double (full precision)
+      o << fmt::format("{}", r.time[k] / 3600.0);
+      for (const auto& v : r.values) o << fmt::format(",{}", v[k]);
       o << "\n";
     }
   });

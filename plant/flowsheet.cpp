@@ -111,7 +111,9 @@ const core::Schema& Flowsheet::steady_schema() {
   static const core::Schema s =
       core::Schema("steady", "steady-state solver")
           .number("tolerance", "dimensionless", "", 1e-10, 1e-15, 1e-2, "tear-stream convergence (relative)")
-          .integer("max_iterations", 500, 1, 100000, "sweeps at most");
+          .integer("max_iterations", 500, 1, 100000, "sweeps at most")
+          .node("method", false, "tear-stream method: 'wegstein' (default, bounded) or 'substitution', or a map "
+                                 "with 'method' and its keys (sintertwin schema flowsheet lists them)");
   return s;
 }
 
@@ -164,6 +166,9 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     const core::Params st = core::read_params(p.node("steady"), steady_schema());
     fs.m_steady.tolerance = st.number("tolerance");
     fs.m_steady.max_iterations = static_cast<int>(st.integer("max_iterations"));
+    fs.m_steady.tear = tear_methods().create(st.node("method"), {});
+    const core::ConfigNode& m = st.node("method");
+    fs.m_steady.method = !m.defined() ? std::string("wegstein") : m.is_scalar() ? m.scalar() : m.child("method").scalar();
     const core::Params dy = core::read_params(p.node("dynamic"), dynamic_schema());
     fs.m_dynamic.output_interval = dy.number("output_interval");
     fs.m_dynamic.rtol = dy.number("rtol");
@@ -258,6 +263,14 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     if (fs.m_units.back()->is_source() && !feeds[u].empty())
       items[u].child("feed").fail("no 'feed': a " + fs.m_units.back()->type() + " is a source");
     if (!fs.m_units.back()->is_source() && feeds[u].empty()) items[u].fail("the key 'feed' (which unit feeds this one)");
+  }
+
+  // the rows of misplaced coarse mass that dynamic states carry: the screens'
+  {
+    std::vector<std::size_t> markers;
+    for (std::size_t u = 0; u < n; ++u)
+      if (fs.m_units[u]->misplaces()) markers.push_back(u);
+    for (auto& unit : fs.m_units) unit->set_marker_rows(markers);
   }
 
   // edges with ports
@@ -382,10 +395,20 @@ SteadyState Flowsheet::solve_steady() {
   const std::size_t n = m_units.size();
   s.edge.assign(m_edges.size(), Stream::empty(*m_classes, n));
   s.outlets.assign(n, {});
-  bool has_tear = std::any_of(m_edges.begin(), m_edges.end(), [](const Edge& e) { return e.tear; });
+  s.solver = m_steady.method;
+  std::vector<std::size_t> tears;
+  std::vector<long> tear_of(m_edges.size(), -1);
+  for (std::size_t e = 0; e < m_edges.size(); ++e)
+    if (m_edges[e].tear) {
+      tear_of[e] = static_cast<long>(tears.size());
+      tears.push_back(e);
+    }
+  if (tears.empty()) s.solver = "none (no recycle)";
+  if (m_steady.tear) m_steady.tear->reset(tears.size());
+  std::vector<Stream> produced(tears.size());
+  std::vector<double> change(tears.size(), 0.0);
   double scale = 0.0;
   for (int it = 1; it <= m_steady.max_iterations; ++it) {
-    double change = 0.0;
     for (std::size_t u : m_order) {
       std::vector<Stream> in;
       for (std::size_t e : m_in[u]) in.push_back(s.edge[e]);
@@ -394,18 +417,66 @@ SteadyState Flowsheet::solve_steady() {
       for (std::size_t k = 0; k < s.outlets[u].size(); ++k) {
         const long e = m_out[u][k];
         if (e < 0) continue;
-        Stream& old = s.edge[static_cast<std::size_t>(e)];
-        if (m_edges[static_cast<std::size_t>(e)].tear) change = std::max(change, (s.outlets[u][k].mass - old.mass).cwiseAbs().maxCoeff());
-        old = s.outlets[u][k];
+        const auto ei = static_cast<std::size_t>(e);
+        // a torn stream keeps the value its consumer used this sweep (its consumer runs before its producer)
+        if (tear_of[ei] >= 0) produced[static_cast<std::size_t>(tear_of[ei])] = s.outlets[u][k];
+        else s.edge[ei] = s.outlets[u][k];
       }
     }
+    double worst = 0.0;
+    for (std::size_t t = 0; t < tears.size(); ++t) {
+      // mass and origins: attribution converges with the flows
+      const Stream& x = s.edge[tears[t]];
+      change[t] = (produced[t].mass - x.mass).cwiseAbs().maxCoeff();
+      if (x.fines_origin.size() > 0) change[t] = std::max(change[t], (produced[t].fines_origin - x.fines_origin).cwiseAbs().maxCoeff());
+      if (x.misplaced.size() > 0) change[t] = std::max(change[t], (produced[t].misplaced - x.misplaced).cwiseAbs().maxCoeff());
+      worst = std::max(worst, change[t]);
+    }
     s.iterations = it;
-    s.residual = scale > 0.0 ? change / scale : change;
-    if (!has_tear || s.residual <= m_steady.tolerance) return s;
+    s.residual = scale > 0.0 ? worst / scale : worst;
+    if (tears.empty() || s.residual <= m_steady.tolerance) {
+      for (std::size_t t = 0; t < tears.size(); ++t) s.edge[tears[t]] = produced[t];
+      return s;
+    }
+    for (std::size_t t = 0; t < tears.size(); ++t)
+      s.edge[tears[t]] = m_steady.tear ? m_steady.tear->next(t, s.edge[tears[t]], produced[t]) : produced[t];
   }
-  throw std::runtime_error(fmt::format("{}: the recycle streams did not converge in {} sweeps (relative change {:.3g}); "
-                                       "raise steady.max_iterations or check for a recycle of 100 %",
-                                       m_path, m_steady.max_iterations, s.residual));
+  std::string loops;
+  for (std::size_t t = 0; t < tears.size(); ++t)
+    if ((scale > 0.0 ? change[t] / scale : change[t]) > m_steady.tolerance)
+      loops += fmt::format("{}  {} (relative change {:.3g})", loops.empty() ? "" : ";", loop_of(tears[t]),
+                           scale > 0.0 ? change[t] / scale : change[t]);
+  throw std::runtime_error(fmt::format("{}: the recycle loop(s) did not converge in {} sweeps with the '{}' method:{}; "
+                                       "raise steady.max_iterations, try another steady.method, or check for a "
+                                       "recycle of 100 %",
+                                       m_path, m_steady.max_iterations, m_steady.method, loops));
+}
+
+std::string Flowsheet::loop_of(std::size_t e) const {
+  // shortest path from the torn edge's consumer back to its producer, then the torn edge closes it
+  const Edge& torn = m_edges.at(e);
+  const std::size_t n = m_units.size();
+  std::vector<long> prev(n, -1);
+  std::vector<bool> seen(n, false);
+  std::deque<std::size_t> q{torn.to};
+  seen[torn.to] = true;
+  while (!q.empty() && !seen[torn.from]) {
+    const std::size_t v = q.front();
+    q.pop_front();
+    for (long oe : m_out[v]) {
+      if (oe < 0) continue;
+      const std::size_t w = m_edges[static_cast<std::size_t>(oe)].to;
+      if (seen[w]) continue;
+      seen[w] = true;
+      prev[w] = static_cast<long>(v);
+      q.push_back(w);
+    }
+  }
+  std::vector<std::size_t> path{torn.from};
+  for (long v = prev[torn.from]; v >= 0 && path.size() <= n; v = prev[static_cast<std::size_t>(v)]) path.push_back(static_cast<std::size_t>(v));
+  std::string out;
+  for (auto it = path.rbegin(); it != path.rend(); ++it) out += m_units[*it]->name() + " -> ";
+  return out + m_units[torn.to]->name();
 }
 
 }  // namespace st::plant

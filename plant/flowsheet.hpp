@@ -9,6 +9,7 @@
 
 #include "core/schema.hpp"
 #include "pbm/material.hpp"
+#include "plant/tear.hpp"
 #include "plant/unit.hpp"
 
 namespace st::plant {
@@ -30,6 +31,8 @@ struct Economics {
 struct SteadyOptions {
   double tolerance = 1e-10;  ///< convergence of tear streams, relative to the source flow [-]
   int max_iterations = 500;  ///< sweeps
+  std::string method = "wegstein";        ///< name of the tear-stream method
+  std::shared_ptr<TearMethod> tear;       ///< the tear-stream method (registered strategy)
 };
 
 struct DynamicOptions {
@@ -42,7 +45,8 @@ struct SteadyState {
   std::vector<Stream> edge;                      ///< per edge [kg/s]
   std::vector<std::vector<Stream>> outlets;      ///< per unit, per outlet
   int iterations = 0;                            ///< sweeps until the tear streams converged
-  double residual = 0.0;                         ///< last relative change of the tear streams
+  double residual = 0.0;                         ///< last relative change of the tear streams [-]
+  std::string solver;                            ///< tear-stream method used
 };
 
 class Flowsheet {
@@ -79,6 +83,10 @@ class Flowsheet {
 
   /// Solves the steady state (units keep their steady results for reports and dynamic start).
   SteadyState solve_steady();
+  const SteadyOptions& steady_options() const { return m_steady; }
+  /// The recycle loop that torn edge `e` closes, as unit names from its consumer back to it
+  /// ("a -> b -> c -> a").
+  std::string loop_of(std::size_t e) const;
 
  private:
   Flowsheet() = default;

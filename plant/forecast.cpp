@@ -25,16 +25,23 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
   Forecast f;
   f.name = fs.name();
   f.iterations = s.iterations;
+  f.residual = s.residual;
+  f.solver = s.solver;
   const auto& c = fs.classes();
   for (std::size_t i = 0; i < c.size(); ++i) f.class_labels.push_back(c.label(i));
   const std::size_t n = fs.units().size();
+  // every tonne received by a sink has one origin: the maker of fines, the screen that misplaced coarse,
+  // or the sink itself for coarse that reached it unscreened
   Eigen::VectorXd returned_by_origin = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  Eigen::VectorXd coarse_by_origin = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
   Eigen::VectorXd charged_mass = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c.size()));
   for (std::size_t u = 0; u < n; ++u) {
     const Unit& unit = *fs.units()[u];
     if (const Stream* rf = unit.received_return_fines()) {
       f.return_fines += rf->total();
       returned_by_origin += rf->fines_origin.rowwise().sum();
+      coarse_by_origin += rf->misplaced.rowwise().sum();
+      coarse_by_origin(static_cast<Eigen::Index>(u)) += rf->unmarked_coarse().sum();
     }
     if (const Stream* ch = unit.charged()) {
       f.charged += ch->total();
@@ -56,7 +63,7 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
     else f.degradation_fines += unit.fines_made();
     uf.fines_made = unit.fines_made();
     uf.fines_returned = returned_by_origin(static_cast<Eigen::Index>(u));
-    uf.coarse_returned = unit.coarse_to_undersize();
+    uf.coarse_returned = coarse_by_origin(static_cast<Eigen::Index>(u));
     Stream shown = Stream::empty(c, n);
     if (!s.outlets[u].empty()) shown = s.outlets[u][0];
     else
@@ -100,7 +107,9 @@ void print_forecast(std::ostream& out, const Forecast& f) {
   if (f.spilled > 0) out << fmt::format("  spilled (bunker overflow)  {:10.2f} t/h\n", tph(f.spilled));
   out << fmt::format("  cost of return fines       {:10.0f} EUR/a\n", f.cost_per_year);
   out << fmt::format("  re-sintering energy        {:10.1f} TJ/a\n", f.energy_per_year / 1e12);
-  out << fmt::format("  mass balance error         {:10.2e} (relative), {} sweep(s)\n", f.mass_balance_error, f.iterations);
+  out << fmt::format("  mass balance error         {:10.2e} (relative)\n", f.mass_balance_error);
+  out << fmt::format("  steady solver              {} sweep(s), {}, tear residual {:.2e}\n", f.iterations,
+                     f.solver, f.residual);
 }
 
 void write_forecast_csv(const std::string& path, const Forecast& f) {
@@ -110,11 +119,11 @@ void write_forecast_csv(const std::string& path, const Forecast& f) {
     for (const auto& l : f.class_labels) o << ",psd " << l;
     o << "\n";
     for (const auto& u : f.units) {
-      o << fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", u.name, u.type, tph(u.inflow),
+      o << fmt::format("{},{},{},{},{},{},{},{},{}", u.name, u.type, tph(u.inflow),
                        tph(u.outflow), tph(u.fines_made), tph(u.fines_returned), tph(u.coarse_returned),
                        f.charged > 0 ? 1000.0 * u.fines_made / f.charged : 0.0,
                        f.return_fines > 0 ? (u.fines_returned + u.coarse_returned) / f.return_fines : 0.0);
-      for (double x : u.psd) o << fmt::format(",{:.6g}", x);
+      for (double x : u.psd) o << fmt::format(",{}", x);
       o << "\n";
     }
   });
@@ -131,10 +140,10 @@ void write_streams_csv(const std::string& path, const Flowsheet& fs, const Stead
       for (std::size_t k = 0; k < s.outlets[u].size(); ++k) {
         const long e = fs.outlet_edge(u, k);
         const Stream& st = s.outlets[u][k];
-        o << fmt::format("{},{},{},{:.6g},{:.6g},{:.1f}", fs.units()[u]->name(), outs[k],
+        o << fmt::format("{},{},{},{},{},{}", fs.units()[u]->name(), outs[k],
                          e >= 0 ? fs.units()[fs.edges()[static_cast<std::size_t>(e)].to]->name() : std::string("(spill)"),
                          tph(st.total()), tph(st.fines()), st.temperature - 273.15);
-        for (Eigen::Index i = 0; i < st.mass.size(); ++i) o << fmt::format(",{:.6g}", tph(st.mass(i)));
+        for (Eigen::Index i = 0; i < st.mass.size(); ++i) o << fmt::format(",{}", tph(st.mass(i)));
         o << "\n";
       }
     }
@@ -147,22 +156,22 @@ void write_forecast_json(const std::string& path, const Forecast& f) {
     o << "  \"classes\": [";
     for (std::size_t i = 0; i < f.class_labels.size(); ++i) o << (i ? ", " : "") << '"' << json_escape(f.class_labels[i]) << '"';
     o << "],\n  \"totals\": {";
-    o << fmt::format("\"produced_t_per_h\": {:.9g}, \"charged_t_per_h\": {:.9g}, \"return_fines_t_per_h\": {:.9g}, "
-                     "\"return_fines_percent\": {:.9g}, \"fines_made_t_per_h\": {:.9g}, \"fines_charged_t_per_h\": {:.9g}, "
-                     "\"spilled_t_per_h\": {:.9g}, \"cost_eur_per_year\": {:.9g}, \"energy_tj_per_year\": {:.9g}, "
-                     "\"mass_balance_error\": {:.3g}, \"iterations\": {}",
+    o << fmt::format("\"produced_t_per_h\": {}, \"charged_t_per_h\": {}, \"return_fines_t_per_h\": {}, "
+                     "\"return_fines_percent\": {}, \"fines_made_t_per_h\": {}, \"fines_charged_t_per_h\": {}, "
+                     "\"spilled_t_per_h\": {}, \"cost_eur_per_year\": {}, \"energy_tj_per_year\": {}, "
+                     "\"mass_balance_error\": {}, \"iterations\": {}, \"tear_residual\": {}, \"steady_method\": \"{}\"",
                      tph(f.produced), tph(f.charged), tph(f.return_fines),
                      f.produced > 0 ? 100 * f.return_fines / f.produced : 0.0, tph(f.degradation_fines),
                      tph(f.fines_charged), tph(f.spilled), f.cost_per_year, f.energy_per_year / 1e12,
-                     f.mass_balance_error, f.iterations);
+                     f.mass_balance_error, f.iterations, f.residual, json_escape(f.solver));
     o << "},\n  \"units\": [\n";
     for (std::size_t k = 0; k < f.units.size(); ++k) {
       const auto& u = f.units[k];
-      o << fmt::format("    {{\"name\": \"{}\", \"type\": \"{}\", \"inflow_t_per_h\": {:.9g}, \"outflow_t_per_h\": {:.9g}, "
-                       "\"fines_made_t_per_h\": {:.9g}, \"fines_returned_t_per_h\": {:.9g}, \"coarse_misplaced_t_per_h\": {:.9g}, \"psd\": [",
+      o << fmt::format("    {{\"name\": \"{}\", \"type\": \"{}\", \"inflow_t_per_h\": {}, \"outflow_t_per_h\": {}, "
+                       "\"fines_made_t_per_h\": {}, \"fines_returned_t_per_h\": {}, \"coarse_misplaced_t_per_h\": {}, \"psd\": [",
                        json_escape(u.name), json_escape(u.type), tph(u.inflow), tph(u.outflow), tph(u.fines_made),
                        tph(u.fines_returned), tph(u.coarse_returned));
-      for (std::size_t i = 0; i < u.psd.size(); ++i) o << (i ? ", " : "") << fmt::format("{:.9g}", u.psd[i]);
+      for (std::size_t i = 0; i < u.psd.size(); ++i) o << (i ? ", " : "") << fmt::format("{}", u.psd[i]);
       o << "], \"details\": {";
       for (std::size_t i = 0; i < u.details.size(); ++i)
         o << (i ? ", " : "") << '"' << json_escape(u.details[i].first) << "\": \"" << json_escape(u.details[i].second) << '"';

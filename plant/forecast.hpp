@@ -15,7 +15,8 @@ struct UnitForecast {
   double outflow = 0.0;         ///< all outlets [kg/s]
   double fines_made = 0.0;      ///< fines this unit made (or, for a source, brought) [kg/s]
   double fines_returned = 0.0;  ///< of those, reaching a return-fines sink [kg/s]
-  double coarse_returned = 0.0; ///< screens: coarse material misplaced into the undersize [kg/s]
+  double coarse_returned = 0.0; ///< coarse material reaching a return-fines sink that this screen misplaced into
+                                ///< its undersize (a sink: coarse that reached it unscreened) [kg/s]
   std::vector<double> psd;      ///< mass fractions of the first outlet (inlet for sinks)
   std::vector<std::pair<std::string, std::string>> details;
 };
@@ -33,8 +34,10 @@ struct Forecast {
   double mass_balance_error = 0.0; ///< |produced - charged - return_fines - spilled| / produced [-]
   double cost_per_year = 0.0;      ///< [EUR/a]
   double energy_per_year = 0.0;    ///< [J/a]
-  int iterations = 0;
-  std::vector<double> charged_psd;
+  int iterations = 0;              ///< sweeps of the steady solver
+  double residual = 0.0;           ///< last relative change of the tear streams [-]
+  std::string solver;              ///< tear-stream method of the steady solver
+  std::vector<double> charged_psd; ///< mass fractions charged to the blast furnaces [-]
 };
 
 Forecast make_forecast(const Flowsheet& fs, const SteadyState& s);

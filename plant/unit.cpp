@@ -57,9 +57,12 @@ void Unit::pack(const Stream& s, double* y) const {
   const std::size_t n = m_classes->size();
   for (std::size_t i = 0; i < n; ++i) y[i] = s.mass(static_cast<Eigen::Index>(i));
   const auto nf = static_cast<Eigen::Index>(m_classes->n_fines());
+  const auto nc = static_cast<Eigen::Index>(m_classes->n_coarse());
   std::size_t k = n;
   for (Eigen::Index o = 0; o < static_cast<Eigen::Index>(m_n_origins); ++o)
     for (Eigen::Index f = 0; f < nf; ++f) y[k++] = s.fines_origin(o, f);
+  for (std::size_t o : m_marker_rows)
+    for (Eigen::Index c = 0; c < nc; ++c) y[k++] = s.misplaced(static_cast<Eigen::Index>(o), c);
 }
 
 Stream Unit::unpack(const double* y, double temperature) const {
@@ -67,11 +70,27 @@ Stream Unit::unpack(const double* y, double temperature) const {
   const std::size_t n = m_classes->size();
   for (std::size_t i = 0; i < n; ++i) s.mass(static_cast<Eigen::Index>(i)) = y[i];
   const auto nf = static_cast<Eigen::Index>(m_classes->n_fines());
+  const auto nc = static_cast<Eigen::Index>(m_classes->n_coarse());
   std::size_t k = n;
   for (Eigen::Index o = 0; o < static_cast<Eigen::Index>(m_n_origins); ++o)
     for (Eigen::Index f = 0; f < nf; ++f) s.fines_origin(o, f) = y[k++];
+  for (std::size_t o : m_marker_rows)
+    for (Eigen::Index c = 0; c < nc; ++c) s.misplaced(static_cast<Eigen::Index>(o), c) = y[k++];
   s.temperature = temperature;
   return s;
+}
+
+void Unit::add_degradation(const pbm::DegradationKinetics& kinetics, const double* y, double age, double* dydt) const {
+  if (!kinetics.active()) return;
+  const std::size_t n = m_classes->size(), nf = m_classes->n_fines(), nc = m_classes->n_coarse();
+  std::vector<double> rate(n);
+  kinetics.rate(y, age, rate.data());
+  for (std::size_t i = 0; i < n; ++i) dydt[i] += rate[i];
+  for (std::size_t f = 0; f < nf; ++f) dydt[n + m_index * nf + f] += rate[m_classes->first_fines() + f];
+  const double factor = kinetics.factor(y, age);
+  const std::size_t marks = n + m_n_origins * nf;
+  for (std::size_t r = 0; r < m_marker_rows.size(); ++r)
+    kinetics.add_coarse_part_rate(y + marks + r * nc, factor, dydt + marks + r * nc);
 }
 
 double surface_factor(const pbm::Material& material, const std::string& surface, const core::ConfigNode& where) {

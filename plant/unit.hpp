@@ -12,6 +12,7 @@
 #include "core/schema.hpp"
 #include "pbm/material.hpp"
 #include "core/registry.hpp"
+#include "pbm/degradation.hpp"
 #include "pbm/stream.hpp"
 
 namespace st::plant {
@@ -83,14 +84,18 @@ class Unit {
   virtual const Stream* charged() const { return nullptr; }
   /// Return fines received by a return-fines sink in the last evaluation [kg/s].
   virtual const Stream* received_return_fines() const { return nullptr; }
-  /// Coarse material a screen misplaced into its undersize in the last evaluation [kg/s].
-  virtual double coarse_to_undersize() const { return 0.0; }
   /// Speed of a belt [m/s] (transfer points take their default belt speeds from it); 0: not a belt.
   virtual double belt_speed() const { return 0.0; }
   /// The demand this unit sets for the bunkers upstream of it.
   virtual const DemandSource* demand_source() const { return nullptr; }
   /// Bunkers: follow this demand unless a discharge rate is given.
   virtual void follow_demand(const DemandSource* /*demand*/) {}
+
+  /// True for units that send coarse mass into an undersize (screens): the rows of Stream::misplaced they fill.
+  virtual bool misplaces() const { return false; }
+  /// The attribution rows that can hold misplaced coarse mass (the flowsheet's screens), set once the
+  /// flowsheet is built; packed states carry only these rows.
+  void set_marker_rows(std::vector<std::size_t> rows) { m_marker_rows = std::move(rows); }
 
   // ----- dynamic run -----
   /// Number of state variables (0 for algebraic units).
@@ -127,16 +132,23 @@ class Unit {
   /// Sum of inlet streams (an empty stream if there are none).
   Stream mix(const std::vector<Stream>& inlets) const;
   Stream empty_stream() const { return Stream::empty(*m_classes, m_n_origins); }
-  /// Size of one stream packed into a state vector.
-  std::size_t packed_size() const { return m_classes->size() + m_n_origins * m_classes->n_fines(); }
+  /// Size of one stream packed into a state vector: class masses, fines per origin, misplaced coarse per
+  /// screen (only the rows of units that misplace can be non-zero).
+  std::size_t packed_size() const {
+    return m_classes->size() + m_n_origins * m_classes->n_fines() + m_marker_rows.size() * m_classes->n_coarse();
+  }
   void pack(const Stream& s, double* y) const;
   Stream unpack(const double* y, double temperature) const;
+  /// Adds the continuous degradation of the packed stream `y` of material aged `age` [s] to `dydt`: the class
+  /// masses, the fines made (attributed to this unit) and the misplaced coarse mass carried along.
+  void add_degradation(const pbm::DegradationKinetics& kinetics, const double* y, double age, double* dydt) const;
 
   std::string m_name;
   std::string m_type;
   std::size_t m_index;
   const pbm::SizeClasses* m_classes;
   std::size_t m_n_origins;
+  std::vector<std::size_t> m_marker_rows;  ///< rows of Stream::misplaced that packed states carry
   double m_fines_made = 0.0;
 };
 

@@ -92,6 +92,7 @@ class Screen : public Unit {
       m_to_over(i) = m_curve->to_oversize(classes().mean_size(static_cast<std::size_t>(i)), m_aperture);
   }
   std::vector<std::string> outlets() const override { return {"oversize", "undersize"}; }
+  bool misplaces() const override { return true; }
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
     Stream s = mix(inlets);
     m_fines_made = m_residence.apply(s, classes(), index());
@@ -107,13 +108,14 @@ class Screen : public Unit {
             {"coarse in undersize", fmt::format("{:.2f} t/h", m_coarse_to_undersize * 3.6)},
             {"fines in oversize", fmt::format("{:.2f} t/h", m_fines_to_oversize * 3.6)}};
   }
-  double coarse_to_undersize() const override { return m_coarse_to_undersize; }
 
  protected:
   /// Splits the degraded feed into the outlets {oversize, undersize}.
   virtual std::vector<Stream> separate(const Stream& s) {
     Stream under;
     Stream over = s.split(m_to_over, classes(), under);
+    over.clear_misplaced();
+    under.mark_misplaced(index());
     m_coarse_to_undersize = under.total() - under.fines();
     m_fines_to_oversize = over.fines();
     return {over, under};
@@ -203,21 +205,15 @@ class Belt final : public Unit {
   }
   void derivative(double, const double* y, const std::vector<Stream>& inlets, double* dydt) const override {
     const std::size_t ps = packed_size();
-    const std::size_t n = classes().size();
-    const std::size_t nf = classes().n_fines();
     const double dt = m_tau / static_cast<double>(m_cells);
-    std::vector<double> in(ps, 0.0), rate(n);
+    std::vector<double> in(ps, 0.0);
     pack(mix(inlets), in.data());
     for (std::size_t k = 0; k < m_cells; ++k) {
       const double* yk = y + k * ps;
       double* dk = dydt + k * ps;
       for (std::size_t i = 0; i < ps; ++i) dk[i] = in[i] - yk[i] / dt;
       for (std::size_t i = 0; i < ps; ++i) in[i] = yk[i] / dt;  // feeds the next cell
-      if (m_residence.kinetics.active()) {
-        m_residence.kinetics.rate(yk, (static_cast<double>(k) + 0.5) * dt, rate.data());
-        for (std::size_t i = 0; i < n; ++i) dk[i] += rate[i];
-        for (std::size_t f = 0; f < nf; ++f) dk[n + index() * nf + f] += rate[classes().first_fines() + f];
-      }
+      add_degradation(m_residence.kinetics, yk, (static_cast<double>(k) + 0.5) * dt, dk);
     }
   }
   double holdup(const double* y) const override {

@@ -4,7 +4,9 @@
 #include <hdf5.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include "plant/dynamic.hpp"
 #include "plant/forecast.hpp"
@@ -124,6 +126,50 @@ TEST(Dynamic, CsvAndHdf5RoundTrip) {
   std::size_t lines = 0;
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, r.time.size() + 1);
+  fs::remove_all(dir);
+}
+
+TEST(Dynamic, MassBalanceClosesFromTheWrittenFiles) {
+  // the default plant with degradation everywhere, a sinter-plant stop and a restart: the CSV alone shows
+  // produced = left + holdup change at every output time, to the run's own reported error
+  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/bunker_week.yaml"));
+  const plant::DynamicResult r = plant::run_dynamic(f, 48 * 3600.0);
+  const fs::path dir = fs::temp_directory_path() / "sintertwin_dyn_balance";
+  fs::remove_all(dir);
+  plant::write_dynamic_csv((dir / "ts.csv").string(), r);
+  std::ifstream csv(dir / "ts.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) head.push_back(c);
+  }
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t p = col("produced_cum_t"), l = col("left_cum_t"), h = col("holdup_change_t"), e = col("mass_balance_error");
+  const std::size_t inv = col("inventory_t");
+  std::size_t rows = 0;
+  double worst = 0.0, inv0 = 0.0;
+  for (; std::getline(csv, line); ++rows) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+    ASSERT_EQ(v.size(), head.size());
+    if (rows == 0) inv0 = v[inv];
+    EXPECT_NEAR(v[h], v[inv] - inv0, 1e-12 * std::max(1.0, v[inv]));  // full precision: the inventory's change
+    if (v[p] > 0.0) {
+      const double err = std::abs(v[p] - v[l] - v[h]) / v[p];
+      EXPECT_NEAR(err, v[e], 1e-9);
+      worst = std::max(worst, err);
+    }
+  }
+  EXPECT_EQ(rows, r.time.size());
+  EXPECT_NEAR(worst, r.max_mass_balance_error, 1e-9);
+  EXPECT_LT(worst, 1e-5);
   fs::remove_all(dir);
 }
 

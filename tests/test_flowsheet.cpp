@@ -72,15 +72,20 @@ TEST(Flowsheet, DefaultPlantConservesMassAndAttributesEveryTonne) {
 
 TEST(Flowsheet, RecycleConvergesToTheGeometricSeries) {
   // src -> mixer -> splitter (30 % back to the mixer) -> bf ; analytic recycle flow = F r / (1 - r)
-  const std::string file = write_temp("recycle.yaml", header() + "units:\n"
+  const std::string units = "units:\n"
       "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, " + std::string(kPsd) + "}\n"
       "  - {name: mix, type: mixer, feed: [src, split.back]}\n"
       "  - {name: split, type: splitter, feed: mix, outlets: [on, back], fractions: [0.7, 0.3]}\n"
       "  - {name: bf, type: blast_furnace, feed: split.on, partition: sharp, residence_time: 0 s}\n"
-      "  - {name: rf, type: return_fines, feed: bf.undersize}\n");
+      "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+  const std::string file = write_temp("recycle.yaml", header() + units);
   plant::Flowsheet f = plant::Flowsheet::load(file);
   const plant::SteadyState s = f.solve_steady();
-  EXPECT_GT(s.iterations, 10);
+  // substitution converges like 0.3^k; Wegstein needs fewer sweeps to the same tolerance
+  const plant::SteadyState sub =
+      plant::Flowsheet::load(write_temp("recycle_sub.yaml", header() + "steady: {method: substitution}\n" + units)).solve_steady();
+  EXPECT_GT(sub.iterations, 10);
+  EXPECT_LT(s.iterations, sub.iterations);
   const std::size_t split = f.unit_index("split");
   EXPECT_NEAR(s.outlets[split][1].total() * 3.6, 100.0 * 0.3 / 0.7, 1e-6);
   EXPECT_NEAR(s.outlets[split][0].total() * 3.6, 100.0, 1e-6);
