@@ -67,6 +67,7 @@ Material Material::load(const std::string& path) { return from_node(core::load_y
 Material Material::from_node(const core::ConfigNode& root) {
   const core::Params p = core::read_params(root, schema());
   Material m;
+  m.m_file = root.file();
   m.m_name = p.text("name");
   m.m_density = p.number("density");
   m.m_bulk_density = p.number("bulk_density");

@@ -41,6 +41,8 @@ class Material {
   static const core::Schema& threshold_schema();
 
   const std::string& name() const { return m_name; }
+  /// The file it was read from (empty when built from a string).
+  const std::string& file() const { return m_file; }
   double density() const { return m_density; }            ///< particle density [kg/m3]
   double bulk_density() const { return m_bulk_density; }  ///< [kg/m3]
   /// Minimum specific impact energy for any breakage of a particle of passing size x [m] -> [J/kg].
@@ -67,6 +69,7 @@ class Material {
   Eigen::MatrixXd continuous_daughters(const SizeClasses& classes) const;
 
  private:
+  std::string m_file;
   std::string m_name;
   double m_density = 3717.0;
   double m_bulk_density = 1642.0;

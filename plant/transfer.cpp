@@ -1,6 +1,8 @@
-/// Transfer points: a registered device turns the geometry into a sequence of impacts; the material's
-/// breakage function turns each impact into a breakage matrix; their product is the transfer point's
-/// matrix. A matrix may instead come from a file (and, with the DEM coupling, from a DEM run).
+/// Transfer points: a registered device turns the geometry into a sequence of impacts; a registered matrix
+/// source turns the point into its breakage matrix: `analytic` (the material's breakage function at each
+/// impact, their product), `file`, or a source another library registers (the coupling's `dem`).
+#include "plant/transfer.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -15,30 +17,6 @@ namespace st::plant {
 namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double g = 9.81;
-
-/// The geometry a device works with (SI).
-struct TransferGeometry {
-  double drop_height = 0.0;      ///< total height from the discharge pulley to the receiving surface [m]
-  double feed_speed = 0.0;       ///< speed of the discharging belt [m/s]
-  double receiving_speed = 0.0;  ///< speed of the receiving belt [m/s]
-  std::string surface;           ///< receiving surface
-};
-
-/// One impact: speeds normal and tangential to the surface hit.
-struct Impact {
-  std::string what;              ///< "baffle plate", "receiving belt", ...
-  double normal_speed = 0.0;     ///< [m/s]
-  double tangential_speed = 0.0; ///< [m/s]
-  std::string surface;           ///< material surface name
-};
-
-class TransferDevice {
- public:
-  virtual ~TransferDevice() = default;
-  virtual std::vector<Impact> impacts(const TransferGeometry& g) const = 0;
-  /// Surfaces the device uses besides the receiving one (checked against the material).
-  virtual std::vector<std::string> surfaces() const { return {}; }
-};
 
 double fall_speed(double h) { return std::sqrt(2.0 * g * std::max(0.0, h)); }
 
@@ -141,7 +119,10 @@ class CrossFlowTurbine final : public TransferDevice {
 
 using DeviceRegistry = core::Registry<TransferDevice>;
 
-const DeviceRegistry& devices() {
+const DeviceRegistry& devices() { return transfer_devices(); }
+}  // namespace
+
+const DeviceRegistry& transfer_devices() {
   static const DeviceRegistry registry = [] {
     DeviceRegistry r("transfer device", "model", "free_drop");
     r.add("free_drop", core::Schema("free_drop", "free fall from the discharge onto the receiving surface"),
@@ -178,6 +159,7 @@ const DeviceRegistry& devices() {
   return registry;
 }
 
+namespace {
 /// Reads a breakage matrix file: CSV, n rows of n numbers (coarsest class first), '#' comments.
 pbm::BreakageMatrix read_matrix_file(const std::string& path, const core::ConfigNode& where, std::size_t n) {
   std::ifstream in(path);
@@ -212,89 +194,125 @@ pbm::BreakageMatrix read_matrix_file(const std::string& path, const core::Config
   return pbm::BreakageMatrix(b, 1e-6);
 }
 
+/// The analytic source: the device's impacts, each an impact matrix of the material's breakage function at
+/// its E_cs and surface, their product, B^count for identical transfers in series.
+class AnalyticSource final : public MatrixSource {
+ public:
+  const pbm::BreakageMatrix& matrix(const TransferSpec& x) override {
+    const double key = std::round(x.temperature * 10.0) / 10.0;
+    if (m_cached && m_cached_t == key) return m_matrix;
+    m_impacts = x.device_model->impacts(x.geometry);
+    pbm::BreakageMatrix b = pbm::BreakageMatrix::identity(x.classes->size());
+    for (const auto& im : m_impacts)
+      b = x.material->impact_matrix(*x.classes, energy(x, im), x.material->surface_factor(im.surface), x.temperature).after(b);
+    m_matrix = b.power(x.count);
+    m_cached = true;
+    m_cached_t = key;
+    return m_matrix;
+  }
+  std::vector<std::pair<std::string, std::string>> details(const TransferSpec& x) const override {
+    std::vector<std::pair<std::string, std::string>> d;
+    for (const auto& im : m_impacts)
+      d.emplace_back(im.what, fmt::format("{:.1f} m/s normal, {:.1f} m/s tangential, E_cs {:.1f} J/kg on {}",
+                                          im.normal_speed, im.tangential_speed, energy(x, im), im.surface));
+    return d;
+  }
+
+ private:
+  static double energy(const TransferSpec& x, const Impact& im) {
+    return 0.5 * (im.normal_speed * im.normal_speed + x.tangential_weight * im.tangential_speed * im.tangential_speed);
+  }
+  pbm::BreakageMatrix m_matrix;
+  std::vector<Impact> m_impacts;
+  bool m_cached = false;
+  double m_cached_t = 0.0;
+};
+
+/// A matrix from a CSV file (`matrix_file`), read and checked when the flowsheet loads.
+class FileSource final : public MatrixSource {
+ public:
+  explicit FileSource(const TransferSpec& x) {
+    if (x.matrix_file.empty()) x.unit_node.fail("the key 'matrix_file' (matrix: file)");
+    m_matrix = read_matrix_file(x.matrix_file, x.matrix_file_node, x.classes->size());
+  }
+  const pbm::BreakageMatrix& matrix(const TransferSpec&) override { return m_matrix; }
+  std::vector<std::pair<std::string, std::string>> details(const TransferSpec& x) const override {
+    return {{"matrix", "from file " + x.matrix_file}};
+  }
+
+ private:
+  pbm::BreakageMatrix m_matrix;
+};
+
 class TransferPoint final : public Unit {
  public:
   TransferPoint(const core::Params& p, const core::ConfigNode& node, const BuildContext& ctx)
-      : Unit(ctx, "transfer"), m_material(ctx.material), m_params(p), m_count(static_cast<int>(p.integer("count"))),
-        m_w_t(p.number("tangential_weight")) {
-    m_geometry.drop_height = p.number("drop_height");
-    m_geometry.feed_speed = p.number("feed_speed");
-    m_geometry.receiving_speed = p.number("receiving_speed");
-    m_geometry.surface = p.text("surface");
-    m_device = devices().create(p.node("device"), {});
-    m_source = p.text("matrix");
-    surface_factor(*m_material, m_geometry.surface, p.given("surface") ? p.node("surface") : node);
-    for (const auto& s : m_device->surfaces()) surface_factor(*m_material, s, p.given("device") ? p.node("device") : node);
-    if (m_source == "file") {
-      if (!p.given("matrix_file")) node.fail("the key 'matrix_file' (matrix: file)");
-      m_file_matrix = read_matrix_file(core::resolve_path(node.file(), p.text("matrix_file")), p.node("matrix_file"),
-                                       classes().size());
-    } else if (m_source == "dem") {
-      p.node("matrix").fail("'analytic' or 'file': the 'dem' matrix source needs the DEM coupling (coupling/), "
-                            "which this build does not have yet",
-                            "'dem'");
+      : Unit(ctx, "transfer"), m_params(p) {
+    TransferSpec& x = m_spec;
+    x.node = ctx.name;
+    x.flowsheet = node.file();
+    x.unit_node = node;
+    x.geometry.drop_height = p.number("drop_height");
+    x.geometry.feed_speed = p.number("feed_speed");
+    x.geometry.receiving_speed = p.number("receiving_speed");
+    x.geometry.surface = p.text("surface");
+    x.tangential_weight = p.number("tangential_weight");
+    x.count = static_cast<int>(p.integer("count"));
+    x.classes = ctx.classes;
+    x.material = ctx.material;
+    x.material_file = ctx.material ? ctx.material->file() : std::string();
+    // the device: its model and, for other sources, its name and keys
+    const core::ConfigNode dn = p.node("device");
+    m_device = devices().create(dn, {});
+    x.device = !dn.defined() ? std::string("free_drop") : dn.is_scalar() ? dn.scalar() : dn.child("model").scalar();
+    x.device_params = core::read_params(dn.is_map() ? dn : core::ConfigNode(), devices().find(x.device)->schema, {"model"});
+    x.device_model = m_device.get();
+    surface_factor(*ctx.material, x.geometry.surface, p.given("surface") ? p.node("surface") : node);
+    for (const auto& s : m_device->surfaces()) surface_factor(*ctx.material, s, p.given("device") ? p.node("device") : node);
+    if (p.given("matrix_file")) {
+      x.matrix_file = core::resolve_path(node.file(), p.text("matrix_file"));
+      x.matrix_file_node = p.node("matrix_file");
     }
+    m_source = matrix_sources().create(p.node("matrix"), {}, x);
+    const core::ConfigNode mn = p.node("matrix");
+    m_source_name = !mn.defined() ? std::string("analytic") : mn.is_scalar() ? mn.scalar() : mn.child("source").scalar();
   }
 
   void link(const std::vector<const Unit*>& feeds, const std::vector<const Unit*>& receivers) override {
     if (!m_params.given("feed_speed"))
       for (const Unit* f : feeds)
-        if (f->belt_speed() > 0.0) m_geometry.feed_speed = f->belt_speed();
+        if (f->belt_speed() > 0.0) m_spec.geometry.feed_speed = f->belt_speed();
     if (!m_params.given("receiving_speed"))
       for (const Unit* r : receivers)
-        if (r->belt_speed() > 0.0) m_geometry.receiving_speed = r->belt_speed();
+        if (r->belt_speed() > 0.0) m_spec.geometry.receiving_speed = r->belt_speed();
   }
 
   std::vector<std::string> outlets() const override { return {"out"}; }
 
-  const pbm::BreakageMatrix& matrix(double temperature) {
-    if (m_source == "file") return m_file_matrix;
-    const double key = std::round(temperature * 10.0) / 10.0;
-    if (m_cached && m_cached_t == key) return m_matrix;
-    m_impacts = m_device->impacts(m_geometry);
-    pbm::BreakageMatrix b = pbm::BreakageMatrix::identity(classes().size());
-    for (const auto& im : m_impacts) {
-      const double e = energy(im);
-      b = m_material->impact_matrix(classes(), e, m_material->surface_factor(im.surface), temperature).after(b);
-    }
-    m_matrix = b.power(m_count);
-    m_cached = true;
-    m_cached_t = key;
-    return m_matrix;
-  }
-  double energy(const Impact& im) const {
-    return 0.5 * (im.normal_speed * im.normal_speed + m_w_t * im.tangential_speed * im.tangential_speed);
-  }
-
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
     Stream s = mix(inlets);
+    m_spec.inflow_psd = s.psd();
+    m_spec.mass_flow = s.total();
+    m_spec.temperature = s.temperature;
     const double before = s.fines();
-    s.apply(matrix(s.temperature), classes(), index());
+    s.apply(m_source->matrix(m_spec), classes(), index());
     m_fines_made = s.fines() - before;
     return {s};
   }
   std::vector<std::pair<std::string, std::string>> details() const override {
     std::vector<std::pair<std::string, std::string>> d;
-    d.emplace_back("drop height", fmt::format("{:.2f} m", m_geometry.drop_height));
-    if (m_source == "file") d.emplace_back("matrix", "from file");
-    for (const auto& im : m_impacts)
-      d.emplace_back(im.what, fmt::format("{:.1f} m/s normal, {:.1f} m/s tangential, E_cs {:.1f} J/kg on {}",
-                                          im.normal_speed, im.tangential_speed, energy(im), im.surface));
+    d.emplace_back("drop height", fmt::format("{:.2f} m", m_spec.geometry.drop_height));
+    if (m_source_name != "analytic") d.emplace_back("matrix source", m_source_name);
+    for (auto& line : m_source->details(m_spec)) d.push_back(std::move(line));
     return d;
   }
 
  private:
-  const pbm::Material* m_material;
   core::Params m_params;
-  int m_count;
-  double m_w_t;
-  TransferGeometry m_geometry;
+  TransferSpec m_spec;
   std::unique_ptr<TransferDevice> m_device;
-  std::string m_source;
-  pbm::BreakageMatrix m_file_matrix, m_matrix;
-  std::vector<Impact> m_impacts;
-  bool m_cached = false;
-  double m_cached_t = 0.0;
+  std::unique_ptr<MatrixSource> m_source;
+  std::string m_source_name;
 };
 
 }  // namespace
@@ -312,7 +330,8 @@ void register_transfer_points(UnitRegistry& r) {
             .number("tangential_weight", "fraction", "", 0.2, 0.0, 1.0,
                     "weight of the tangential speed in E_cs = (v_n^2 + w v_t^2)/2 (tests were normal impacts)")
             .integer("count", 1, 1, 100, "identical transfers in series (eq. 2.31: B^count)")
-            .choice("matrix", {"analytic", "file", "dem"}, "analytic", "source of the breakage matrix")
+            .node("matrix", false, "source of the breakage matrix: analytic (default), file, or a registered source "
+                                   "(dem); a name, or a map with 'source' and its keys")
             .text("matrix_file", "", "CSV breakage matrix (matrix: file), coarsest class first"),
         [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
           return std::make_unique<TransferPoint>(p, n, c);
@@ -324,6 +343,19 @@ void print_device_schemas(std::ostream& out) {
     out << "  device ";
     e.schema.print(out);
   }
+}
+
+MatrixSourceRegistry& matrix_sources() {
+  static MatrixSourceRegistry registry = [] {
+    MatrixSourceRegistry r("matrix source", "source", "analytic");
+    r.add("analytic",
+          core::Schema("analytic", "the device's impacts and the material's breakage function (section 2.9, chapter 6)"),
+          [](const core::Params&, const core::ConfigNode&, const TransferSpec&) { return std::make_unique<AnalyticSource>(); });
+    r.add("file", core::Schema("file", "a CSV matrix named by the unit's 'matrix_file' key"),
+          [](const core::Params&, const core::ConfigNode&, const TransferSpec& x) { return std::make_unique<FileSource>(x); });
+    return r;
+  }();
+  return registry;
 }
 
 }  // namespace st::plant

@@ -164,10 +164,12 @@ TEST(Flowsheet, MatrixFromFile) {
     EXPECT_NE(std::string(e.what()).find("column 0 sums to 0.9"), std::string::npos) << e.what();
   }
   try {
-    forecast(write_temp("mf4.yaml", one_transfer("drop_height: 3 m, matrix: dem")));
+    forecast(write_temp("mf4.yaml", one_transfer("drop_height: 3 m, matrix: flie")));
     FAIL();
   } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("DEM coupling"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a matrix source (one of: analytic, file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("closest: 'file'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mf4.yaml:5:"), std::string::npos) << e.what();
   }
 }
 

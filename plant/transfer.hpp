@@ -1,0 +1,92 @@
+#pragma once
+/// Transfer points, as other libraries see them. A transfer unit is a registered device (its geometry keys)
+/// plus a registered matrix source that turns the public description of the point, a TransferSpec, into its
+/// breakage matrix:
+///   analytic  the device's impacts and the material's breakage function (this library);
+///   file      a CSV matrix (this library);
+///   dem       a polyhedral-breakage DEM run of the point (registered by the coupling library; plant never
+///             links the DEM).
+/// The flowsheet key is `matrix`: a source name, or a map with `source` and the source's own keys.
+#include <Eigen/Dense>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/registry.hpp"
+#include "pbm/breakage_matrix.hpp"
+#include "pbm/material.hpp"
+
+namespace st::plant {
+
+/// The geometry a device works with (SI).
+struct TransferGeometry {
+  double drop_height = 0.0;      ///< total height from the discharge pulley to the receiving surface [m]
+  double feed_speed = 0.0;       ///< speed of the discharging belt [m/s]
+  double receiving_speed = 0.0;  ///< speed of the receiving belt [m/s]
+  std::string surface;           ///< receiving surface (a surface of the material)
+};
+
+/// One impact of the analytic model: speeds normal and tangential to the surface hit.
+struct Impact {
+  std::string what;              ///< "baffle plate", "receiving surface", ...
+  double normal_speed = 0.0;     ///< [m/s]
+  double tangential_speed = 0.0; ///< [m/s]
+  std::string surface;           ///< material surface name
+};
+
+/// A transfer device (registered strategy, selector key `model`): its impacts for the analytic matrix.
+class TransferDevice {
+ public:
+  virtual ~TransferDevice() = default;
+  virtual std::vector<Impact> impacts(const TransferGeometry& g) const = 0;
+  /// Surfaces the device uses besides the receiving one (checked against the material).
+  virtual std::vector<std::string> surfaces() const { return {}; }
+};
+
+/// The public description of a transfer point: everything a matrix source may use. The device is named
+/// and its keys are given as read from the flowsheet, so a DEM scenario of a `chute_baffle` is built from
+/// the very keys the flowsheet's `chute_baffle` has.
+struct TransferSpec {
+  std::string node;                         ///< unit name
+  std::string flowsheet;                    ///< flowsheet file (for messages and relative paths)
+  core::ConfigNode unit_node;               ///< the unit's YAML (located errors)
+  std::string device;                       ///< registered device name (free_drop, chute_baffle, ...)
+  core::Params device_params;               ///< the device's keys, SI (defaults filled)
+  const TransferDevice* device_model = nullptr;  ///< the device's analytic model
+  TransferGeometry geometry;                ///< drop height, belt speeds (defaults from the neighbours), surface
+  double tangential_weight = 0.2;           ///< w of E_cs = (v_n^2 + w v_t^2) / 2 [-]
+  int count = 1;                            ///< identical transfers in series [-]
+  const pbm::SizeClasses* classes = nullptr;
+  const pbm::Material* material = nullptr;
+  std::string material_file;                ///< the material's file (its contents are part of a DEM cache key)
+  std::string matrix_file;                  ///< `matrix_file` key, resolved (file source)
+  core::ConfigNode matrix_file_node;        ///< where it was given
+  // ----- the inflow, when the matrix is asked for -----
+  Eigen::VectorXd inflow_psd;               ///< mass fractions, coarsest first [-]
+  double mass_flow = 0.0;                   ///< [kg/s]
+  double temperature = 298.15;              ///< [K]
+};
+
+/// A source of breakage matrices for transfer points (registered strategy, selector key `source`).
+class MatrixSource {
+ public:
+  virtual ~MatrixSource() = default;
+  /// The transfer point's breakage matrix for the spec's inflow (lower triangular, columns summing to one).
+  /// Called in every sweep of the steady solver and in every evaluation of the dynamic run: sources that
+  /// are expensive to evaluate build once and keep their matrix.
+  virtual const pbm::BreakageMatrix& matrix(const TransferSpec& spec) = 0;
+  /// Lines for the report after the last matrix() call (impacts, the DEM run, the cache).
+  virtual std::vector<std::pair<std::string, std::string>> details(const TransferSpec&) const { return {}; }
+};
+
+using MatrixSourceRegistry = core::Registry<MatrixSource, const TransferSpec&>;
+/// The matrix sources: `analytic` (default) and `file`; other libraries add theirs (the coupling adds
+/// `dem`) before flowsheets are loaded.
+MatrixSourceRegistry& matrix_sources();
+
+/// The built-in transfer devices.
+const core::Registry<TransferDevice>& transfer_devices();
+
+}  // namespace st::plant
