@@ -68,13 +68,14 @@ Replacement replace_particle(System& system, std::size_t index, const Pattern& p
   const Mat3 inertia_world = rot * parent.inertia.asDiagonal() * rot.transpose();
   const Vec3 alpha = inertia_world.ldlt().solve(torque);
   const std::uint64_t id = system.id(index);
+  const std::int64_t tag = system.tag(index);  // fragments inherit the parent's label (its feed class)
   Replacement out;
   double mass = 0.0;
   Vec3 p = Vec3::Zero(), l = Vec3::Zero();
   for (std::size_t k = 0; k < pattern.templates.size(); ++k) {
     const Vec3 r = q * pattern.offsets[k];
     const Vec3 vk = v + omega.cross(r);
-    const std::uint64_t fid = system.add_particle(pattern.templates[k], x + r, vk, q * pattern.rotations[k], omega);
+    const std::uint64_t fid = system.add_particle(pattern.templates[k], x + r, vk, q * pattern.rotations[k], omega, tag);
     out.fragments.push_back(fid);
     const std::size_t fi = system.index_of(fid);
     const ParticleTemplate& ft = system.particle_template(pattern.templates[k]);

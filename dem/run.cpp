@@ -1,5 +1,6 @@
-/// Running a scenario: the step loop with progress, series and snapshots, HDF5 results and ParaView
-/// VTK files (legacy format, one file per snapshot and a .pvd collection that ParaView animates).
+/// Running a scenario: the in-memory step loop (Simulation) and `sintertwin dem`'s observer that writes
+/// series and snapshots, HDF5 results and ParaView VTK files (legacy format, one file per snapshot and a
+/// .pvd collection that ParaView animates).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -10,7 +11,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/hdf5.hpp"
-#include "dem/scenario.hpp"
+#include "dem/simulation.hpp"
 
 namespace st::dem {
 
@@ -134,195 +135,250 @@ std::vector<TriMesh> wall_surfaces(const System& sys, std::vector<double>& index
 
 }  // namespace
 
-DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart) {
-  namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
-  System sys = sc.build();
-  DemRunSummary sum;
+// ------------------------------------------------------------------------------------------ the loop
+
+Simulation::Simulation(const Scenario& sc) : m_scenario(sc), m_system(sc.build()), m_feed_rng(sc.seed + 1) {
   // the breakage model's fragment templates join before the time-step check and the checkpoint
-  std::optional<BreakageModel> breakage;
-  if (sc.breakage) breakage.emplace(sc.breakage->build(sys, &sum.notes));
+  if (sc.breakage) m_breakage.emplace(sc.breakage->build(m_system, &m_summary.notes));
   try {
-    const auto w = sys.set_time_step(sc.time_step, sc.max_speed);
-    sum.warnings.insert(sum.warnings.end(), w.begin(), w.end());
+    const auto w = m_system.set_time_step(sc.time_step, sc.max_speed);
+    m_summary.warnings.insert(m_summary.warnings.end(), w.begin(), w.end());
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + (sc.breakage ? " (with the breakage fragments: fewer 'max_seeds' or a smaller time step)" : ""));
   }
-  if (!restart.empty()) {
-    core::Hdf5Reader in(restart);
-    sys.load_state(in, "/checkpoint");
-    if (breakage) breakage->load_state(in, "/checkpoint/breakage");
-  }
-  const auto n_steps = static_cast<std::uint64_t>(std::llround(sc.duration / sc.time_step));
-  const std::uint64_t first = sys.steps();
-  const std::uint64_t last = first + n_steps;
-  const std::uint64_t every = sc.output_interval > 0.0
-                                  ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval / sc.time_step)))
-                                  : std::max<std::uint64_t>(1, n_steps);
-  // series
-  std::vector<double> t_s, kin, rot, pot, el, diss, work, cf_max, contacts;
-  std::vector<std::vector<double>> wall_f(sys.wall_count()), wall_t(sys.wall_count()), wall_p(sys.wall_count());
-  // results.h5 is open (under a temporary name) for the whole run: snapshots go to disk as they are
-  // taken, so memory does not grow with the run's length; the file is renamed into place at the end
-  // and removed if the run fails
-  core::Hdf5Writer h5((fs::path(out_dir) / "results.h5").string());
-  std::size_t snapshots = 0;
-  std::vector<std::pair<double, std::vector<PsdResult>>> psd;
-  std::vector<std::pair<double, std::string>> pvd;
-  auto record = [&](bool snapshot) {
-    const Energies e = sys.energies();
-    t_s.push_back(sys.time());
-    kin.push_back(e.kinetic);
-    rot.push_back(e.rotational);
-    pot.push_back(e.potential);
-    el.push_back(e.elastic);
-    diss.push_back(e.dissipated);
-    work.push_back(e.wall_work);
-    double m = 0.0;
-    for (std::size_t i = 0; i < sys.size(); ++i) m = std::max(m, sys.compressive_force(i));
-    cf_max.push_back(m);
-    contacts.push_back(static_cast<double>(sys.contact_count()));
-    for (std::size_t w = 0; w < sys.wall_count(); ++w) {
-      const Wall& wall = sys.wall(static_cast<int>(w));
-      wall_f[w].insert(wall_f[w].end(), {wall.force.x(), wall.force.y(), wall.force.z()});
-      wall_t[w].insert(wall_t[w].end(), {wall.torque.x(), wall.torque.y(), wall.torque.z()});
-      wall_p[w].push_back(wall.power);
-    }
-    if (!snapshot) return;
-    write_snapshot(h5, snapshots++, take(sys));
-    std::vector<PsdResult> ps;
-    for (const auto& b : sc.psd_boxes) ps.push_back(measure_psd(sys, b));
-    psd.emplace_back(sys.time(), ps);
-    if (sc.vtk) {
-      const std::size_t k = snapshots - 1;
-      const std::string pf = fmt::format("particles_{:04d}.vtk", k), sf = fmt::format("shapes_{:04d}.vtk", k),
-                        wf = fmt::format("walls_{:04d}.vtk", k);
-      write_particles_vtk((fs::path(out_dir) / pf).string(), sys);
-      std::vector<double> ids, widx;
-      write_mesh_vtk((fs::path(out_dir) / sf).string(), particle_surfaces(sys, ids), ids, "id");
-      write_mesh_vtk((fs::path(out_dir) / wf).string(), wall_surfaces(sys, widx), widx, "wall");
-      pvd.emplace_back(sys.time(), pf);
-      pvd.emplace_back(sys.time(), sf);
-      pvd.emplace_back(sys.time(), wf);
-    }
-  };
   // continuous factories: their own stream (seed + 1) and mass balances, restored on restart
-  std::mt19937 feed_rng(sc.seed + 1);
-  std::vector<double> owed(sc.factories.size(), 0.0);
-  sum.fed_mass.assign(sys.template_count(), 0.0);
-  sum.outflow_mass.assign(sys.template_count(), 0.0);
-  if (!restart.empty()) {
-    core::Hdf5Reader in(restart);
-    if (in.exists("/checkpoint/feed_rng")) {
-      std::istringstream ss(in.strings("/checkpoint/feed_rng").at(0));
-      ss >> feed_rng;
-      owed = in.doubles("/checkpoint/feed_owed");
-      owed.resize(sc.factories.size(), 0.0);
-    }
+  m_owed.assign(sc.factories.size(), 0.0);
+  m_summary.fed_mass.assign(m_system.template_count(), 0.0);
+  m_summary.outflow_mass.assign(m_system.template_count(), 0.0);
+  m_first = m_system.steps();
+  m_last = m_first + static_cast<std::uint64_t>(std::llround(sc.duration / sc.time_step));
+}
+
+void Simulation::restart(const std::string& file) {
+  core::Hdf5Reader in(file);
+  m_system.load_state(in, "/checkpoint");
+  if (m_breakage) m_breakage->load_state(in, "/checkpoint/breakage");
+  if (in.exists("/checkpoint/feed_rng")) {
+    std::istringstream ss(in.strings("/checkpoint/feed_rng").at(0));
+    ss >> m_feed_rng;
+    m_owed = in.doubles("/checkpoint/feed_owed");
+    m_owed.resize(m_scenario.factories.size(), 0.0);
   }
+  m_first = m_system.steps();
+  m_last = m_first + static_cast<std::uint64_t>(std::llround(m_scenario.duration / m_scenario.time_step));
+}
+
+void Simulation::run(const DemProgress& progress, const std::function<bool(const Simulation&)>& stop) {
+  const Scenario& sc = m_scenario;
+  System& sys = m_system;
   const auto w0 = std::chrono::steady_clock::now();
   auto last_report = w0;
-  record(true);
-  for (std::uint64_t k = first; k < last; ++k) {
+  while (sys.steps() < m_last) {
     const std::size_t before = sys.size();
-    for (std::size_t f = 0; f < sc.factories.size(); ++f) sc.factories[f]->feed(sys, feed_rng, sc.time_step, owed[f]);
+    for (std::size_t f = 0; f < sc.factories.size(); ++f) sc.factories[f]->feed(sys, m_feed_rng, sc.time_step, m_owed[f]);
     for (std::size_t i = before; i < sys.size(); ++i)
-      sum.fed_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
+      m_summary.fed_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
     sys.step();
-    if (breakage) breakage->after_step(sys);
+    if (m_breakage) m_breakage->after_step(sys);
     if (sc.has_domain)
       for (std::size_t i = sys.size(); i-- > 0;) {
         const Vec3& x = sys.position(i);
         if ((x - sc.domain_lo).minCoeff() < 0.0 || (sc.domain_hi - x).minCoeff() < 0.0) {
-          sum.outflow_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
+          m_summary.outflow_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
           sys.remove_particle(sys.id(i));
         }
       }
-    for (std::size_t i = 0; i < sys.size(); ++i) sum.max_compressive_force = std::max(sum.max_compressive_force, sys.compressive_force(i));
-    const bool snap = (sys.steps() - first) % every == 0 || sys.steps() == last;
-    if (snap || (sys.steps() - first) % std::max<std::uint64_t>(1, every / 10) == 0) record(snap);
+    for (std::size_t i = 0; i < sys.size(); ++i) m_summary.max_compressive_force = std::max(m_summary.max_compressive_force, sys.compressive_force(i));
+    for (StepObserver* o : m_observers) o->after_step(*this);
     const auto now = std::chrono::steady_clock::now();
     if (progress && std::chrono::duration<double>(now - last_report).count() > 0.5) {
       last_report = now;
-      progress(sys.time(), sc.duration + first * sc.time_step, sys.steps() - first, sys.size(), sys.contact_count());
+      progress(sys.time(), m_last * sc.time_step, sys.steps() - m_first, sys.size(), sys.contact_count());
+    }
+    if (stop && stop(*this)) break;
+  }
+  m_summary.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  finish_summary();
+}
+
+void Simulation::finish_summary() {
+  m_summary.steps = m_system.steps() - m_first;
+  m_summary.particles = m_system.size();
+  m_summary.energies = m_system.energies();
+  if (m_breakage) {
+    m_summary.breakage_events = m_breakage->events().size();
+    m_summary.breakages = m_breakage->breakages();
+    m_summary.worst_mass_error = m_summary.worst_momentum_error = 0.0;
+    for (const auto& e : m_breakage->events()) {
+      m_summary.worst_mass_error = std::max(m_summary.worst_mass_error, e.mass_error);
+      m_summary.worst_momentum_error = std::max({m_summary.worst_momentum_error, e.momentum_error, e.angular_momentum_error});
     }
   }
-  sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  sum.steps = n_steps;
-  sum.particles = sys.size();
-  sum.snapshots = snapshots;
-  sum.energies = sys.energies();
-  for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) sum.psd.emplace_back(sc.psd_boxes[b].name, psd.back().second[b]);
-  // results.h5
-  h5.group("/series");
-  const std::uint64_t ns = t_s.size();
-  h5.write("/series/time", t_s, {ns}, "s");
-  h5.write("/series/kinetic_energy", kin, {ns}, "J");
-  h5.write("/series/rotational_energy", rot, {ns}, "J");
-  h5.write("/series/potential_energy", pot, {ns}, "J");
-  h5.write("/series/elastic_energy", el, {ns}, "J");
-  h5.write("/series/dissipated_energy", diss, {ns}, "J");
-  h5.write("/series/wall_work", work, {ns}, "J");
-  h5.write("/series/max_compressive_force", cf_max, {ns}, "N");
-  h5.write("/series/contacts", contacts, {ns}, "");
-  for (std::size_t w = 0; w < sys.wall_count(); ++w) {
-    const std::string g = "/walls/" + sys.wall(static_cast<int>(w)).name;
-    h5.group(g);
-    h5.write(g + "/force", wall_f[w], {ns, 3}, "N (on the wall)");
-    h5.write(g + "/torque", wall_t[w], {ns, 3}, "N m (about the motion's axis point)");
-    h5.write(g + "/power", wall_p[w], {ns}, "W (delivered to the particles)");
+}
+
+void Simulation::save(core::Hdf5Writer& h5) const {
+  m_system.save_state(h5, "/checkpoint");
+  if (m_breakage) {
+    m_breakage->save_state(h5, "/checkpoint/breakage");
+    m_breakage->write_events(h5, "/breakage");
   }
-  std::vector<std::string> names;
-  for (std::size_t t = 0; t < sys.template_count(); ++t) names.push_back(sys.particle_template(static_cast<int>(t)).name);
-  h5.write_strings("/template_names", names);
-  for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) {
-    const PsdBox& box = sc.psd_boxes[b];
-    const std::string g = "/psd/" + box.name;
-    h5.group(g);
-    h5.write(g + "/upper_edges", box.edges, {box.edges.size()}, "m (one more class above the last)");
-    std::vector<double> t, byn, b1, b2;
-    for (const auto& [time, r] : psd) {
-      t.push_back(time);
-      byn.insert(byn.end(), r[b].by_name.begin(), r[b].by_name.end());
-      b1.insert(b1.end(), r[b].by_1d.begin(), r[b].by_1d.end());
-      b2.insert(b2.end(), r[b].by_2d.begin(), r[b].by_2d.end());
+  std::ostringstream ss;
+  ss << m_feed_rng;
+  h5.write_strings("/checkpoint/feed_rng", {ss.str()});
+  h5.write("/checkpoint/feed_owed", m_owed, {m_owed.size()}, "kg");
+  h5.group("/outflow");
+  h5.write("/outflow/mass_by_template", m_summary.outflow_mass, {m_summary.outflow_mass.size()}, "kg (deleted outside the domain)");
+  h5.write("/outflow/fed_by_template", m_summary.fed_mass, {m_summary.fed_mass.size()}, "kg (inserted after t = 0)");
+}
+
+// ------------------------------------------------------------------------------------------ the files
+
+namespace {
+/// `sintertwin dem`'s output: series ten times per output interval, snapshots (HDF5, and for ParaView VTK
+/// files and a .pvd collection) every output interval, PSD sensors at the snapshots; written as the run goes.
+class ResultsWriter final : public StepObserver {
+ public:
+  ResultsWriter(const Simulation& run, const std::string& out_dir)
+      : m_dir(out_dir), m_h5((std::filesystem::path(out_dir) / "results.h5").string()) {
+    const Scenario& sc = run.scenario();
+    const std::uint64_t n_steps = run.last_step() - run.first_step();
+    m_every = sc.output_interval > 0.0
+                  ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval / sc.time_step)))
+                  : std::max<std::uint64_t>(1, n_steps);
+    const std::size_t nw = run.system().wall_count();
+    m_wall_f.resize(nw);
+    m_wall_t.resize(nw);
+    m_wall_p.resize(nw);
+    record(run, true);
+  }
+  void after_step(Simulation& run) override {
+    const std::uint64_t k = run.system().steps() - run.first_step();
+    const bool snap = k % m_every == 0 || run.system().steps() == run.last_step();
+    if (snap || k % std::max<std::uint64_t>(1, m_every / 10) == 0) record(run, snap);
+  }
+  /// The series, wall forces, PSDs, checkpoint and breakage events; the file renamed into place.
+  void finish(const Simulation& run, DemRunSummary& sum) {
+    const Scenario& sc = run.scenario();
+    const System& sys = run.system();
+    sum.snapshots = m_snapshots;
+    for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) sum.psd.emplace_back(sc.psd_boxes[b].name, m_psd.back().second[b]);
+    core::Hdf5Writer& h5 = m_h5;
+    h5.group("/series");
+    const std::uint64_t ns = m_t.size();
+    h5.write("/series/time", m_t, {ns}, "s");
+    h5.write("/series/kinetic_energy", m_kin, {ns}, "J");
+    h5.write("/series/rotational_energy", m_rot, {ns}, "J");
+    h5.write("/series/potential_energy", m_pot, {ns}, "J");
+    h5.write("/series/elastic_energy", m_el, {ns}, "J");
+    h5.write("/series/dissipated_energy", m_diss, {ns}, "J");
+    h5.write("/series/wall_work", m_work, {ns}, "J");
+    h5.write("/series/max_compressive_force", m_cf_max, {ns}, "N");
+    h5.write("/series/contacts", m_contacts, {ns}, "");
+    for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+      const std::string g = "/walls/" + sys.wall(static_cast<int>(w)).name;
+      h5.group(g);
+      h5.write(g + "/force", m_wall_f[w], {ns, 3}, "N (on the wall)");
+      h5.write(g + "/torque", m_wall_t[w], {ns, 3}, "N m (about the motion's axis point)");
+      h5.write(g + "/power", m_wall_p[w], {ns}, "W (delivered to the particles)");
     }
-    const std::uint64_t nc = box.edges.size() + 1;
-    h5.write(g + "/time", t, {t.size()}, "s");
-    h5.write(g + "/by_name", byn, {t.size(), nc}, "kg");
-    h5.write(g + "/by_1d_passing", b1, {t.size(), nc}, "kg");
-    h5.write(g + "/by_2d_passing", b2, {t.size(), nc}, "kg");
+    std::vector<std::string> names;
+    for (std::size_t t = 0; t < sys.template_count(); ++t) names.push_back(sys.particle_template(static_cast<int>(t)).name);
+    h5.write_strings("/template_names", names);
+    for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) {
+      const PsdBox& box = sc.psd_boxes[b];
+      const std::string g = "/psd/" + box.name;
+      h5.group(g);
+      h5.write(g + "/upper_edges", box.edges, {box.edges.size()}, "m (one more class above the last)");
+      std::vector<double> t, byn, b1, b2;
+      for (const auto& [time, r] : m_psd) {
+        t.push_back(time);
+        byn.insert(byn.end(), r[b].by_name.begin(), r[b].by_name.end());
+        b1.insert(b1.end(), r[b].by_1d.begin(), r[b].by_1d.end());
+        b2.insert(b2.end(), r[b].by_2d.begin(), r[b].by_2d.end());
+      }
+      const std::uint64_t nc = box.edges.size() + 1;
+      h5.write(g + "/time", t, {t.size()}, "s");
+      h5.write(g + "/by_name", byn, {t.size(), nc}, "kg");
+      h5.write(g + "/by_1d_passing", b1, {t.size(), nc}, "kg");
+      h5.write(g + "/by_2d_passing", b2, {t.size(), nc}, "kg");
+    }
+    run.save(h5);
+    h5.attribute("/", "scenario", sc.name);
+    h5.commit();
+    if (sc.vtk)
+      core::write_file_atomically((std::filesystem::path(m_dir) / "run.pvd").string(), [&](std::ostream& o) {
+        o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+        int part = 0;
+        for (const auto& [t, f] : m_pvd)
+          o << fmt::format("  <DataSet timestep=\"{:.9g}\" part=\"{}\" file=\"{}\"/>\n", t, part++ % 3, f);
+        o << "</Collection>\n</VTKFile>\n";
+      });
   }
-  sys.save_state(h5, "/checkpoint");
-  if (breakage) {
-    breakage->save_state(h5, "/checkpoint/breakage");
-    breakage->write_events(h5, "/breakage");
-    sum.breakage_events = breakage->events().size();
-    sum.breakages = breakage->breakages();
-    for (const auto& e : breakage->events()) {
-      sum.worst_mass_error = std::max(sum.worst_mass_error, e.mass_error);
-      sum.worst_momentum_error = std::max({sum.worst_momentum_error, e.momentum_error, e.angular_momentum_error});
+
+ private:
+  void record(const Simulation& run, bool snapshot) {
+    namespace fs = std::filesystem;
+    const System& sys = run.system();
+    const Scenario& sc = run.scenario();
+    const Energies e = sys.energies();
+    m_t.push_back(sys.time());
+    m_kin.push_back(e.kinetic);
+    m_rot.push_back(e.rotational);
+    m_pot.push_back(e.potential);
+    m_el.push_back(e.elastic);
+    m_diss.push_back(e.dissipated);
+    m_work.push_back(e.wall_work);
+    double m = 0.0;
+    for (std::size_t i = 0; i < sys.size(); ++i) m = std::max(m, sys.compressive_force(i));
+    m_cf_max.push_back(m);
+    m_contacts.push_back(static_cast<double>(sys.contact_count()));
+    for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+      const Wall& wall = sys.wall(static_cast<int>(w));
+      m_wall_f[w].insert(m_wall_f[w].end(), {wall.force.x(), wall.force.y(), wall.force.z()});
+      m_wall_t[w].insert(m_wall_t[w].end(), {wall.torque.x(), wall.torque.y(), wall.torque.z()});
+      m_wall_p[w].push_back(wall.power);
+    }
+    if (!snapshot) return;
+    write_snapshot(m_h5, m_snapshots++, take(sys));
+    std::vector<PsdResult> ps;
+    for (const auto& b : sc.psd_boxes) ps.push_back(measure_psd(sys, b));
+    m_psd.emplace_back(sys.time(), ps);
+    if (sc.vtk) {
+      const std::size_t k = m_snapshots - 1;
+      const std::string pf = fmt::format("particles_{:04d}.vtk", k), sf = fmt::format("shapes_{:04d}.vtk", k),
+                        wf = fmt::format("walls_{:04d}.vtk", k);
+      write_particles_vtk((fs::path(m_dir) / pf).string(), sys);
+      std::vector<double> ids, widx;
+      write_mesh_vtk((fs::path(m_dir) / sf).string(), particle_surfaces(sys, ids), ids, "id");
+      write_mesh_vtk((fs::path(m_dir) / wf).string(), wall_surfaces(sys, widx), widx, "wall");
+      m_pvd.emplace_back(sys.time(), pf);
+      m_pvd.emplace_back(sys.time(), sf);
+      m_pvd.emplace_back(sys.time(), wf);
     }
   }
-  {
-    std::ostringstream ss;
-    ss << feed_rng;
-    h5.write_strings("/checkpoint/feed_rng", {ss.str()});
-    h5.write("/checkpoint/feed_owed", owed, {owed.size()}, "kg");
-    h5.group("/outflow");
-    h5.write("/outflow/mass_by_template", sum.outflow_mass, {sum.outflow_mass.size()}, "kg (deleted outside the domain)");
-    h5.write("/outflow/fed_by_template", sum.fed_mass, {sum.fed_mass.size()}, "kg (inserted after t = 0)");
-  }
-  h5.attribute("/", "scenario", sc.name);
-  h5.commit();
-  if (sc.vtk)
-    core::write_file_atomically((fs::path(out_dir) / "run.pvd").string(), [&](std::ostream& o) {
-      o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-      int part = 0;
-      for (const auto& [t, f] : pvd)
-        o << fmt::format("  <DataSet timestep=\"{:.9g}\" part=\"{}\" file=\"{}\"/>\n", t, part++ % 3, f);
-      o << "</Collection>\n</VTKFile>\n";
-    });
+
+  std::string m_dir;
+  // results.h5 is open (under a temporary name) for the whole run: snapshots go to disk as they are taken,
+  // so memory does not grow with the run's length; renamed into place at the end, removed if the run fails
+  core::Hdf5Writer m_h5;
+  std::uint64_t m_every = 1;
+  std::size_t m_snapshots = 0;
+  std::vector<double> m_t, m_kin, m_rot, m_pot, m_el, m_diss, m_work, m_cf_max, m_contacts;
+  std::vector<std::vector<double>> m_wall_f, m_wall_t, m_wall_p;
+  std::vector<std::pair<double, std::vector<PsdResult>>> m_psd;
+  std::vector<std::pair<double, std::string>> m_pvd;
+};
+}  // namespace
+
+DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart) {
+  std::filesystem::create_directories(out_dir);
+  Simulation run(sc);
+  if (!restart.empty()) run.restart(restart);
+  ResultsWriter writer(run, out_dir);
+  run.add_observer(writer);
+  run.run(progress);
+  DemRunSummary sum = run.summary();
+  writer.finish(run, sum);
   return sum;
 }
 

@@ -843,8 +843,7 @@ PsdResult measure_psd(const System& sys, const PsdBox& b) {
     if ((x - b.lo).minCoeff() < 0.0 || (b.hi - x).minCoeff() < 0.0) continue;
     const ParticleTemplate& t = sys.particle_template(sys.template_of(i));
     const Vec3 d = principal_dimensions(sys, i);
-    const double from_name = ParticleTemplate::named_size(t.name);  // "40_sinter" -> 40 mm (section 10.6)
-    const double named = from_name > 0.0 ? from_name : d(2);
+    const double named = t.size_class > 0.0 ? t.size_class : d(2);  // the template's class (section 10.6)
     r.by_name[cls(named)] += t.mass;
     r.by_1d[cls(d(0))] += t.mass;
     r.by_2d[cls(d(1))] += t.mass;

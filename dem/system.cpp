@@ -54,6 +54,7 @@ ParticleTemplate ParticleTemplate::make(std::string name, int material, Shape sh
   t.name = std::move(name);
   t.material = material;
   t.shape = std::move(shape);
+  t.size_class = named_size(t.name);
   t.density = density > 0.0 ? density : mats.material(material).density;
   if (!(t.density > 0.0)) throw std::invalid_argument("template '" + t.name + "': no density");
   if (t.shape.is_sphere()) {
@@ -158,7 +159,7 @@ int System::add_template(ParticleTemplate t) {
   return static_cast<int>(m_templates.size()) - 1;
 }
 
-std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const Quat& q, const Vec3& omega) {
+std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const Quat& q, const Vec3& omega, std::int64_t tag) {
   const ParticleTemplate& t = m_templates.at(static_cast<std::size_t>(tmpl));
   const std::uint64_t id = m_next_id++;
   m_index[id] = m_id.size();
@@ -173,6 +174,7 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   m_t.push_back(Vec3::Zero());
   m_cf.push_back(0.0);
   m_slot.push_back(-1);
+  m_tag.push_back(tag);
   m_x_at_build.push_back(x);
   m_pairs_valid = false;
   if (m_step > 0) m_inserted += particle_energy(m_id.size() - 1);
@@ -200,6 +202,7 @@ bool System::remove_particle(std::uint64_t id) {
   move(m_t);
   move(m_cf);
   move(m_slot);
+  move(m_tag);
   move(m_x_at_build);
   m_index.erase(it);
   if (i < m_id.size()) m_index[m_id[i]] = i;
@@ -697,6 +700,7 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   out.write(g + "/torque", vec3(m_t), {n, 3}, "N m");
   out.write(g + "/compressive_force", m_cf, {n}, "N");
   out.write(g + "/state_slot", m_slot, {n});
+  out.write(g + "/tag", m_tag, {n});
   out.write(g + "/position_at_build", vec3(m_x_at_build), {n, 3}, "m");
   std::vector<std::uint64_t> pairs;
   for (const auto& [a, b] : m_pairs) pairs.insert(pairs.end(), {m_id[a], m_id[b]});
@@ -750,7 +754,8 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_x_at_build = vec3("position_at_build");
   m_cf = in.doubles(g + "/compressive_force");
   m_slot = in.i64(g + "/state_slot");
-  if (m_cf.size() != n || m_slot.size() != n) throw std::runtime_error("checkpoint: per-particle data do not match the particle count");
+  m_tag = in.exists(g + "/tag") ? in.i64(g + "/tag") : std::vector<std::int64_t>(n, -1);
+  if (m_cf.size() != n || m_slot.size() != n || m_tag.size() != n) throw std::runtime_error("checkpoint: per-particle data do not match the particle count");
   const std::vector<double> q = in.doubles(g + "/orientation");
   m_q.resize(n);
   for (std::size_t i = 0; i < n; ++i) m_q[i] = Quat(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);

@@ -77,6 +77,10 @@ struct ParticleTemplate {
   double density = 0.0;            ///< [kg/m3]
   double mass = 0.0;               ///< [kg]
   Vec3 inertia = Vec3::Zero();     ///< principal moments [kg m2]
+  /// Upper edge of the size class the particle counts in (section 10.6: a fragment counts in the class its
+  /// pattern was made for, not by its own dimensions) [m]; 0: none (classed by its dimensions). make()
+  /// sets it from the name's leading number ("40_sinterC" -> 40 mm).
+  double size_class = 0.0;
   /// Makes a template; `density` <= 0 takes the material's.
   static ParticleTemplate make(std::string name, int material, Shape shape, double density, const MaterialTable& mats);
   /// Density that gives `mass` for this shape (eq. 10.2 generalised to any volume) [kg/m3].
@@ -144,9 +148,10 @@ class System {
   const ParticleTemplate& particle_template(int i) const { return m_templates.at(static_cast<std::size_t>(i)); }
   std::size_t template_count() const { return m_templates.size(); }
   int find_template(const std::string& name) const;  ///< -1 if unknown (set-up time only, never in loops)
-  /// Adds a particle; returns its stable id. Orientation `q` maps body to world.
+  /// Adds a particle; returns its stable id. Orientation `q` maps body to world. `tag` is the caller's label of
+  /// the particle (the coupling's feed class), carried with it, inherited by its fragments, checkpointed.
   std::uint64_t add_particle(int tmpl, const Vec3& x, const Vec3& v = Vec3::Zero(), const Quat& q = Quat::Identity(),
-                             const Vec3& omega = Vec3::Zero());
+                             const Vec3& omega = Vec3::Zero(), std::int64_t tag = -1);
   /// Removes a particle by id (its contacts end); false if unknown.
   bool remove_particle(std::uint64_t id);
   int add_wall(Wall w);
@@ -195,6 +200,8 @@ class System {
   /// Torque of the last force evaluation about the particle's centre [N m].
   const Vec3& torque(std::size_t i) const { return m_t[i]; }
   bool contains(std::uint64_t id) const { return m_index.count(id) != 0; }
+  /// The particle's tag (see add_particle; -1: none) [-].
+  std::int64_t tag(std::size_t i) const { return m_tag[i]; }
   /// Compressive force of this step: the sum of the normal contact forces on the particle [N]
   /// (the quantity the breakage model watches, section 10.8).
   double compressive_force(std::size_t i) const { return m_cf[i]; }
@@ -261,6 +268,7 @@ class System {
   std::vector<Quat> m_q;
   std::vector<double> m_cf;
   std::vector<std::int64_t> m_slot;
+  std::vector<std::int64_t> m_tag;
   std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
   std::vector<char> m_needs_world;                       // polyhedra whose world vertices this step needs
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
