@@ -34,6 +34,7 @@ add_subdirectory(pbm)
 add_subdirectory(plant)
 add_subdirectory(calibration)
 add_subdirectory(dem)
+add_subdirectory(coupling)
 add_subdirectory(app)
 
 enable_testing()

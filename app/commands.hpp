@@ -3,6 +3,14 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <memory>
+#include <ostream>
+#include <vector>
+
+namespace st::coupling {
+struct DemContext;
+struct NodeReport;
+}  // namespace st::coupling
 
 namespace st::app {
 
@@ -14,5 +22,11 @@ void add_dem(CLI::App& app, std::function<int()>& action);
 void add_calibrate(CLI::App& app, std::function<int()>& action);
 /// bench-drop (the peers' drop scenario).
 void add_bench_drop(CLI::App& app, std::function<int()>& action);
+/// Registers the coupling's `dem` matrix source with progress on stderr (silenced while *quiet).
+std::shared_ptr<coupling::DemContext> register_dem(bool* quiet);
+/// matrices: build the DEM matrices of a flowsheet.
+void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> ctx, bool* quiet);
+/// The summary table of the DEM matrices a command resolved.
+void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeReport>& reports);
 
 }  // namespace st::app

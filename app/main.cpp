@@ -6,6 +6,7 @@
 ///   sintertwin fit-material TESTS.csv --out MATERIAL.yaml [options]
 ///   sintertwin generate-impact-tests SPEC.yaml --out TESTS.csv
 ///   sintertwin dem SCENARIO.yaml [--out DIR] [--restart results.h5]
+///   sintertwin matrices FLOWSHEET.yaml [--cache DIR]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -15,6 +16,7 @@
 #include <regex>
 
 #include "app/commands.hpp"
+#include "coupling/dem_source.hpp"
 #include "calibration/generator.hpp"
 #include "dem/scenario.hpp"
 #include "pbm/breakage_function.hpp"
@@ -23,6 +25,7 @@
 #include "plant/dynamic.hpp"
 #include "plant/forecast.hpp"
 #include "plant/partition.hpp"
+#include "plant/transfer.hpp"
 
 namespace st::plant {
 void print_device_schemas(std::ostream& out);
@@ -50,6 +53,8 @@ void print_schemas(std::ostream& out, const std::string& only) {
     for (const auto& e : plant::unit_types().entries()) e.schema.print(out);
     section("transfer devices (key 'device' of a transfer unit)");
     plant::print_device_schemas(out);
+    section("matrix sources (key 'matrix' of a transfer unit: a name, or a map with 'source' and its keys)");
+    for (const auto& e : plant::matrix_sources().entries()) e.schema.print(out);
     section("screen partition curves (key 'partition' of screens and blast furnaces)");
     for (const auto& e : plant::partition_curves().entries()) e.schema.print(out);
   }
@@ -80,16 +85,23 @@ std::string default_out_dir(const std::string& file) {
   return (std::filesystem::path("results") / std::filesystem::path(file).stem()).string();
 }
 
-int cmd_run(const std::string& file, std::string out_dir, double hours, const std::vector<std::string>& sets, bool quiet) {
+int cmd_run(const std::string& file, std::string out_dir, double hours, const std::vector<std::string>& sets, bool quiet,
+            const coupling::DemContext& dem) {
   plant::Flowsheet fs = plant::Flowsheet::load(file, sets);
   const auto t0 = std::chrono::steady_clock::now();
-  const plant::SteadyState s = fs.solve_steady();
+  const plant::SteadyState s = fs.solve_steady();  // DEM matrices missing from the cache are built first
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const plant::Forecast f = plant::make_forecast(fs, s);
   if (out_dir.empty()) out_dir = default_out_dir(file);
   if (!quiet) {
+    if (!dem.reports.empty()) {
+      std::cerr << "\n";
+      std::cout << "DEM matrices of the transfer points:";
+      app::print_matrix_reports(std::cout, dem.reports);
+      std::cout << "\n";
+    }
     plant::print_forecast(std::cout, f);
-    std::cout << fmt::format("  steady state solved in     {:10.1f} ms\n", ms);
+    std::cout << fmt::format("  steady state solved in     {:10.1f} ms{}\n", ms, dem.reports.empty() ? "" : " (DEM matrices included)");
   }
   namespace fsys = std::filesystem;
   plant::write_forecast_csv((fsys::path(out_dir) / "forecast.csv").string(), f);
@@ -172,6 +184,8 @@ int main(int argc, char** argv) {
   run->add_option("--hours", hours, "also run the dynamic model for this many hours")->check(CLI::NonNegativeNumber);
   run->add_option("--set", sets, "override a key: unit.key=value (repeatable)");
   run->add_flag("--quiet", quiet, "print nothing on success");
+  const std::shared_ptr<coupling::DemContext> dem = app::register_dem(&quiet);
+  run->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet)");
 
   std::vector<std::string> validate_files;
   auto* validate = app.add_subcommand("validate", "check flowsheet files (and their materials) without running");
@@ -186,17 +200,19 @@ int main(int argc, char** argv) {
   auto* compare = app.add_subcommand("compare", "compare the forecasts of flowsheets or what-if variants side by side");
   compare->add_option("files", compare_files, "flowsheet YAML files")->required();
   compare->add_option("--variant", variants, "LABEL:unit.key=value[,...] applied to the first file (repeatable)");
+  compare->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: beside each flowsheet)");
 
   std::function<int()> action;
   app::add_fit_material(app, action);
   app::add_dem(app, action);
   app::add_calibrate(app, action);
   app::add_bench_drop(app, action);
+  app::add_matrices(app, action, dem, &quiet);
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (action) return action();
-    if (*run) return cmd_run(run_file, run_out, hours, sets, quiet);
+    if (*run) return cmd_run(run_file, run_out, hours, sets, quiet, *dem);
     if (*validate) {
       for (const auto& f : validate_files) {
         plant::Flowsheet fs = plant::Flowsheet::load(f);

@@ -32,6 +32,18 @@ class Registry {
     m_entries.push_back(Entry{std::move(name), std::move(schema), std::move(make)});
   }
 
+  /// Registers `name`, or replaces its schema and factory when it is registered already (a program that
+  /// re-registers a strategy with new settings).
+  void add_or_replace(std::string name, Schema schema, Factory make) {
+    for (auto& e : m_entries)
+      if (e.name == name) {
+        e.schema = std::move(schema);
+        e.make = std::move(make);
+        return;
+      }
+    m_entries.push_back(Entry{std::move(name), std::move(schema), std::move(make)});
+  }
+
   std::vector<std::string> names() const {
     std::vector<std::string> out;
     for (const auto& e : m_entries) out.push_back(e.name);

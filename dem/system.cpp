@@ -250,6 +250,15 @@ void System::set_load(std::size_t i, const Vec3& force, const Vec3& torque) {
   m_t[i] = torque;
 }
 
+void System::move_free_particle(std::size_t i, const Vec3& x, const Vec3& v) {
+  const std::uint64_t id = m_id.at(i);
+  for (const auto& [k, c] : m_contacts)
+    if ((k.a == id || k.b == id) && c.touched) throw std::logic_error("move_free_particle: the particle has contacts");
+  m_x[i] = x;
+  m_v[i] = v;
+  m_pairs_valid = false;
+}
+
 void System::scale_motion(std::size_t i, double factor) {
   const double before = particle_energy(i);
   m_v[i] *= factor;

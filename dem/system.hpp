@@ -214,6 +214,10 @@ class System {
   /// The load of particle i for the next half kick: a replacement hands its fragments their share of
   /// the parent's force and torque, so the first half step after an event is the parent's [N, N m].
   void set_load(std::size_t i, const Vec3& force, const Vec3& torque);
+  /// Moves particle i, which touches nothing, to another point `x` of its free flight with the velocity `v`
+  /// it has there (a caller's exact fast-forward of a ballistic flight; orientation and spin are kept). The
+  /// mechanical energy must be that of the flight; the neighbour list is rebuilt. Throws if i has contacts.
+  void move_free_particle(std::size_t i, const Vec3& x, const Vec3& v);
   /// Scales velocity and angular momentum of particle i by `factor` and books the kinetic energy taken
   /// away as fracture energy (the breakage energy option) [-].
   void scale_motion(std::size_t i, double factor);

@@ -1,0 +1,80 @@
+/// `sintertwin matrices FLOWSHEET`: builds the DEM breakage matrix of every transfer point whose matrix
+/// source is `dem` and that the cache does not hold yet, with progress per node, then prints a summary.
+/// The DEM source itself is registered here for every command (run, compare, matrices).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "coupling/dem_source.hpp"
+#include "plant/flowsheet.hpp"
+
+namespace st::app {
+
+std::shared_ptr<coupling::DemContext> register_dem(bool* quiet) {
+  auto ctx = std::make_shared<coupling::DemContext>();
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  ctx->progress = [quiet, last](const coupling::BuildProgress& p) {
+    if (quiet && *quiet) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last < std::chrono::milliseconds(500)) return;
+    *last = now;
+    const double done = p.to_feed > 0 ? static_cast<double>(p.collected) / static_cast<double>(p.to_feed) : 0.0;
+    const double eta = done > 0.0 ? p.wall * (1.0 - done) / done : 0.0;
+    std::cerr << fmt::format("\r  {}: replicate {}/{}, {}/{} particles fed, {} through, {} in the scene, {} breakages, "
+                             "{:.2f} s simulated, {:.3g} particle-steps/s, ETA {:.0f} s   ",
+                             p.node, p.replicate + 1, p.replicates, p.fed, p.to_feed, p.collected, p.in_scene, p.breakages,
+                             p.simulated, p.particle_steps_per_second, eta)
+              << std::flush;
+  };
+  coupling::register_dem_source(plant::matrix_sources(), ctx);
+  return ctx;
+}
+
+void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeReport>& reports) {
+  if (reports.empty()) {
+    out << "No transfer point uses 'matrix: dem'.\n";
+    return;
+  }
+  out << fmt::format("\n{:<16} {:<20} {:>10} {:>10} {:>10} {:>9} {:>10}  {:<6} {}\n", "node", "device", "particles", "breakages",
+                     "wall s", "set-up s", "dt s", "source", "fines made per feed class");
+  for (const auto& r : reports) {
+    std::string fines;
+    for (const auto& [label, f] : r.fines_per_class) fines += fmt::format("{}{} {:.2f} %", fines.empty() ? "" : ", ", label, 100.0 * f);
+    out << fmt::format("{:<16} {:<20} {:>10} {:>10} {:>10.1f} {:>9.1f} {:>10.3g}  {:<6} {}\n", r.node, r.device, r.particles,
+                       r.breakages, r.wall_seconds, r.setup_seconds, r.time_step, r.from_cache ? "cache" : "built", fines);
+  }
+  for (const auto& r : reports) out << fmt::format("  {}: {}\n", r.node, r.cache_file);
+}
+
+void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> ctx, bool* quiet) {
+  struct Options {
+    std::string file;
+    std::vector<std::string> sets;
+  };
+  auto o = std::make_shared<Options>();
+  auto* m = app.add_subcommand("matrices", "build the DEM breakage matrices of the transfer points with 'matrix: dem' (cached)");
+  m->add_option("file", o->file, "flowsheet YAML")->required();
+  m->add_option("--cache", ctx->cache_dir, "matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet)");
+  m->add_option("--set", o->sets, "override a key: unit.key=value (repeatable)");
+  m->add_option("--write-scenarios", ctx->scenario_dir, "write every replicate's DEM scenario there (run one with 'sintertwin dem')");
+  m->add_flag("--quiet", *quiet, "print nothing on success");
+  m->callback([&action, o, ctx, quiet]() {
+    action = [o, ctx, quiet]() {
+      const auto t0 = std::chrono::steady_clock::now();
+      plant::Flowsheet fs = plant::Flowsheet::load(o->file, o->sets);
+      fs.solve_steady();  // asks every transfer point for its matrix in flowsheet order: missing ones are built
+      if (!*quiet) {
+        std::cerr << "\n";
+        print_matrix_reports(std::cout, ctx->reports);
+        std::cout << fmt::format("\n{} matrices in {:.1f} s\n", ctx->reports.size(),
+                                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace st::app

@@ -1,0 +1,615 @@
+#include "coupling/dem_source.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/hdf5.hpp"
+#include "dem/force_calibration.hpp"
+#include "dem/simulation.hpp"
+
+namespace st::coupling {
+
+const char* const kDemEngineVersion =
+    "sintertwin-dem 1 (p-norm polyhedron support depth, velocity Verlet + free-rotor splitting, pattern library 1, "
+    "section 10.8 replacement)";
+
+namespace {
+namespace fs = std::filesystem;
+using dem::Vec3;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The fed particles' outcomes: serial -> class and mass, and the mass collected per class.
+struct Outcomes {
+  std::vector<std::size_t> cls;
+  std::vector<double> mass;
+  std::vector<std::vector<double>> collected;  // [serial][class]
+};
+
+/// Feeds the stream, collects what has settled on the receiving surface, and keeps the books.
+class TransferRun final : public dem::StepObserver {
+ public:
+  TransferRun(const TransferScenario& t, const dem::System& sys, std::size_t n_classes, std::uint32_t seed,
+              double hold_time, Outcomes& out)
+      : m_t(t), m_rng(seed), m_classes(n_classes), m_hold(hold_time), m_out(out) {
+    for (const auto& f : t.feed) {
+      m_tmpl.push_back(sys.find_template(f.tmpl));
+      if (m_tmpl.back() < 0) throw std::logic_error("transfer run: template '" + f.tmpl + "' missing");
+      for (int k = 0; k < f.count; ++k) m_order.push_back(m_tmpl.size() - 1);
+    }
+    std::shuffle(m_order.begin(), m_order.end(), m_rng);
+    m_first_serial = out.cls.size();
+  }
+
+  void after_step(dem::Simulation& run) override {
+    dem::System& sys = run.system();
+    if (m_class_of.size() != sys.template_count()) classify_templates(sys, run.breakage());
+    feed(sys);
+    collect(sys);
+    fast_forward(sys);
+    m_particle_steps += static_cast<double>(sys.size());
+  }
+
+  bool fed_all() const { return m_next == m_order.size(); }
+  bool done(const dem::System& sys) const { return fed_all() && sys.size() == 0; }
+  /// Held: everything fed, and particles still in the scene `hold_time` after the last one.
+  bool held(const dem::System& sys) const { return fed_all() && sys.size() > 0 && sys.time() > m_last_feed + m_hold; }
+  std::size_t fed() const { return m_next; }
+  std::size_t to_feed() const { return m_order.size(); }
+  std::size_t collected() const { return m_done; }
+  double particle_steps() const { return m_particle_steps; }
+  /// Collects every particle left in the scene as it is (retained material at the end of a run).
+  void collect_all(dem::System& sys) { collect(sys, true); }
+
+ private:
+  void classify_templates(const dem::System& sys, const dem::BreakageModel* model) {
+    // a template counts in the class of its size_class (section 10.6); the flowsheet's upper edges
+    m_class_of.assign(sys.template_count(), -1);
+    // the slowest impact that can break a body of the template: maxCF = a v reaches a sqrt(2 E_min);
+    // -1: not breakable (the last level's fragments): collected as soon as the model holds nothing for it
+    m_breaking_speed.assign(sys.template_count(), -1.0);
+    if (model)
+      for (std::size_t b = 0; b < model->library().bodies().size(); ++b) {
+        const dem::BodyLaw& law = model->laws()[b];
+        m_breaking_speed[static_cast<std::size_t>(model->library().bodies()[b].tmpl)] = law.a > 0.0 ? law.min_force / law.a : 0.0;
+      }
+    for (std::size_t t = 0; t < sys.template_count(); ++t) {
+      const double upper = sys.particle_template(static_cast<int>(t)).size_class;
+      for (std::size_t i = 0; i < m_uppers.size(); ++i)
+        if (std::abs(m_uppers[i] - upper) <= 1e-9) m_class_of[t] = static_cast<int>(i);
+    }
+  }
+  void feed(dem::System& sys) {
+    if (fed_all()) return;
+    m_owed += m_t.mass_flow * sys.time_step();
+    const Vec3 lo = m_t.scene.release - m_t.scene.release_half, hi = m_t.scene.release + m_t.scene.release_half;
+    for (int guard = 0; guard < 64 && !fed_all(); ++guard) {
+      const std::size_t k = m_order[m_next];
+      const dem::ParticleTemplate& tp = sys.particle_template(m_tmpl[k]);
+      if (m_owed < tp.mass) return;
+      std::mt19937 probe = m_rng;  // draw only what is inserted
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      const Vec3 x(lo.x() + u(probe) * (hi.x() - lo.x()), lo.y() + u(probe) * (hi.y() - lo.y()), lo.z() + u(probe) * (hi.z() - lo.z()));
+      const double r = tp.shape.bounding_radius();
+      for (std::size_t i = 0; i < sys.size(); ++i)
+        if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
+      const dem::Quat q = dem::random_orientation(probe);
+      m_rng = probe;
+      const std::size_t serial = m_out.cls.size();
+      m_out.cls.push_back(m_t.feed[k].cls);
+      m_out.mass.push_back(tp.mass);
+      m_out.collected.emplace_back(m_classes, 0.0);
+      sys.add_particle(m_tmpl[k], x, m_t.scene.velocity, q, Vec3::Zero(), static_cast<std::int64_t>(serial) * 256 + static_cast<std::int64_t>(m_t.feed[k].cls));
+      m_owed -= tp.mass;
+      ++m_next;
+      m_last_feed = sys.time();
+    }
+  }
+  /// Below the device, the flight of a particle that touches nothing is a parabola: it is moved straight
+  /// to just above the receiving surface (exact in position and velocity; only its spin's effect on its
+  /// orientation is skipped, and orientations are random anyway). Rebounds cost no steps.
+  void fast_forward(dem::System& sys) {
+    const double g = 9.81, dt = sys.time_step();
+    for (std::size_t i = 0; i < sys.size(); ++i) {
+      if (sys.compressive_force(i) != 0.0 || sys.state_slot(i) >= 0) continue;
+      const Vec3& x = sys.position(i);
+      const Vec3& v = sys.velocity(i);
+      const double r = sys.particle_template(sys.template_of(i)).shape.bounding_radius();
+      const double land = r + 0.005;
+      if (!(x.z() > land + 0.01) || x.z() >= m_t.scene.collect_below) continue;
+      if (v.z() > 0.0 && x.z() + v.z() * v.z() / (2.0 * g) >= m_t.scene.collect_below) continue;
+      const double t = (v.z() + std::sqrt(v.z() * v.z() + 2.0 * g * (x.z() - land))) / g;
+      if (t < 20.0 * dt) continue;
+      const Vec3 to(x.x() + v.x() * t, x.y() + v.y() * t, land);
+      bool free = true;
+      for (std::size_t k = 0; k < sys.size() && free; ++k)
+        if (k != i && (sys.position(k) - to).norm() < r + sys.particle_template(sys.template_of(k)).shape.bounding_radius() + 0.005)
+          free = false;
+      if (!free) continue;
+      try {
+        sys.move_free_particle(i, to, Vec3(v.x(), v.y(), v.z() - g * t));
+        ++m_skips;
+      } catch (const std::logic_error&) {
+      }
+    }
+  }
+  void collect(dem::System& sys, bool all = false) {
+    for (std::size_t i = sys.size(); i-- > 0;) {
+      const Vec3& x = sys.position(i);
+      const dem::ParticleTemplate& tp = sys.particle_template(sys.template_of(i));
+      const bool lost = std::abs(x.x()) > 30.0 || std::abs(x.y()) > 10.0 || x.z() < -1.0 || x.z() > 50.0;
+      bool through = false;
+      if (sys.state_slot(i) < 0) {
+        const double v_break = m_breaking_speed[static_cast<std::size_t>(sys.template_of(i))];
+        if (v_break < 0.0) {
+          through = true;
+        } else if (x.z() < m_t.scene.collect_below) {
+          const double v2 = (sys.velocity(i) - m_t.scene.receiving_velocity).squaredNorm() +
+                            2.0 * 9.81 * std::max(0.0, x.z() - tp.shape.bounding_radius());
+          through = v2 < v_break * v_break;
+        }
+      }
+      if (!lost && !through && !all) continue;
+      const std::int64_t tag = sys.tag(i);
+      const auto serial = static_cast<std::size_t>(tag / 256);
+      const int cls = m_class_of[static_cast<std::size_t>(sys.template_of(i))];
+      if (tag < 0 || serial >= m_out.cls.size() || cls < 0)
+        throw std::logic_error("transfer run: a particle without a feed class or size class ('" + tp.name + "')");
+      m_out.collected[serial][static_cast<std::size_t>(cls)] += tp.mass;
+      sys.remove_particle(sys.id(i));
+      if (std::abs(std::accumulate(m_out.collected[serial].begin(), m_out.collected[serial].end(), 0.0) - m_out.mass[serial]) <=
+          1e-9 * m_out.mass[serial])
+        ++m_done;
+    }
+  }
+
+ public:
+  std::vector<double> m_uppers;  // the flowsheet's class upper edges [m], set by the builder
+
+ private:
+  const TransferScenario& m_t;
+  std::mt19937 m_rng;
+  std::size_t m_classes;
+  double m_hold;
+  Outcomes& m_out;
+  std::vector<int> m_tmpl;
+  std::vector<std::size_t> m_order;
+  std::vector<int> m_class_of;
+  std::vector<double> m_breaking_speed;  // per template [m/s]
+  std::size_t m_next = 0, m_done = 0, m_first_serial = 0;
+  double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
+  std::size_t m_skips = 0;
+};
+
+dem::Scenario load_scenario(const TransferScenario& t, const std::string& label) {
+  return dem::Scenario::from_node(core::load_yaml_string(t.yaml, label));
+}
+
+/// Half the largest time step (5e-5 s halved) that the engine accepts for the contacts of the bodies and
+/// their fragments: it refuses fewer than 8 steps per contact time, so the run has at least 16.
+double choose_time_step(const plant::TransferSpec& x, const DemOptions& o, const std::string& patterns) {
+  if (o.time_step > 0.0) return o.time_step;
+  double dt = 5e-5;
+  for (int k = 0; k < 16; ++k, dt *= 0.5) {
+    const TransferScenario t = make_transfer_scenario(x, o, 0, dt, "", patterns);
+    try {
+      const dem::Scenario sc = load_scenario(t, x.node + " (time-step probe)");
+      const dem::Simulation sim(sc);
+      return 0.5 * dt;
+    } catch (const core::ConfigError&) {
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  throw std::runtime_error("node '" + x.node + "': no time step down to 1.5e-9 s resolves the contacts");
+}
+
+std::string replace_all(std::string s, const std::string& what, const std::string& with) {
+  if (what.empty()) return s;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + with.size())) s.replace(p, what.size(), with);
+  return s;
+}
+
+std::vector<double> flat(const Eigen::MatrixXd& m) {
+  std::vector<double> v;
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) v.push_back(m(i, j));
+  return v;
+}
+Eigen::MatrixXd square(const std::vector<double>& v, std::size_t n, const std::string& what, const std::string& path) {
+  if (v.size() != n * n) throw std::runtime_error(fmt::format("{}: '{}' holds {} numbers, expected {} x {}", path, what, v.size(), n, n));
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v[i * n + j];
+  return m;
+}
+
+DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
+  DemOptions o;
+  o.particles = static_cast<int>(p.integer("particles"));
+  o.replicates = static_cast<int>(p.integer("replicates"));
+  o.seed = static_cast<std::uint32_t>(p.integer("seed"));
+  o.parameters = p.text("parameters").empty() ? std::string(SINTERTWIN_CONFIG_DIR) + "/dem/thesis_ch11.yaml"
+                                              : core::resolve_path(x.flowsheet, p.text("parameters"));
+  o.bulk_material = p.text("bulk_material");
+  o.mesh = static_cast<int>(p.integer("mesh"));
+  o.levels = static_cast<int>(p.integer("levels"));
+  o.max_seeds = static_cast<int>(p.integer("max_seeds"));
+  o.min_volume_fraction = p.number("min_volume_fraction");
+  o.delay = static_cast<int>(p.integer("delay"));
+  o.time_step = p.number("time_step");
+  o.stream_width = p.number("stream_width");
+  o.mass_flow = p.number("mass_flow");
+  o.hold_time = p.number("hold_time");
+  o.retained_limit = p.number("retained_limit");
+  o.calibration_impacts = static_cast<int>(p.integer("calibration_impacts"));
+  o.threads = static_cast<int>(p.integer("threads"));
+  if (o.replicates > o.particles) p.node("replicates").fail(fmt::format("at most 'particles' ({}) replicates", o.particles));
+  if (!fs::is_regular_file(o.parameters))
+    (p.given("parameters") ? p.node("parameters") : x.unit_node).fail("a readable DEM parameter file", "'" + o.parameters + "'");
+  return o;
+}
+}  // namespace
+
+const core::Schema& dem_source_schema() {
+  static const core::Schema s =
+      core::Schema("dem", "short polyhedral-breakage DEM runs of the transfer point (chapter 10), cached")
+          .integer("particles", 3000, 1, 10000000, "breakable particles per matrix, over all replicates (section 11.1: 3000)")
+          .integer("replicates", 3, 1, 1000, "independent runs (seeds) per matrix")
+          .integer("seed", 1, 0, 4294967295L, "seed of the first replicate (replicate r: seed + r)")
+          .text("parameters", "", "DEM materials and pairs (default configs/dem/thesis_ch11.yaml: Tables 11.3/11.4)")
+          .text("bulk_material", "sinter_B", "the particles' material in the parameter file")
+          .integer("mesh", 8, 3, 64, "UV-sphere segments of a feed body (n_phi = n_theta)")
+          .integer("levels", 1, 1, 4, "breakage levels L (section 10.7)")
+          .integer("max_seeds", 6, 1, 200, "most seeds of a direct pattern")
+          .number("min_volume_fraction", "fraction", "", 0.3, 0.0, 0.9,
+                  "tessellation slivers below this share of the mean fragment are merged (small fragments set the time step)")
+          .integer("delay", 50, 1, 100000, "breakage delay in steps (section 10.8.2)")
+          .number("time_step", "time", "s", 0.0, 0.0, 1e-2, "0: the largest step giving 30 per contact (5e-5 s halved)")
+          .number("stream_width", "length", "m", 0.6, 0.01, 10.0, "width of the stream across the belt")
+          .number("mass_flow", "mass_flow", "t/h", 0.0, 0.0, 1e5, "simulated flow of the breakable classes; 0: the inflow's")
+          .number("hold_time", "time", "s", 3.0, 0.01, 1e4, "after the last feed: particles still held then are retained or a blockage")
+          .number("retained_limit", "fraction", "", 0.02, 0.0, 1.0, "held mass up to this share of the fed mass is retained (collected "
+                                                                    "as it is, reported); more is a blockage")
+          .integer("calibration_impacts", 200, 1, 1000000, "impacts per speed of the bodies' force calibration (eq. 10.3)")
+          .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; the matrix does not depend on it)");
+  return s;
+}
+
+std::string content_hash(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double time_step) {
+  std::string key = std::string("engine: ") + kDemEngineVersion + "\n";
+  key += fmt::format("options: particles {} replicates {} seed {} mesh {} levels {} max_seeds {} delay {} time_step {:.17g} "
+                     "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} bulk {}\n",
+                     o.particles, o.replicates, o.seed, o.mesh, o.levels, o.max_seeds, o.delay, time_step, o.stream_width,
+                     o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.bulk_material);
+  for (int r = 0; r < o.replicates; ++r) {
+    std::string y = make_transfer_scenario(x, o, r, time_step, "", "").yaml;
+    y = replace_all(replace_all(y, x.material_file, "<material file>"), o.parameters, "<DEM parameter file>");
+    y = replace_all(y, x.flowsheet, "<flowsheet>");
+    y = replace_all(y, fmt::format("threads: {}\n", o.threads), "");  // the matrix does not depend on it
+    key += "--- replicate " + std::to_string(r) + "\n" + y;
+  }
+  key += "--- material file\n" + read_text(x.material_file);
+  key += "--- DEM parameter file\n" + read_text(o.parameters);
+  return key;
+}
+
+void write_matrix_file(const std::string& path, const std::string& key, const DemMatrix& m) {
+  fs::create_directories(fs::path(path).parent_path());
+  core::Hdf5Writer h5(path);
+  const auto n = static_cast<std::uint64_t>(m.matrix.size());
+  h5.write_strings("/format", {"sintertwin dem breakage matrix 1"});
+  h5.write_strings("/key", {key});
+  h5.write("/matrix", flat(m.matrix.matrix()), {n, n}, "mass fraction: row = class collected, column = feed class");
+  h5.write("/standard_error", flat(*m.matrix.standard_errors()), {n, n}, "standard error of each entry");
+  h5.write("/fed_mass", std::vector<double>(m.fed.data(), m.fed.data() + m.fed.size()), {n}, "kg per feed class");
+  h5.write("/collected_mass", flat(m.collected), {n, n}, "kg per (class, feed class)");
+  h5.write("/particles", std::vector<std::uint64_t>(m.particles.begin(), m.particles.end()), {n});
+  h5.write("/run", {static_cast<double>(m.report.breakages), static_cast<double>(m.report.replicates), m.report.wall_seconds,
+                    m.report.time_step, m.report.particle_steps, m.report.setup_seconds},
+           {6}, "breakages, replicates, wall time s, time step s, particle steps, set-up wall time s");
+  h5.attribute("/", "node", m.report.node);
+  h5.attribute("/", "device", m.report.device);
+  h5.commit();
+}
+
+DemMatrix read_matrix_file(const std::string& path, const std::string& key, std::size_t n) {
+  // HDF5's own error stack stays quiet: the message below says what is wrong
+  H5E_auto2_t old_fn = nullptr;
+  void* old_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &old_fn, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  struct Restore {
+    H5E_auto2_t fn;
+    void* data;
+    ~Restore() { H5Eset_auto2(H5E_DEFAULT, fn, data); }
+  } restore{old_fn, old_data};
+  std::unique_ptr<core::Hdf5Reader> in;
+  try {
+    in = std::make_unique<core::Hdf5Reader>(path);
+  } catch (const std::exception&) {
+    throw std::runtime_error(path + ": not a readable HDF5 file (corrupt or truncated); delete it to rebuild the matrix");
+  }
+  DemMatrix m;
+  try {
+    if (!in->exists("/format") || in->strings("/format").at(0) != "sintertwin dem breakage matrix 1")
+      throw std::runtime_error("not a DEM breakage matrix of this program");
+    if (!in->exists("/key") || in->strings("/key").at(0) != key)
+      throw std::runtime_error("made for other inputs (its content key differs: a hash collision or a foreign file)");
+    const Eigen::MatrixXd b = square(in->doubles("/matrix"), n, "matrix", path);
+    const std::string err = pbm::check_breakage_matrix(b, 1e-12);
+    if (!err.empty()) throw std::runtime_error("its matrix is invalid: " + err);
+    m.matrix = pbm::BreakageMatrix(b, 1e-12);
+    m.matrix.set_standard_errors(square(in->doubles("/standard_error"), n, "standard_error", path));
+    const std::vector<double> fed = in->doubles("/fed_mass");
+    if (fed.size() != n) throw std::runtime_error("fed_mass does not match the classes");
+    m.fed = Eigen::Map<const Eigen::VectorXd>(fed.data(), static_cast<Eigen::Index>(n));
+    m.collected = square(in->doubles("/collected_mass"), n, "collected_mass", path);
+    const std::vector<std::uint64_t> parts = in->u64("/particles");
+    m.particles.assign(parts.begin(), parts.end());
+    m.report.particles = std::accumulate(m.particles.begin(), m.particles.end(), std::size_t{0});
+    const std::vector<double> run = in->doubles("/run");
+    if (run.size() != 6) throw std::runtime_error("'run' has the wrong size");
+    m.report.breakages = static_cast<std::size_t>(run[0]);
+    m.report.replicates = static_cast<int>(run[1]);
+    m.report.wall_seconds = run[2];
+    m.report.time_step = run[3];
+    m.report.particle_steps = run[4];
+    m.report.setup_seconds = run[5];
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what + "; delete it to rebuild the matrix");
+  }
+  return m;
+}
+
+DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, const std::string& work_dir,
+                           const std::function<void(const BuildProgress&)>& progress, const std::string& scenario_dir) {
+  const auto w0 = std::chrono::steady_clock::now();
+  fs::create_directories(work_dir);
+  const pbm::SizeClasses& c = *x.classes;
+  const std::size_t n = c.size();
+  // the bodies' pattern library and force calibration depend on the bodies and the contact parameters only
+  const TransferScenario probe = make_transfer_scenario(x, o, 0, 1e-5, "", "");
+  const std::string bodies = content_hash(std::string(kDemEngineVersion) + probe.yaml.substr(probe.yaml.find("templates:")) +
+                                          read_text(o.parameters) + read_text(x.material_file) +
+                                          std::to_string(o.calibration_impacts));
+  const std::string patterns = (fs::path(work_dir) / ("patterns-" + bodies + ".h5")).string();
+  const double dt = choose_time_step(x, o, patterns);
+  const std::string calibration = (fs::path(work_dir) / ("force-" + bodies + content_hash(fmt::format("{:.17g}", dt)) + ".yaml")).string();
+  if (!fs::is_regular_file(calibration)) {
+    const dem::Scenario sc = load_scenario(make_transfer_scenario(x, o, 0, dt, "", patterns), x.node + " (force calibration)");
+    dem::ImpactOptions io;
+    io.velocities = {3.0, 6.0, 12.0, 18.0};
+    io.impacts = o.calibration_impacts;
+    io.wall_material = "steel";
+    dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
+  }
+
+  Outcomes out;
+  DemMatrix m;
+  m.report.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  m.report.node = x.node;
+  m.report.device = x.device;
+  m.report.replicates = o.replicates;
+  m.report.time_step = dt;
+  std::size_t total = 0, collected_before = 0;
+  for (int r = 0; r < o.replicates; ++r) {
+    const TransferScenario t = make_transfer_scenario(x, o, r, dt, calibration, patterns);
+    if (r == 0)
+      for (const auto& f : t.feed) total += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
+    if (!scenario_dir.empty()) {
+      fs::create_directories(scenario_dir);
+      core::write_file_atomically((fs::path(scenario_dir) / fmt::format("{}_r{}.yaml", x.node, r)).string(),
+                                  [&](std::ostream& os) { os << t.yaml; });
+    }
+    const dem::Scenario sc = load_scenario(t, fmt::format("{} replicate {}", x.node, r));
+    dem::Simulation sim(sc);
+    TransferRun run(t, sim.system(), n, sc.seed * 2654435761u + 7u, o.hold_time, out);
+    for (std::size_t i = 0; i < n; ++i) run.m_uppers.push_back(c.upper(i));
+    sim.add_observer(run);
+    auto report = [&](double, double, std::uint64_t steps, std::size_t particles, std::size_t) {
+      if (!progress) return;
+      BuildProgress p;
+      p.node = x.node;
+      p.replicate = r;
+      p.replicates = o.replicates;
+      p.fed = out.cls.size();
+      p.to_feed = total;
+      p.collected = collected_before + run.collected();
+      p.in_scene = particles;
+      p.breakages = sim.breakage() ? sim.breakage()->breakages() : 0;
+      p.simulated = sim.system().time();
+      p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      p.particle_steps_per_second = p.wall > 0 ? (m.report.particle_steps + run.particle_steps()) / p.wall : 0.0;
+      (void)steps;
+      progress(p);
+    };
+    try {
+      sim.run(report, [&](const dem::Simulation& s) { return run.done(s.system()) || run.held(s.system()); });
+    } catch (const dem::SimulationError& e) {
+      x.unit_node.fail("a DEM run of the transfer point that stays stable (matrix: dem)", std::string("a guard fired: ") + e.what());
+    }
+    if (!run.done(sim.system())) {
+      double held = 0.0, fed = 0.0;
+      Vec3 where = Vec3::Zero();
+      for (std::size_t i = 0; i < sim.system().size(); ++i) {
+        held += sim.system().particle_template(sim.system().template_of(i)).mass;
+        where += sim.system().position(i) / static_cast<double>(sim.system().size());
+      }
+      for (const auto& f : t.feed) fed += f.count * f.body_mass;
+      if (run.fed_all() && held <= o.retained_limit * fed) {
+        // a few particles at rest in the device (on a rock box's bed, a chute's corner): collected as they are
+        m.report.retained_particles += sim.system().size();
+        m.report.retained_mass += held;
+        run.collect_all(sim.system());
+      }
+    }
+    if (!run.done(sim.system())) {
+      double held = 0.0;
+      Vec3 where = Vec3::Zero();
+      for (std::size_t i = 0; i < sim.system().size(); ++i) {
+        held += sim.system().particle_template(sim.system().template_of(i)).mass;
+        where += sim.system().position(i) / static_cast<double>(sim.system().size());
+      }
+      x.unit_node.fail(fmt::format("a device that passes its flow (matrix: dem, replicate {})", r),
+                       fmt::format("a blockage: {} of {} particles fed, {} particles ({:.3g} kg) still held {:.3g} s after the last "
+                                   "one, around [{:.2f}, {:.2f}, {:.2f}] m",
+                                   run.fed(), run.to_feed(), sim.system().size(), held, o.hold_time, where.x(), where.y(), where.z()));
+    }
+    m.report.breakages += sim.breakage() ? sim.breakage()->breakages() : 0;
+    m.report.particle_steps += run.particle_steps();
+    collected_before += run.collected();
+  }
+  // the matrix: per feed class the mean outcome of its particles, and its standard error
+  Eigen::MatrixXd b = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd se = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  m.fed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  m.collected = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  m.particles.assign(n, 0);
+  for (std::size_t p = 0; p < out.cls.size(); ++p) {
+    const auto j = static_cast<Eigen::Index>(out.cls[p]);
+    m.fed(j) += out.mass[p];
+    ++m.particles[out.cls[p]];
+    for (std::size_t i = 0; i < n; ++i) m.collected(static_cast<Eigen::Index>(i), j) += out.collected[p][i];
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t nj = m.particles[j];
+    if (nj == 0) continue;
+    const auto jj = static_cast<Eigen::Index>(j);
+    b.col(jj) = m.collected.col(jj) / m.fed(jj);
+    for (std::size_t i = 0; i < n; ++i) {
+      double s2 = 0.0;
+      for (std::size_t p = 0; p < out.cls.size(); ++p)
+        if (out.cls[p] == j) s2 += std::pow(out.collected[p][i] / out.mass[p] - b(static_cast<Eigen::Index>(i), jj), 2);
+      const double bij = b(static_cast<Eigen::Index>(i), jj);
+      se(static_cast<Eigen::Index>(i), jj) = nj > 1 ? std::sqrt(s2 / static_cast<double>(nj - 1) / static_cast<double>(nj))
+                                                    : std::sqrt(std::max(0.0, bij * (1.0 - bij)));
+    }
+  }
+  const std::string err = pbm::check_breakage_matrix(b, 1e-12);
+  if (!err.empty()) throw std::logic_error("node '" + x.node + "': the DEM matrix does not conserve mass: " + err);
+  m.matrix = pbm::BreakageMatrix(b, 1e-12);
+  m.matrix.set_standard_errors(se);
+  m.report.particles = out.cls.size();
+  m.report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return m;
+}
+
+namespace {
+class DemSource final : public plant::MatrixSource {
+ public:
+  DemSource(const core::Params& p, const plant::TransferSpec& x, std::shared_ptr<DemContext> ctx)
+      : m_options(read_options(p, x)), m_ctx(std::move(ctx)), m_where(p.source().defined() ? p.source() : x.unit_node) {
+    if (!find_scene_builder(x.device)) {
+      std::string known;
+      for (const auto& e : scene_builders()) known += (known.empty() ? "" : ", ") + e.device;
+      m_where.fail("a device with a DEM scenario (" + known + ")", "'" + x.device + "'");
+    }
+    try {
+      dem_material_of_surface(x.geometry.surface, m_options);
+      const core::Schema& device = plant::transfer_devices().find(x.device)->schema;
+      for (const char* key : {"plate_surface", "bed_surface", "chain_surface", "blade_surface"})
+        if (device.find(key)) dem_material_of_surface(x.device_params.text(key), m_options);
+    } catch (const std::invalid_argument& e) {
+      m_where.fail("surfaces the DEM can model", e.what());
+    }
+  }
+
+  const pbm::BreakageMatrix& matrix(const plant::TransferSpec& x) override {
+    if (m_built) return m_result.matrix;
+    std::string key;
+    try {
+      key = cache_key(x, m_options, m_options.time_step);
+    } catch (const std::invalid_argument& e) {
+      x.unit_node.fail("a transfer point the DEM can simulate (matrix: dem)", e.what());
+    }
+    const std::string dir = fs::absolute(m_ctx->cache_dir.empty()
+                                             ? fs::path(x.flowsheet).parent_path() / (fs::path(x.flowsheet).stem().string() + ".dem-cache")
+                                             : fs::path(m_ctx->cache_dir))
+                                .lexically_normal()
+                                .string();
+    m_file = (fs::path(dir) / (x.node + "-" + content_hash(key) + ".h5")).string();
+    if (fs::exists(m_file)) {
+      m_result = read_matrix_file(m_file, key, x.classes->size());
+      m_result.report.from_cache = true;
+    } else {
+      if (m_ctx->read_only)
+        throw std::runtime_error("node '" + x.node + "': no DEM matrix in the cache (" + m_file + "); build it with 'sintertwin matrices'");
+      m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir);
+      write_matrix_file(m_file, key, m_result);
+    }
+    m_result.report.node = x.node;
+    m_result.report.device = x.device;
+    m_result.report.cache_file = m_file;
+    m_result.report.fines_per_class.clear();
+    for (std::size_t j = 0; j < x.classes->n_coarse(); ++j)
+      if (m_result.particles.size() > j && m_result.particles[j] > 0) {
+        double f = 0.0;
+        for (std::size_t i = x.classes->first_fines(); i < x.classes->size(); ++i) f += m_result.matrix(i, j);
+        m_result.report.fines_per_class.emplace_back(x.classes->label(j), f);
+      }
+    m_ctx->reports.push_back(m_result.report);
+    m_design_psd = x.inflow_psd;
+    m_built = true;
+    return m_result.matrix;
+  }
+
+  std::vector<std::pair<std::string, std::string>> details(const plant::TransferSpec& x) const override {
+    std::vector<std::pair<std::string, std::string>> d;
+    if (!m_built) return d;
+    const NodeReport& r = m_result.report;
+    d.emplace_back("DEM matrix", fmt::format("{} breakable particles in {} replicates, {} breakages, time step {:.3g} s, {}", r.particles,
+                                             r.replicates, r.breakages, r.time_step,
+                                             r.from_cache ? "read from the cache" : fmt::format("built in {:.1f} s", r.wall_seconds)));
+    d.emplace_back("DEM cache", m_file);
+    std::string fines;
+    for (const auto& [label, f] : r.fines_per_class) fines += fmt::format("{}{} {:.3f} %", fines.empty() ? "" : ", ", label, 100.0 * f);
+    d.emplace_back("fines made per feed class", fines);
+    if (x.inflow_psd.size() == m_design_psd.size() && m_design_psd.size() > 0)
+      d.emplace_back("inflow drift since built", fmt::format("{:.3g} % (largest class)", 100.0 * (x.inflow_psd - m_design_psd).cwiseAbs().maxCoeff()));
+    return d;
+  }
+
+ private:
+  DemOptions m_options;
+  std::shared_ptr<DemContext> m_ctx;
+  core::ConfigNode m_where;
+  bool m_built = false;
+  DemMatrix m_result;
+  std::string m_file;
+  Eigen::VectorXd m_design_psd;
+};
+
+}  // namespace
+
+void register_dem_source(plant::MatrixSourceRegistry& registry, std::shared_ptr<DemContext> context) {
+  registry.add_or_replace("dem", dem_source_schema(),
+                          [context](const core::Params& p, const core::ConfigNode&, const plant::TransferSpec& x) {
+                            return std::make_unique<DemSource>(p, x, context);
+                          });
+}
+
+}  // namespace st::coupling

@@ -1,0 +1,101 @@
+#pragma once
+/// The `dem` matrix source: each transfer point whose `matrix` is `dem` is resolved by short polyhedral-
+/// breakage DEM runs of its device (coupling/transfer_scenario), one per replicate seed, yielding its
+/// breakage matrix with a standard error per entry; matrices are cached in HDF5 under a content hash of
+/// everything they depend on.
+///
+///   B_ij = mass collected in class i from feed class j / mass fed in class j
+///
+/// Fragments count in the class the breakage model made them for (section 10.6: the class of the pattern,
+/// which is the class of the replacement probabilities, so of the flowsheet's sieve classes; not their
+/// own dimensions). Every particle carries its feed class and its serial number as its tag, fragments
+/// inherit it, so each fed particle's outcome is known: the standard error of an entry is that of the mean
+/// over the fed particles of the class (particles of a dilute stream are independent samples).
+///
+/// The matrix is built the first time the flowsheet asks for it, for the inflow of that moment (the design
+/// inflow: in a sweep in flowsheet order, so upstream DEM nodes are already built), and kept.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coupling/transfer_scenario.hpp"
+#include "plant/transfer.hpp"
+
+namespace st::coupling {
+
+/// Progress of one node's build, reported about twice a second.
+struct BuildProgress {
+  std::string node;
+  int replicate = 0, replicates = 0;   ///< current (0-based) and total [-]
+  std::size_t fed = 0, to_feed = 0;    ///< particles fed so far in this replicate, and in all [-]
+  std::size_t collected = 0;           ///< fed particles whose mass is all collected [-]
+  std::size_t in_scene = 0;            ///< particles (and fragments) in the scene now [-]
+  std::size_t breakages = 0;           ///< in this replicate [-]
+  double simulated = 0.0;              ///< simulated time of this replicate [s]
+  double wall = 0.0;                   ///< wall time of the node so far [s]
+  double particle_steps_per_second = 0.0;
+};
+
+/// What a node's matrix came from (the `matrices` command's summary table).
+struct NodeReport {
+  std::string node, device, cache_file;
+  bool from_cache = false;
+  std::size_t particles = 0;           ///< breakable particles fed, all replicates [-]
+  std::size_t breakages = 0;           ///< [-]
+  int replicates = 0;
+  double wall_seconds = 0.0;           ///< building (0 when read) [s]
+  double setup_seconds = 0.0;          ///< of which choosing the time step and calibrating the bodies [s]
+  double time_step = 0.0;              ///< [s]
+  double particle_steps = 0.0;         ///< [-]
+  std::size_t retained_particles = 0;  ///< held in the device at the end, collected as they were [-]
+  double retained_mass = 0.0;          ///< their mass [kg]
+  std::vector<std::pair<std::string, double>> fines_per_class;  ///< feed class label, mass fraction made into fines [-]
+};
+
+/// Settings of the program that registers the source: where the cache lives, who sees progress.
+struct DemContext {
+  std::string cache_dir;                 ///< empty: `<flowsheet stem>.dem-cache/` beside the flowsheet
+  bool read_only = false;                ///< never build: a missing matrix is an error (tests, `run --no-build`)
+  std::string scenario_dir;              ///< when set, every replicate's scenario file is written there (`sintertwin dem` runs it)
+  std::function<void(const BuildProgress&)> progress;
+  std::vector<NodeReport> reports;       ///< one per node resolved, in order
+};
+
+/// Registers `dem` in the plant's matrix sources (once; later calls only replace the context).
+void register_dem_source(plant::MatrixSourceRegistry& registry, std::shared_ptr<DemContext> context);
+
+/// Reads the source's keys (the schema `sintertwin schema units` prints).
+const core::Schema& dem_source_schema();
+
+/// The engine's physics version: part of every cache key; changed with every change that alters
+/// trajectories or decisions, so old matrices are rebuilt rather than read.
+extern const char* const kDemEngineVersion;
+
+/// A built matrix with what it came from.
+struct DemMatrix {
+  pbm::BreakageMatrix matrix;              ///< with standard errors
+  Eigen::VectorXd fed;                     ///< mass fed per class (0: not fed, identity column) [kg]
+  Eigen::MatrixXd collected;               ///< mass collected per (class, feed class) [kg]
+  std::vector<std::size_t> particles;      ///< fed particles per class [-]
+  NodeReport report;
+};
+
+/// The cache key of a node: the text every matrix input is written into (scenario files of all replicates
+/// with the file contents they name, the options, the engine version).
+std::string cache_key(const plant::TransferSpec& spec, const DemOptions& options, double time_step);
+/// 64-bit FNV-1a of a text, as 16 hex digits.
+std::string content_hash(const std::string& text);
+
+/// Writes a matrix file (temporary name, renamed) / reads one; a file that is not an HDF5 file, not a
+/// matrix file of this program, made for another key, or holding an invalid matrix is rejected with a
+/// std::runtime_error naming the file and what is wrong.
+void write_matrix_file(const std::string& path, const std::string& key, const DemMatrix& m);
+DemMatrix read_matrix_file(const std::string& path, const std::string& key, std::size_t classes);
+
+/// Builds a node's matrix by DEM (no cache): the replicates, the force calibration of its bodies (cached
+/// in `work_dir`), the pattern library (cached there too).
+DemMatrix build_dem_matrix(const plant::TransferSpec& spec, const DemOptions& options, const std::string& work_dir,
+                           const std::function<void(const BuildProgress&)>& progress = {}, const std::string& scenario_dir = "");
+
+}  // namespace st::coupling

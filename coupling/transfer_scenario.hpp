@@ -1,0 +1,93 @@
+#pragma once
+/// Transfer-point DEM scenarios generated from a flowsheet node (plant::TransferSpec). One registered
+/// scene builder per device turns the device's flowsheet keys into walls; the feed, the breakage section
+/// and the collection are common. The result is an ordinary DEM scenario file's text, so a user can run
+/// the very scenario of a matrix with `sintertwin dem` and look at it in ParaView.
+///
+/// The domain is short: the stream's free flight from the discharge to its first impact is ballistic (no
+/// contacts), so particles are released just before that impact with the velocity the fall gives them;
+/// they are collected once no impact can break them any more (a soft collector after the last impact,
+/// section 12.4.1): no pending decision of the breakage model, and either not breakable (the last level's
+/// fragments) or, below the device, too slow for an impact above the class's breakage threshold.
+///
+/// Frame: x along the discharging belt, z up; the receiving surface is the plane z = 0.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/geometry.hpp"
+#include "plant/transfer.hpp"
+
+namespace st::coupling {
+
+/// The dem matrix source's own keys (`matrix: {source: dem, ...}` of a transfer unit).
+struct DemOptions {
+  int particles = 3000;            ///< breakable particles per matrix, over all replicates [-]
+  int replicates = 3;              ///< independent runs (seeds) per matrix [-]
+  std::uint32_t seed = 1;          ///< seed of the first replicate (replicate r uses seed + r) [-]
+  std::string parameters;          ///< DEM materials and pairs file (absolute)
+  std::string bulk_material;       ///< the particles' material in that file
+  int mesh = 8;                    ///< UV-sphere segments of a feed body (n_phi = n_theta) [-]
+  int levels = 1;                  ///< breakage levels L (section 10.7) [-]
+  int max_seeds = 6;               ///< most seeds of a direct pattern [-]
+  double min_volume_fraction = 0.3;///< tessellation slivers below this share of the mean fragment are merged [-]
+  int delay = 50;                  ///< breakage delay [steps]
+  double time_step = 0.0;          ///< [s]; 0: the largest the contacts allow, halved to a safe margin
+  double stream_width = 0.6;       ///< width of the stream across the belt [m]
+  double mass_flow = 0.0;          ///< simulated mass flow of the breakable classes [kg/s]; 0: the inflow's
+  double hold_time = 3.0;          ///< simulated time after the last feed before held particles are a blockage [s]
+  double retained_limit = 0.02;    ///< held mass up to this share of the fed mass is retained (collected as it is), above: blockage [-]
+  int calibration_impacts = 200;   ///< impacts per speed of the force calibration of the bodies [-]
+  int threads = 0;                 ///< OpenMP threads of the narrow phase (0: all; results do not depend on it) [-]
+};
+
+/// A device's walls and where its stream arrives.
+struct Scene {
+  std::string walls;               ///< YAML list entries of the walls ("  - {...}\n" each)
+  dem::Vec3 release = dem::Vec3::Zero();       ///< centre of the release slab [m]
+  dem::Vec3 release_half = dem::Vec3::Zero();  ///< half extents of the release slab [m]
+  dem::Vec3 velocity = dem::Vec3::Zero();      ///< release velocity [m/s]
+  dem::Vec3 receiving_velocity = dem::Vec3::Zero();  ///< surface velocity of the receiving plane z = 0 [m/s]
+  double max_speed = 10.0;         ///< highest impact speed expected [m/s]
+  /// Below this height nothing of the device can add energy to a particle: there, a particle whose
+  /// largest possible next impact (its speed relative to the receiving surface and its fall onto it) stays
+  /// below its class's breakage threshold is collected [m].
+  double collect_below = 1e9;
+  std::string description;         ///< one line for the scenario file
+};
+
+/// The scene builders, one per transfer device (registered by name; the flowsheet's device names).
+using SceneBuilder = std::function<Scene(const plant::TransferSpec&, const DemOptions&, double largest_body)>;
+struct SceneEntry {
+  std::string device;
+  SceneBuilder build;
+};
+const std::vector<SceneEntry>& scene_builders();
+const SceneEntry* find_scene_builder(const std::string& device);
+
+/// One feed class of the scenario: a flowsheet class fed as breakable polyhedra.
+struct FeedClass {
+  std::size_t cls = 0;             ///< flowsheet class index (coarsest first)
+  std::string tmpl;                ///< template name ("<upper mm>_feed")
+  int count = 0;                   ///< particles of this class in one replicate [-]
+  double body_mass = 0.0;          ///< [kg]
+};
+
+/// A replicate's scenario: the file text and what the run needs to feed and collect.
+struct TransferScenario {
+  std::string yaml;                ///< the scenario file (absolute paths inside)
+  Scene scene;
+  std::vector<FeedClass> feed;     ///< the fed classes, coarsest first
+  double mass_flow = 0.0;          ///< simulated feed rate [kg/s]
+};
+
+/// The DEM material of a flowsheet surface name (steel, conveyor_belt, rubber, sinter_bed); throws
+/// std::invalid_argument naming the known ones.
+std::string dem_material_of_surface(const std::string& surface, const DemOptions& o);
+
+/// Builds the scenario of replicate `replicate` (seed o.seed + replicate). `calibration` and `pattern_cache`
+/// are files for the breakage section (empty: the default force-velocity law, no cache).
+TransferScenario make_transfer_scenario(const plant::TransferSpec& spec, const DemOptions& o, int replicate,
+                                        double time_step, const std::string& calibration, const std::string& pattern_cache);
+
+}  // namespace st::coupling

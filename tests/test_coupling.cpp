@@ -1,0 +1,260 @@
+// The coupling: DEM breakage matrices of transfer points. Small particle counts; what is asserted is what a
+// matrix must be (stochastic, lower triangular, the fed mass collected, reproducible, independent of the
+// thread count), the agreement of a single drop with the analytic impact matrix of the same material, the
+// cache (hit, miss on a changed input, corrupt and foreign files rejected), the devices passing a small
+// feed, a blockage reported, and the flowsheet running on DEM matrices.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "coupling/dem_source.hpp"
+#include "plant/flowsheet.hpp"
+#include "plant/forecast.hpp"
+#include "test_util.hpp"
+
+using namespace st;
+namespace fs = std::filesystem;
+
+namespace {
+/// A transfer point as the flowsheet would describe it, built by hand.
+struct Spec {
+  pbm::SizeClasses classes = pbm::SizeClasses::standard();
+  std::shared_ptr<pbm::Material> material =
+      std::make_shared<pbm::Material>(pbm::Material::load(test::source_path("configs/materials/sinter_A.yaml")));
+  plant::TransferSpec x;
+  Spec(const std::string& device, const std::string& device_yaml, double drop, const std::string& surface,
+       const std::vector<std::pair<std::size_t, double>>& psd) {
+    x.node = "tp";
+    x.flowsheet = test::write_temp("sintertwin_coupling", "flowsheet.yaml", "# the spec's flowsheet\n");
+    x.unit_node = core::load_yaml_string("{name: tp, type: transfer}", x.flowsheet);
+    x.device = device;
+    const core::ConfigNode dn = core::load_yaml_string(device_yaml.empty() ? "{}" : device_yaml, x.flowsheet);
+    x.device_params = core::read_params(dn, plant::transfer_devices().find(device)->schema, {"model"});
+    x.geometry.drop_height = drop;
+    x.geometry.feed_speed = 1.6;
+    x.geometry.receiving_speed = 2.0;
+    x.geometry.surface = surface;
+    x.classes = &classes;
+    x.material = material.get();
+    x.material_file = material->file();
+    x.inflow_psd = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(classes.size()));
+    for (const auto& [cls, share] : psd) x.inflow_psd(static_cast<Eigen::Index>(cls)) = share;
+    x.inflow_psd /= x.inflow_psd.sum();
+    x.mass_flow = 300.0 / 3.6;
+    x.temperature = 298.15;
+  }
+};
+
+coupling::DemOptions small(int particles, int replicates = 2) {
+  coupling::DemOptions o;
+  o.particles = particles;
+  o.replicates = replicates;
+  o.parameters = test::source_path("configs/dem/thesis_ch11.yaml");
+  o.bulk_material = "sinter_B";
+  o.calibration_impacts = 20;
+  return o;
+}
+
+std::string work_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "sintertwin_coupling" / name;
+  fs::create_directories(d);
+  return d.string();
+}
+
+void expect_valid(const coupling::DemMatrix& m, const pbm::SizeClasses& c) {
+  const Eigen::MatrixXd& b = m.matrix.matrix();
+  ASSERT_EQ(static_cast<std::size_t>(b.rows()), c.size());
+  for (Eigen::Index j = 0; j < b.cols(); ++j) {
+    EXPECT_NEAR(b.col(j).sum(), 1.0, 1e-12) << "column " << j;
+    for (Eigen::Index i = 0; i < j; ++i) EXPECT_EQ(b(i, j), 0.0) << "above the diagonal: " << i << "," << j;
+    EXPECT_GE(b.col(j).minCoeff(), 0.0);
+    // every kilogram fed is collected, class by class of origin
+    if (m.fed(j) > 0.0) {
+      EXPECT_NEAR(m.collected.col(j).sum(), m.fed(j), 1e-12 * m.fed(j)) << "column " << j;
+    }
+  }
+  ASSERT_TRUE(m.matrix.standard_errors().has_value());
+  EXPECT_GE(m.matrix.standard_errors()->minCoeff(), 0.0);
+}
+}  // namespace
+
+TEST(DemMatrix, FreeDropIsStochasticConservesMassAndRepeats) {
+  Spec s("free_drop", "", 3.0, "steel", {{1, 0.3}, {2, 0.3}, {3, 0.4}});
+  coupling::DemOptions o = small(48);
+  const std::string dir = work_dir("free_drop");
+  o.threads = 1;
+  const coupling::DemMatrix a = coupling::build_dem_matrix(s.x, o, dir);
+  expect_valid(a, s.classes);
+  EXPECT_GE(a.report.particles, 48u);
+  for (std::size_t j : {1u, 2u, 3u}) EXPECT_GT(a.particles[j], 0u) << j;  // every fed class has a sample
+  EXPECT_EQ(a.particles[0], 0u);                                          // a class absent from the inflow is not fed
+  EXPECT_EQ(a.matrix(0, 0), 1.0);
+  // the same seed gives the same matrix, on one thread or two
+  o.threads = 2;
+  const coupling::DemMatrix b = coupling::build_dem_matrix(s.x, o, dir);
+  EXPECT_EQ(a.matrix.matrix(), b.matrix.matrix());
+  EXPECT_EQ(a.collected, b.collected);
+  EXPECT_EQ(a.report.breakages, b.report.breakages);
+  // another seed, another sample
+  o.seed = 7;
+  const coupling::DemMatrix c = coupling::build_dem_matrix(s.x, o, dir);
+  expect_valid(c, s.classes);
+  EXPECT_NE(a.collected, c.collected);
+}
+
+TEST(DemMatrix, SingleDropAgreesWithTheAnalyticImpactMatrix) {
+  // one class, 25-40 mm, dropped 5 m onto steel: the DEM judges E_cs from the peak force through the bodies'
+  // own force calibration and draws from the replacement tables of the material's breakage function; the
+  // analytic matrix evaluates that breakage function at E_cs = g h. They must agree within the sampling
+  // error (a second, weaker impact after the rebound can only add breakage: it is shown, not hidden).
+  Spec s("free_drop", "", 5.0, "steel", {{3, 1.0}});
+  const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, small(400, 2), work_dir("single_drop"));
+  expect_valid(m, s.classes);
+  const double e = 9.81 * 5.0;
+  const pbm::BreakageMatrix an = s.material->impact_matrix(s.classes, e, s.material->surface_factor("steel"), 298.15);
+  const Eigen::MatrixXd& se = *m.matrix.standard_errors();
+  const std::size_t j = 3;
+  double dem_broken = 1.0 - m.matrix(j, j), an_broken = 1.0 - an(j, j);
+  double se_broken = se(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j));
+  std::cout << fmt::format("[ single drop ] 25-40 mm at {:.1f} J/kg: kept in class DEM {:.4f} +- {:.4f}, analytic {:.4f}\n", e,
+                           m.matrix(j, j), se_broken, an(j, j));
+  for (std::size_t i = j + 1; i < s.classes.size(); ++i)
+    std::cout << fmt::format("[ single drop ]   into {}: DEM {:.4f} +- {:.4f}, analytic {:.4f}\n", s.classes.label(i), m.matrix(i, j),
+                             se(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), an(i, j));
+  EXPECT_GT(dem_broken, 0.0);
+  EXPECT_NEAR(dem_broken, an_broken, 4.0 * se_broken + 0.02);
+}
+
+TEST(DemMatrix, DevicesPassASmallFeed) {
+  const std::vector<std::tuple<std::string, std::string, double, std::string>> devices = {
+      {"chute_baffle", "{model: chute_baffle, baffle_drop: 0.8 m}", 2.5, "conveyor_belt"},
+      {"rock_box", "{model: rock_box, outlet_drop: 0.6 m}", 2.5, "conveyor_belt"},
+      {"cross_flow_turbine", "{model: cross_flow_turbine, rotational_speed: 30 rpm}", 3.0, "sinter_bed"},
+      {"free_drop", "", 2.0, "conveyor_belt"},
+  };
+  for (const auto& [device, yaml, drop, surface] : devices) {
+    SCOPED_TRACE(device);
+    Spec s(device, yaml, drop, surface, {{2, 0.5}, {3, 0.5}});
+    const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, small(12, 1), work_dir("devices"));
+    expect_valid(m, s.classes);
+    EXPECT_EQ(m.report.particles, 12u);
+  }
+}
+
+TEST(DemMatrix, ABlockedDeviceIsReportedNotMatrixed) {
+  // a baffle plate 80 deg from the vertical is a shelf: the sinter comes to rest on it (sinter-steel
+  // friction 0.84 is above tan 10 deg)
+  Spec s("chute_baffle", "{model: chute_baffle, baffle_drop: 0.3 m, baffle_angle: 80 deg}", 2.0, "conveyor_belt", {{2, 1.0}});
+  coupling::DemOptions o = small(10, 1);
+  o.hold_time = 0.3;
+  o.retained_limit = 0.0;
+  try {
+    coupling::build_dem_matrix(s.x, o, work_dir("blocked"));
+    ADD_FAILURE() << "a blocked device gave a matrix";
+  } catch (const core::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("a device that passes its flow"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("blockage"), std::string::npos) << msg;
+  }
+}
+
+namespace {
+std::string drop_flowsheet(const std::string& drop, const std::string& matrix_keys) {
+  return "name: dem drop\nmaterials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+         "units:\n"
+         "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {40 mm: 50 %, 25 mm: 50 %}}\n"
+         "  - {name: tp, type: transfer, feed: src, device: free_drop, drop_height: " + drop + ", surface: steel, "
+         "matrix: {source: dem, particles: 16, replicates: 1, calibration_impacts: 20" + matrix_keys + "}}\n"
+         "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
+         "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+}
+}  // namespace
+
+TEST(DemSource, FlowsheetRunsOnACachedDemMatrix) {
+  auto ctx = std::make_shared<coupling::DemContext>();
+  ctx->cache_dir = work_dir("cache");
+  fs::remove_all(ctx->cache_dir);
+  coupling::register_dem_source(plant::matrix_sources(), ctx);
+  const std::string file = test::write_temp("sintertwin_coupling", "drop.yaml", drop_flowsheet("3 m", ""));
+  auto solve = [&](const std::string& f) {
+    plant::Flowsheet fs = plant::Flowsheet::load(f);
+    const plant::SteadyState st = fs.solve_steady();
+    return plant::make_forecast(fs, st);
+  };
+  // miss: built and written
+  const plant::Forecast first = solve(file);
+  ASSERT_EQ(ctx->reports.size(), 1u);
+  EXPECT_FALSE(ctx->reports[0].from_cache);
+  EXPECT_TRUE(fs::is_regular_file(ctx->reports[0].cache_file));
+  EXPECT_LT(first.mass_balance_error, 1e-12);
+  double attributed = 0.0;
+  for (const auto& u : first.units) attributed += u.fines_returned + u.coarse_returned;
+  EXPECT_NEAR(attributed, first.return_fines, 1e-12 * first.return_fines);
+  // hit: the same inputs read the file, and the forecast is the same
+  const plant::Forecast again = solve(file);
+  ASSERT_EQ(ctx->reports.size(), 2u);
+  EXPECT_TRUE(ctx->reports[1].from_cache);
+  EXPECT_EQ(ctx->reports[1].cache_file, ctx->reports[0].cache_file);
+  EXPECT_EQ(again.return_fines, first.return_fines);
+  // miss on a changed input: the drop height, the seed, the material file's contents
+  const std::string higher = test::write_temp("sintertwin_coupling", "drop_higher.yaml", drop_flowsheet("4 m", ""));
+  solve(higher);
+  EXPECT_FALSE(ctx->reports.back().from_cache);
+  EXPECT_NE(ctx->reports.back().cache_file, ctx->reports[0].cache_file);
+  const std::string seeded = test::write_temp("sintertwin_coupling", "drop_seed.yaml", drop_flowsheet("3 m", ", seed: 5"));
+  solve(seeded);
+  EXPECT_FALSE(ctx->reports.back().from_cache);
+  // a corrupt file under the expected name is rejected with a message naming it
+  const std::string path = ctx->reports[0].cache_file;
+  std::ofstream(path, std::ios::trunc) << "not an HDF5 file";
+  try {
+    solve(file);
+    ADD_FAILURE() << "a corrupt cache file was used";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+  }
+  // a foreign file (a matrix built for other inputs) under the expected name is rejected too
+  fs::copy_file(ctx->reports[2].cache_file, path, fs::copy_options::overwrite_existing);
+  try {
+    solve(file);
+    ADD_FAILURE() << "a foreign cache file was used";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("made for other inputs"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+  // read-only: a missing matrix is an error, not a silent build
+  ctx->read_only = true;
+  EXPECT_THROW(solve(file), std::runtime_error);
+  ctx->read_only = false;
+}
+
+TEST(DemSource, ConfigurationErrorsAreLocated) {
+  auto ctx = std::make_shared<coupling::DemContext>();
+  ctx->cache_dir = work_dir("errors");
+  coupling::register_dem_source(plant::matrix_sources(), ctx);
+  auto message = [](const std::string& name, const std::string& text) -> std::string {
+    try {
+      plant::Flowsheet::load(test::write_temp("sintertwin_coupling", name, text));
+    } catch (const core::ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string text = drop_flowsheet("3 m", ", partcles: 10");
+  std::string msg = message("bad_key.yaml", text);
+  EXPECT_NE(msg.find("bad_key.yaml:5:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'particles'"), std::string::npos) << msg;
+  text = drop_flowsheet("3 m", "");
+  text.replace(text.find("device: free_drop"), 17, "device: dynamic_chute");
+  msg = message("no_scene.yaml", text);
+  EXPECT_NE(msg.find("a device with a DEM scenario"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'dynamic_chute'"), std::string::npos) << msg;
+  text = drop_flowsheet("3 m", "");
+  text.replace(text.find("replicates: 1"), 13, "replicates: 40");
+  msg = message("replicates.yaml", text);
+  EXPECT_NE(msg.find("'units[1].matrix.replicates': expected at most 'particles' (16) replicates"), std::string::npos) << msg;
+}
