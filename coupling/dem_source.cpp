@@ -246,6 +246,7 @@ DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
                                               : core::resolve_path(x.flowsheet, p.text("parameters"));
   o.bulk_material = p.text("bulk_material");
   o.mesh = static_cast<int>(p.integer("mesh"));
+  o.smallest_breakable = p.number("smallest_breakable");
   o.levels = static_cast<int>(p.integer("levels"));
   o.max_seeds = static_cast<int>(p.integer("max_seeds"));
   o.min_volume_fraction = p.number("min_volume_fraction");
@@ -273,6 +274,9 @@ const core::Schema& dem_source_schema() {
           .text("parameters", "", "DEM materials and pairs (default configs/dem/thesis_ch11.yaml: Tables 11.3/11.4)")
           .text("bulk_material", "sinter_B", "the particles' material in the parameter file")
           .integer("mesh", 8, 3, 64, "UV-sphere segments of a feed body (n_phi = n_theta)")
+          .number("smallest_breakable", "length", "mm", 16.0, 0.001, 1e4,
+                  "upper edge of the finest class fed as breakable bodies; finer classes are not simulated (identity "
+                  "columns), as the thesis's non-breakable classes (section 12.4.2)")
           .integer("levels", 1, 1, 4, "breakage levels L (section 10.7)")
           .integer("max_seeds", 6, 1, 200, "most seeds of a direct pattern")
           .number("min_volume_fraction", "fraction", "", 0.3, 0.0, 0.9,
@@ -300,9 +304,9 @@ std::string content_hash(const std::string& text) {
 
 std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double time_step) {
   std::string key = std::string("engine: ") + kDemEngineVersion + "\n";
-  key += fmt::format("options: particles {} replicates {} seed {} mesh {} levels {} max_seeds {} delay {} time_step {:.17g} "
+  key += fmt::format("options: particles {} replicates {} seed {} mesh {} smallest_breakable {:.17g} levels {} max_seeds {} delay {} time_step {:.17g} "
                      "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} bulk {}\n",
-                     o.particles, o.replicates, o.seed, o.mesh, o.levels, o.max_seeds, o.delay, time_step, o.stream_width,
+                     o.particles, o.replicates, o.seed, o.mesh, o.smallest_breakable, o.levels, o.max_seeds, o.delay, time_step, o.stream_width,
                      o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.bulk_material);
   for (int r = 0; r < o.replicates; ++r) {
     std::string y = make_transfer_scenario(x, o, r, time_step, "", "").yaml;

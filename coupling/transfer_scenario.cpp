@@ -170,8 +170,12 @@ TransferScenario make_transfer_scenario(const plant::TransferSpec& x, const DemO
   const double rho = x.material->density();
   std::vector<std::size_t> fed;
   for (std::size_t j = 0; j < c.n_coarse(); ++j)
-    if (x.inflow_psd.size() == static_cast<Eigen::Index>(c.size()) && x.inflow_psd(static_cast<Eigen::Index>(j)) > 1e-12) fed.push_back(j);
-  if (fed.empty()) throw std::invalid_argument("the inflow carries no class above the return-fines cut: nothing to break");
+    if (x.inflow_psd.size() == static_cast<Eigen::Index>(c.size()) && x.inflow_psd(static_cast<Eigen::Index>(j)) > 1e-12 &&
+        c.upper(j) >= o.smallest_breakable - 1e-12)
+      fed.push_back(j);
+  if (fed.empty())
+    throw std::invalid_argument(fmt::format("the inflow carries no class of {:g} mm or coarser (smallest_breakable): nothing to break",
+                                            o.smallest_breakable * 1e3));
   const int per_replicate = std::max(1, (o.particles + o.replicates - 1) / o.replicates);
   const int floor_count = std::max(1, static_cast<int>(std::ceil(per_replicate / (4.0 * static_cast<double>(fed.size())))));
   std::vector<double> w;

@@ -59,3 +59,13 @@ add_test(NAME cli_calibrate_force COMMAND sintertwin calibrate-force ${PROJECT_S
 set_tests_properties(cli_calibrate_force PROPERTIES PASS_REGULAR_EXPRESSION "power law: a = [0-9.]+ N s/m")
 add_test(NAME cli_calibrate_restitution COMMAND sintertwin calibrate-restitution
          ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --template 40_sinterC --target 0.4 --impacts 10 --quiet)
+
+# the coupling from the command line: a DEM matrix built into an empty cache, then read from it by run
+add_test(NAME cli_matrices_build COMMAND ${CMAKE_COMMAND} -E env sh -c
+         "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache && $<TARGET_FILE:sintertwin> matrices ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache")
+set_tests_properties(cli_matrices_build PROPERTIES PASS_REGULAR_EXPRESSION "tp +free_drop +[0-9]+ +[0-9]+ .* built" FIXTURES_SETUP dem_cache)
+add_test(NAME cli_run_reads_dem_cache COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
+         --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run)
+set_tests_properties(cli_run_reads_dem_cache PROPERTIES PASS_REGULAR_EXPRESSION "tp +free_drop .* cache" FIXTURES_REQUIRED dem_cache)
+add_test(NAME cli_schema_lists_dem_source COMMAND sintertwin schema units)
+set_tests_properties(cli_schema_lists_dem_source PROPERTIES PASS_REGULAR_EXPRESSION "smallest_breakable")
