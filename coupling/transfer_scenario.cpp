@@ -24,10 +24,12 @@ std::string quad(const Vec3& c, const Vec3& e1, const Vec3& e2) {
 /// A plate facing the stream (one-sided: a second, opposite face at the same place would push a particle
 /// touching the front through the plate, since the whole particle lies behind that face).
 std::vector<std::string> plate(const Vec3& c, const Vec3& e1, const Vec3& e2) { return {quad(c, e1, e2)}; }
-std::string quads_wall(const std::string& name, const std::string& material, const std::vector<std::string>& quads) {
+std::string quads_wall(const std::string& name, const std::string& material, const std::vector<std::string>& quads,
+                       const std::string& motion = "") {
   std::string q;
   for (const auto& s : quads) q += (q.empty() ? "" : ", ") + s;
-  return fmt::format("  - {{name: {}, type: quads, material: {}, quads: [{}]}}\n", name, material, q);
+  return fmt::format("  - {{name: {}, type: quads, material: {}, quads: [{}]{}}}\n", name, material, q,
+                     motion.empty() ? "" : ", motion: " + motion);
 }
 std::string conveyor(const Vec3& v) { return "{type: conveyor, velocity: " + v3(v) + "}"; }
 
@@ -112,6 +114,33 @@ Scene rock_box(const plant::TransferSpec& x, const DemOptions& o, double body) {
   return s;
 }
 
+/// Dynamic chute (FlowScrape, section 7.1): the stream falls `entry_drop` onto chains that run at the
+/// receiving belt's speed down a curved path (two segments, 35 and 15 deg below the horizontal, so that the
+/// falling stream meets their face), and leaves them `exit_drop` above the receiving surface.
+Scene dynamic_chute(const plant::TransferSpec& x, const DemOptions& o, double body) {
+  Scene s;
+  const double h_e = x.device_params.number("entry_drop"), h_x = x.device_params.number("exit_drop");
+  const std::string chain = dem_material_of_surface(x.device_params.text("chain_surface"), o);
+  const double g1 = 35.0 * M_PI / 180.0, g2 = 15.0 * M_PI / 180.0, l1 = 0.5, l2 = 0.4;
+  const double v = std::max(x.geometry.receiving_speed, 0.1);
+  s.description = fmt::format("dynamic chute: {:.2f} m onto {} chains at {:.2f} m/s, off them {:.2f} m onto {}", h_e,
+                              x.device_params.text("chain_surface"), v, h_x, x.geometry.surface);
+  receiving(s, x, o);
+  const Vec3 d1(std::cos(g1), 0, -std::sin(g1)), d2(std::cos(g2), 0, -std::sin(g2));
+  const Vec3 bottom(0.3, 0, h_x);          // where the chains release the material
+  const Vec3 knee = bottom - l2 * d2;      // between the segments
+  const Vec3 top = knee - l1 * d1;
+  const double half = 0.5 * o.stream_width + 0.1;
+  s.walls += quads_wall("chains_upper", chain, plate(0.5 * (top + knee), 0.5 * l1 * d1, half * kAcross), conveyor(v * d1));
+  s.walls += quads_wall("chains_lower", chain, plate(0.5 * (knee + bottom), 0.5 * l2 * d2, half * kAcross), conveyor(v * d2));
+  const Vec3 n1(std::sin(g1), 0, std::cos(g1));
+  const Vec3 p = top + 0.2 * d1;
+  release_towards(s, p + body * n1, Vec3(x.geometry.feed_speed, 0, -fall(h_e)), clearance_for(body), body, o.stream_width);
+  s.max_speed = std::max(s.max_speed, fall(h_e + top.z()) + x.geometry.feed_speed + 1.0);
+  s.collect_below = h_x;
+  return s;
+}
+
 /// Cross-flow turbine (chapter 12): ten curved blades around a hollow centre (section 12.4), rotating about
 /// the cross-belt axis so that the upper blades move with the stream; the stream falls `entry_drop` onto
 /// them and from the turbine the rest of the height onto the receiving surface (the bunker's bed).
@@ -140,7 +169,8 @@ Scene cross_flow_turbine(const plant::TransferSpec& x, const DemOptions& o, doub
 const std::vector<SceneEntry>& scene_builders() {
   static const std::vector<SceneEntry> entries = {
       {"free_drop", free_drop},         {"chute_baffle", chute_baffle},
-      {"rock_box", rock_box},           {"cross_flow_turbine", cross_flow_turbine},
+      {"rock_box", rock_box},           {"dynamic_chute", dynamic_chute},
+      {"cross_flow_turbine", cross_flow_turbine},
   };
   return entries;
 }

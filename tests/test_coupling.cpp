@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "coupling/dem_source.hpp"
 #include "plant/flowsheet.hpp"
@@ -133,6 +134,7 @@ TEST(DemMatrix, DevicesPassASmallFeed) {
       {"chute_baffle", "{model: chute_baffle, baffle_drop: 0.8 m}", 2.5, "conveyor_belt"},
       {"rock_box", "{model: rock_box, outlet_drop: 0.6 m}", 2.5, "conveyor_belt"},
       {"cross_flow_turbine", "{model: cross_flow_turbine, rotational_speed: 30 rpm}", 3.0, "sinter_bed"},
+      {"dynamic_chute", "{model: dynamic_chute}", 1.0, "conveyor_belt"},
       {"free_drop", "", 2.0, "conveyor_belt"},
   };
   for (const auto& [device, yaml, drop, surface] : devices) {
@@ -248,11 +250,22 @@ TEST(DemSource, ConfigurationErrorsAreLocated) {
   std::string msg = message("bad_key.yaml", text);
   EXPECT_NE(msg.find("bad_key.yaml:5:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("did you mean 'particles'"), std::string::npos) << msg;
-  text = drop_flowsheet("3 m", "");
-  text.replace(text.find("device: free_drop"), 17, "device: dynamic_chute");
-  msg = message("no_scene.yaml", text);
-  EXPECT_NE(msg.find("a device with a DEM scenario"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("'dynamic_chute'"), std::string::npos) << msg;
+  // a receiving surface the material knows but the DEM has no contact parameters for
+  {
+    std::ifstream in(test::source_path("configs/materials/sinter_A.yaml"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string mat = ss.str();
+    mat.replace(mat.find("  conveyor_belt: 0.92"), 20, "  conveyor_belt: 0.92\n  ceramic_liner: 0.7");
+    const std::string mfile = test::write_temp("sintertwin_coupling", "sinter_ceramic.yaml", mat);
+    text = drop_flowsheet("3 m", "");
+    text.replace(text.find(test::source_path("configs/materials/sinter_A.yaml")), test::source_path("configs/materials/sinter_A.yaml").size(), mfile);
+    text.replace(text.find("surface: steel"), 14, "surface: ceramic_liner");
+    msg = message("no_dem_surface.yaml", text);
+    EXPECT_NE(msg.find("surfaces the DEM can model"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("ceramic_liner"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("no_dem_surface.yaml:5:"), std::string::npos) << msg;
+  }
   text = drop_flowsheet("3 m", "");
   text.replace(text.find("replicates: 1"), 13, "replicates: 40");
   msg = message("replicates.yaml", text);

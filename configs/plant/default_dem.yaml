@@ -1,0 +1,120 @@
+# The default sinter path with its two main transfer points resolved by the DEM (matrix: dem): the chute
+# at tp_1 and the rock box at tp_2 get their breakage matrices from short polyhedral-breakage DEM runs of
+# their devices (chapter 10), cached in default_dem.dem-cache/ beside this file. Everything else is the
+# default plant (configs/plant/default.yaml). 600 breakable particles per matrix keep a cold build to a few
+# minutes on 2 cores; a production matrix takes the default 3000 (section 11.1).
+# Build:  sintertwin matrices configs/plant/default_dem.yaml     then:  sintertwin run configs/plant/default_dem.yaml
+name: Default sinter path with DEM transfer points (300 t/h, sinter A)
+description: sinter strand -> hot screen -> cooler -> cold screen -> belts and transfer points -> bunker -> blast furnace
+size_classes:
+  edges: [0 mm, 6.3 mm, 10 mm, 16 mm, 25 mm, 40 mm, 50 mm, 100 mm]
+  return_fines_cut: 6.3 mm
+materials:
+  sinter_A: ../materials/sinter_A.yaml
+economics:
+  return_fines_cost: 20 EUR/t
+  resintering_energy: 2265 MJ/t
+  operating_hours: 8000 h
+units:
+  - name: sinter_plant
+    type: sinter_plant
+    mass_flow: 300 t/h
+    temperature: 650 degC
+    psd: {100 mm: 9.393 %, 50 mm: 6.404 %, 40 mm: 17.033 %, 25 mm: 14.925 %, 16 mm: 17.560 %, 10 mm: 22.043 %, 6.3 mm: 12.642 %}
+
+  - name: hot_crusher_drop
+    type: transfer
+    feed: sinter_plant
+    device: free_drop
+    drop_height: 2.0 m
+    surface: steel
+
+  - name: hot_screen
+    type: screen
+    feed: hot_crusher_drop
+    aperture: 6.3 mm
+    residence_time: 20 s
+
+  - name: cooler
+    type: cooler
+    feed: hot_screen.oversize
+    outlet_temperature: 100 degC
+    residence_time: 60 min
+
+  - name: belt_1
+    type: belt
+    feed: cooler
+    length: 120 m
+    speed: 1.6 m/s
+
+  - name: tp_1
+    type: transfer
+    feed: belt_1
+    device: {model: chute_baffle, baffle_drop: 0.8 m}
+    drop_height: 3.0 m
+    matrix: {source: dem, particles: 600, replicates: 3}
+
+  - name: cold_screen
+    type: screen
+    feed: tp_1
+    aperture: 6.3 mm
+
+  - name: belt_2
+    type: belt
+    feed: cold_screen.oversize
+    length: 250 m
+    speed: 2.0 m/s
+
+  - name: tp_2
+    type: transfer
+    feed: belt_2
+    device: {model: rock_box, outlet_drop: 0.6 m}
+    drop_height: 4.0 m
+    matrix: {source: dem, particles: 600, replicates: 3}
+
+  - name: belt_3
+    type: belt
+    feed: tp_2
+    length: 400 m
+    speed: 2.5 m/s
+    incline: 12 deg
+
+  - name: tp_3
+    type: transfer
+    feed: belt_3
+    device: free_drop
+    drop_height: 1.5 m
+
+  - name: belt_4
+    type: belt
+    feed: tp_3
+    length: 150 m
+    speed: 2.5 m/s
+
+  - name: bunker
+    type: bunker
+    feed: belt_4
+    capacity: 600 t
+    cross_section: 25 m2
+    initial_level: 0.5
+
+  - name: belt_5
+    type: belt
+    feed: bunker.out
+    length: 100 m
+    speed: 1.6 m/s
+
+  - name: tp_4
+    type: transfer
+    feed: belt_5
+    device: free_drop
+    drop_height: 1.0 m
+
+  - name: blast_furnace
+    type: blast_furnace
+    feed: tp_4
+    aperture: 6.3 mm
+
+  - name: return_fines
+    type: return_fines
+    feed: [hot_screen.undersize, cold_screen.undersize, blast_furnace.undersize]
