@@ -43,16 +43,16 @@ struct Outcomes {
 /// Feeds the stream, collects what has settled on the receiving surface, and keeps the books.
 class TransferRun final : public dem::StepObserver {
  public:
-  TransferRun(const TransferScenario& t, const dem::System& sys, std::size_t n_classes, std::uint32_t seed,
-              double hold_time, Outcomes& out)
-      : m_t(t), m_rng(seed), m_classes(n_classes), m_hold(hold_time), m_out(out) {
+  /// `uppers`: the flowsheet's class upper edges, coarsest first [m].
+  TransferRun(const TransferScenario& t, const dem::System& sys, std::vector<double> uppers, std::uint32_t seed, double hold_time,
+              Outcomes& out)
+      : m_t(t), m_rng(seed), m_uppers(std::move(uppers)), m_classes(m_uppers.size()), m_hold(hold_time), m_out(out) {
     for (const auto& f : t.feed) {
       m_tmpl.push_back(sys.find_template(f.tmpl));
       if (m_tmpl.back() < 0) throw std::logic_error("transfer run: template '" + f.tmpl + "' missing");
       for (int k = 0; k < f.count; ++k) m_order.push_back(m_tmpl.size() - 1);
     }
     std::shuffle(m_order.begin(), m_order.end(), m_rng);
-    m_first_serial = out.cls.size();
   }
 
   void after_step(dem::Simulation& run) override {
@@ -177,12 +177,10 @@ class TransferRun final : public dem::StepObserver {
     }
   }
 
- public:
-  std::vector<double> m_uppers;  // the flowsheet's class upper edges [m], set by the builder
-
  private:
   const TransferScenario& m_t;
   std::mt19937 m_rng;
+  std::vector<double> m_uppers;
   std::size_t m_classes;
   double m_hold;
   Outcomes& m_out;
@@ -190,7 +188,7 @@ class TransferRun final : public dem::StepObserver {
   std::vector<std::size_t> m_order;
   std::vector<int> m_class_of;
   std::vector<double> m_breaking_speed;  // per template [m/s]
-  std::size_t m_next = 0, m_done = 0, m_first_serial = 0;
+  std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
   std::size_t m_skips = 0;
 };
@@ -431,8 +429,9 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     }
     const dem::Scenario sc = load_scenario(t, fmt::format("{} replicate {}", x.node, r));
     dem::Simulation sim(sc);
-    TransferRun run(t, sim.system(), n, sc.seed * 2654435761u + 7u, o.hold_time, out);
-    for (std::size_t i = 0; i < n; ++i) run.m_uppers.push_back(c.upper(i));
+    std::vector<double> uppers;
+    for (std::size_t i = 0; i < n; ++i) uppers.push_back(c.upper(i));
+    TransferRun run(t, sim.system(), uppers, sc.seed * 2654435761u + 7u, o.hold_time, out);
     sim.add_observer(run);
     auto report = [&](double, double, std::uint64_t steps, std::size_t particles, std::size_t) {
       if (!progress) return;

@@ -470,14 +470,28 @@ void System::compute_forces() {
     const double r = bound(a) + bound(b);
     if ((m_x[a] - m_x[b]).squaredNorm() < r * r) m_needs_world[a] = m_needs_world[b] = 1;
   }
+  // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
+  // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
+  const std::size_t nw = m_walls.size();
+  m_wall_lo.assign(nw, Vec3::Constant(std::numeric_limits<double>::infinity()));
+  m_wall_hi.assign(nw, Vec3::Constant(-std::numeric_limits<double>::infinity()));
+  for (std::size_t w = 0; w < nw; ++w)
+    for (const Vec3& v : m_walls[w].mesh.vertices) {
+      m_wall_lo[w] = m_wall_lo[w].cwiseMin(v);
+      m_wall_hi[w] = m_wall_hi[w].cwiseMax(v);
+    }
+  auto near_wall = [&](std::size_t i, std::size_t w, double r) {
+    const Wall& wall = m_walls[w];
+    if (wall.is_plane) return wall.plane_normal.dot(m_x[i]) - wall.plane_offset < r;
+    return (m_x[i] - m_wall_lo[w]).minCoeff() > -r && (m_wall_hi[w] - m_x[i]).minCoeff() > -r;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     if (m_needs_world[i]) continue;
-    for (const Wall& w : m_walls) {
-      if (w.is_plane ? w.plane_normal.dot(m_x[i]) - w.plane_offset < bound(i) : true) {
-        m_needs_world[i] = 1;  // meshes: polyhedron_mesh filters by triangle itself
+    for (std::size_t w = 0; w < nw; ++w)
+      if (near_wall(i, w, bound(i))) {
+        m_needs_world[i] = 1;
         break;
       }
-    }
   }
 #pragma omp parallel for schedule(static) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
@@ -536,7 +550,6 @@ void System::compute_forces() {
   }
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
-  const std::size_t nw = m_walls.size();
 #pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
@@ -545,6 +558,7 @@ void System::compute_forces() {
       const Wall& wall = m_walls[w];
       std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
       cps.clear();
+      if (!wall.is_plane && !near_wall(i, w, rb)) continue;
       if (wall.is_plane) {
         const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
         if (dist >= rb) continue;

@@ -278,6 +278,7 @@ class System {
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
+  std::vector<Vec3> m_wall_lo, m_wall_hi;                // bounding boxes of the mesh walls this step
   int m_threads = 1;
   std::size_t m_parallel_min = 256;
   std::unordered_map<std::uint64_t, std::size_t> m_index;
