@@ -142,7 +142,6 @@ class TransferRun final : public dem::StepObserver {
       if (!free) continue;
       try {
         sys.move_free_particle(i, to, Vec3(v.x(), v.y(), v.z() - g * t));
-        ++m_skips;
       } catch (const std::logic_error&) {
       }
     }
@@ -190,7 +189,6 @@ class TransferRun final : public dem::StepObserver {
   std::vector<double> m_breaking_speed;  // per template [m/s]
   std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
-  std::size_t m_skips = 0;
 };
 
 dem::Scenario load_scenario(const TransferScenario& t, const std::string& label) {
@@ -433,7 +431,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     for (std::size_t i = 0; i < n; ++i) uppers.push_back(c.upper(i));
     TransferRun run(t, sim.system(), uppers, sc.seed * 2654435761u + 7u, o.hold_time, out);
     sim.add_observer(run);
-    auto report = [&](double, double, std::uint64_t steps, std::size_t particles, std::size_t) {
+    auto report = [&](double, double, std::uint64_t, std::size_t particles, std::size_t) {
       if (!progress) return;
       BuildProgress p;
       p.node = x.node;
@@ -447,7 +445,6 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       p.simulated = sim.system().time();
       p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       p.particle_steps_per_second = p.wall > 0 ? (m.report.particle_steps + run.particle_steps()) / p.wall : 0.0;
-      (void)steps;
       progress(p);
     };
     try {

@@ -12,7 +12,7 @@ namespace st::coupling {
 namespace {
 using dem::Vec3;
 constexpr double g = 9.81;
-const Vec3 kUp(0, 0, 1), kAcross(0, 1, 0);
+const Vec3 kAcross(0, 1, 0);
 
 std::string v3(const Vec3& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
 
