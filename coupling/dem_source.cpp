@@ -3,7 +3,11 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,8 +23,8 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 1 (p-norm polyhedron support depth, velocity Verlet + free-rotor splitting, pattern library 1, "
-    "section 10.8 replacement)";
+    "sintertwin-dem 2 (p-norm polyhedron support depth, velocity Verlet + free-rotor splitting, pattern library 1, "
+    "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";
 
 namespace {
 namespace fs = std::filesystem;
@@ -123,6 +127,9 @@ class TransferRun final : public dem::StepObserver {
   /// to just above the receiving surface (exact in position and velocity; only its spin's effect on its
   /// orientation is skipped, and orientations are random anyway). Rebounds cost no steps.
   void fast_forward(dem::System& sys) {
+    // looked for every 8 steps: a flight shorter than 20 steps is not skipped anyway, and each candidate's
+    // landing spot is checked against every particle
+    if (sys.steps() % 8 != 0) return;
     const double g = 9.81, dt = sys.time_step();
     for (std::size_t i = 0; i < sys.size(); ++i) {
       if (sys.compressive_force(i) != 0.0 || sys.state_slot(i) >= 0) continue;
@@ -191,26 +198,25 @@ class TransferRun final : public dem::StepObserver {
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
 };
 
+/// Steps per shortest contact time of an automatic time step [-].
+constexpr double kStepsPerContact = 2.0 * dem::System::kMinStepsPerContact;
+
 dem::Scenario load_scenario(const TransferScenario& t, const std::string& label) {
   return dem::Scenario::from_node(core::load_yaml_string(t.yaml, label));
 }
 
-/// Half the largest time step (5e-5 s halved) that the engine accepts for the contacts of the bodies and
-/// their fragments: it refuses fewer than 8 steps per contact time, so the run has at least 16.
+/// The time step: the shortest contact time of the bodies, their fragments and the walls at the scene's
+/// highest impact speed, resolved by kStepsPerContact steps (twice what the engine demands, so a peak
+/// force is sampled within 2 %), and at most 5e-5 s.
 double choose_time_step(const plant::TransferSpec& x, const DemOptions& o, const std::string& patterns) {
   if (o.time_step > 0.0) return o.time_step;
-  double dt = 5e-5;
-  for (int k = 0; k < 16; ++k, dt *= 0.5) {
-    const TransferScenario t = make_transfer_scenario(x, o, 0, dt, "", patterns);
-    try {
-      const dem::Scenario sc = load_scenario(t, x.node + " (time-step probe)");
-      const dem::Simulation sim(sc);
-      return 0.5 * dt;
-    } catch (const core::ConfigError&) {
-    } catch (const std::invalid_argument&) {
-    }
-  }
-  throw std::runtime_error("node '" + x.node + "': no time step down to 1.5e-9 s resolves the contacts");
+  const TransferScenario t = make_transfer_scenario(x, o, 0, 1e-9, "", patterns);
+  const dem::Scenario sc = load_scenario(t, x.node + " (time-step probe)");
+  const dem::Simulation sim(sc);
+  const dem::TimeStepLimits lim = sim.system().time_step_limits(sc.max_speed);
+  if (!std::isfinite(lim.contact_time)) return 5e-5;
+  if (!(lim.contact_time > 0.0)) throw std::runtime_error("node '" + x.node + "': the contact " + lim.stiffest + " has no positive contact time");
+  return std::min(5e-5, lim.contact_time / kStepsPerContact);
 }
 
 std::string replace_all(std::string s, const std::string& what, const std::string& with) {
@@ -265,7 +271,7 @@ const core::Schema& dem_source_schema() {
   static const core::Schema s =
       core::Schema("dem", "short polyhedral-breakage DEM runs of the transfer point (chapter 10), cached")
           .integer("particles", 3000, 1, 10000000, "breakable particles per matrix, over all replicates (section 11.1: 3000)")
-          .integer("replicates", 3, 1, 1000, "independent runs (seeds) per matrix")
+          .integer("replicates", 4, 1, 1000, "independent runs (seeds) per matrix; they run side by side, one per core")
           .integer("seed", 1, 0, 4294967295L, "seed of the first replicate (replicate r: seed + r)")
           .text("parameters", "", "DEM materials and pairs (default configs/dem/thesis_ch11.yaml: Tables 11.3/11.4)")
           .text("bulk_material", "sinter_B", "the particles' material in the parameter file")
@@ -278,14 +284,14 @@ const core::Schema& dem_source_schema() {
           .number("min_volume_fraction", "fraction", "", 0.3, 0.0, 0.9,
                   "tessellation slivers below this share of the mean fragment are merged (small fragments set the time step)")
           .integer("delay", 50, 1, 100000, "breakage delay in steps (section 10.8.2)")
-          .number("time_step", "time", "s", 0.0, 0.0, 1e-2, "0: the largest step giving 30 per contact (5e-5 s halved)")
+          .number("time_step", "time", "s", 0.0, 0.0, 1e-2, "0: 16 steps per shortest contact time of bodies, fragments and walls (at most 5e-5 s)")
           .number("stream_width", "length", "m", 0.6, 0.01, 10.0, "width of the stream across the belt")
           .number("mass_flow", "mass_flow", "t/h", 0.0, 0.0, 1e5, "simulated flow of the breakable classes; 0: the inflow's")
           .number("hold_time", "time", "s", 3.0, 0.01, 1e4, "after the last feed: particles still held then are retained or a blockage")
           .number("retained_limit", "fraction", "", 0.02, 0.0, 1.0, "held mass up to this share of the fed mass is retained (collected "
                                                                     "as it is, reported); more is a blockage")
           .integer("calibration_impacts", 200, 1, 1000000, "impacts per speed of the bodies' force calibration (eq. 10.3)")
-          .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; the matrix does not depend on it)");
+          .integer("threads", 0, 0, 1024, "threads (0: all cores): replicates run side by side, each on its share; the matrix does not depend on it");
   return s;
 }
 
@@ -408,80 +414,166 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
   }
 
-  Outcomes out;
   DemMatrix m;
   m.report.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   m.report.node = x.node;
   m.report.device = x.device;
   m.report.replicates = o.replicates;
   m.report.time_step = dt;
-  std::size_t total = 0, collected_before = 0;
-  for (int r = 0; r < o.replicates; ++r) {
-    const TransferScenario t = make_transfer_scenario(x, o, r, dt, calibration, patterns);
-    if (r == 0)
-      for (const auto& f : t.feed) total += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
-    if (!scenario_dir.empty()) {
-      fs::create_directories(scenario_dir);
-      core::write_file_atomically((fs::path(scenario_dir) / fmt::format("{}_r{}.yaml", x.node, r)).string(),
-                                  [&](std::ostream& os) { os << t.yaml; });
+  std::vector<double> uppers;
+  for (std::size_t i = 0; i < n; ++i) uppers.push_back(c.upper(i));
+
+  // Replicates are independent runs: they run side by side, each on its share of the threads (a dilute
+  // stream of a few hundred bodies gains little from threads inside one run). Each keeps its own books;
+  // they are joined in replicate order, so the matrix does not depend on the number of threads.
+  struct Replicate {
+    Outcomes out;
+    std::size_t fed = 0, collected = 0, in_scene = 0, breakages = 0, retained_particles = 0;
+    double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
+    bool running = false, finished = false;
+    std::exception_ptr error;
+    std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
+  };
+  std::vector<Replicate> reps(static_cast<std::size_t>(o.replicates));
+  std::size_t total = 0;
+  for (const auto& f : probe.feed) total += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : hardware;
+  const int workers = std::max(1, std::min(threads, o.replicates));
+  const int threads_per_run = std::max(1, threads / workers);
+  std::mutex books;       // the replicates' progress slots and the progress callback
+  std::mutex setup;       // scenario loading reads the pattern library (HDF5 is not thread-safe)
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+
+  auto report = [&](std::size_t r, const dem::Simulation& sim, const TransferRun& run, std::size_t particles) {
+    std::lock_guard<std::mutex> lock(books);
+    Replicate& me = reps[r];
+    me.fed = run.fed();
+    me.collected = run.collected();
+    me.in_scene = particles;
+    me.breakages = sim.breakage() ? sim.breakage()->breakages() : 0;
+    me.simulated = sim.system().time();
+    me.particle_steps = run.particle_steps();
+    if (!progress) return;
+    BuildProgress p;
+    p.node = x.node;
+    p.replicates = o.replicates;
+    p.to_feed = total;
+    double steps = 0.0;
+    for (const Replicate& q : reps) {
+      p.fed += q.fed;
+      p.collected += q.collected;
+      p.breakages += q.breakages;
+      steps += q.particle_steps;
+      p.replicates_done += q.finished ? 1 : 0;
+      if (q.running) {
+        ++p.replicates_running;
+        p.in_scene += q.in_scene;
+        p.simulated = std::max(p.simulated, q.simulated);
+      }
     }
-    const dem::Scenario sc = load_scenario(t, fmt::format("{} replicate {}", x.node, r));
-    dem::Simulation sim(sc);
-    std::vector<double> uppers;
-    for (std::size_t i = 0; i < n; ++i) uppers.push_back(c.upper(i));
-    TransferRun run(t, sim.system(), uppers, sc.seed * 2654435761u + 7u, o.hold_time, out);
+    p.replicate = static_cast<int>(r);
+    p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    p.particle_steps_per_second = p.wall > 0 ? steps / p.wall : 0.0;
+    progress(p);
+  };
+
+  auto run_replicate = [&](std::size_t r) {
+    Replicate& me = reps[r];
+    // what reads the flowsheet's YAML or the pattern library's HDF5 runs one replicate at a time
+    TransferScenario t;
+    std::unique_ptr<dem::Simulation> sim_ptr;
+    {
+      std::lock_guard<std::mutex> lock(setup);
+      t = make_transfer_scenario(x, o, static_cast<int>(r), dt, calibration, patterns);
+      if (!scenario_dir.empty()) {
+        fs::create_directories(scenario_dir);
+        core::write_file_atomically((fs::path(scenario_dir) / fmt::format("{}_r{}.yaml", x.node, r)).string(),
+                                    [&](std::ostream& os) { os << t.yaml; });
+      }
+      const dem::Scenario sc = load_scenario(t, fmt::format("{} replicate {}", x.node, r));
+      sim_ptr = std::make_unique<dem::Simulation>(sc);
+    }
+    dem::Simulation& sim = *sim_ptr;
+    sim.system().set_threads(threads_per_run);
+    TransferRun run(t, sim.system(), uppers, sim.scenario().seed * 2654435761u + 7u, o.hold_time, me.out);
     sim.add_observer(run);
-    auto report = [&](double, double, std::uint64_t, std::size_t particles, std::size_t) {
-      if (!progress) return;
-      BuildProgress p;
-      p.node = x.node;
-      p.replicate = r;
-      p.replicates = o.replicates;
-      p.fed = out.cls.size();
-      p.to_feed = total;
-      p.collected = collected_before + run.collected();
-      p.in_scene = particles;
-      p.breakages = sim.breakage() ? sim.breakage()->breakages() : 0;
-      p.simulated = sim.system().time();
-      p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-      p.particle_steps_per_second = p.wall > 0 ? (m.report.particle_steps + run.particle_steps()) / p.wall : 0.0;
-      progress(p);
-    };
-    try {
-      sim.run(report, [&](const dem::Simulation& s) { return run.done(s.system()) || run.held(s.system()); });
-    } catch (const dem::SimulationError& e) {
-      x.unit_node.fail("a DEM run of the transfer point that stays stable (matrix: dem)", std::string("a guard fired: ") + e.what());
+    {
+      std::lock_guard<std::mutex> lock(books);
+      me.running = true;
     }
-    if (!run.done(sim.system())) {
+    try {
+      sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(r, sim, run, particles); },
+              [&](const dem::Simulation& s) { return failed.load() || run.done(s.system()) || run.held(s.system()); });
+    } catch (const dem::SimulationError& e) {
+      me.expected = fmt::format("a DEM run of the transfer point that stays stable (matrix: dem, replicate {})", r);
+      me.found = std::string("a guard fired: ") + e.what();
+      failed = true;
+      return;
+    }
+    if (failed.load()) return;
+    const dem::System& sys = sim.system();
+    if (!run.done(sys)) {
       double held = 0.0, fed = 0.0;
       Vec3 where = Vec3::Zero();
-      for (std::size_t i = 0; i < sim.system().size(); ++i) {
-        held += sim.system().particle_template(sim.system().template_of(i)).mass;
-        where += sim.system().position(i) / static_cast<double>(sim.system().size());
+      for (std::size_t i = 0; i < sys.size(); ++i) {
+        held += sys.particle_template(sys.template_of(i)).mass;
+        where += sys.position(i) / static_cast<double>(sys.size());
       }
       for (const auto& f : t.feed) fed += f.count * f.body_mass;
       if (run.fed_all() && held <= o.retained_limit * fed) {
         // a few particles at rest in the device (on a rock box's bed, a chute's corner): collected as they are
-        m.report.retained_particles += sim.system().size();
-        m.report.retained_mass += held;
+        me.retained_particles = sys.size();
+        me.retained_mass = held;
         run.collect_all(sim.system());
+      } else {
+        me.expected = fmt::format("a device that passes its flow (matrix: dem, replicate {})", r);
+        me.found = fmt::format("a blockage: {} of {} particles fed, {} particles ({:.3g} kg) still held {:.3g} s after the last "
+                               "one, around [{:.2f}, {:.2f}, {:.2f}] m",
+                               run.fed(), run.to_feed(), sys.size(), held, o.hold_time, where.x(), where.y(), where.z());
+        failed = true;
+        return;
       }
     }
-    if (!run.done(sim.system())) {
-      double held = 0.0;
-      Vec3 where = Vec3::Zero();
-      for (std::size_t i = 0; i < sim.system().size(); ++i) {
-        held += sim.system().particle_template(sim.system().template_of(i)).mass;
-        where += sim.system().position(i) / static_cast<double>(sim.system().size());
+    std::lock_guard<std::mutex> lock(books);
+    me.breakages = sim.breakage() ? sim.breakage()->breakages() : 0;
+    me.particle_steps = run.particle_steps();
+    me.collected = run.collected();
+    me.fed = run.fed();
+    me.running = false;
+    me.finished = true;
+  };
+
+  auto worker = [&]() {
+    for (int r = next++; r < o.replicates; r = next++) {
+      try {
+        run_replicate(static_cast<std::size_t>(r));
+      } catch (...) {
+        reps[static_cast<std::size_t>(r)].error = std::current_exception();
+        failed = true;
+        return;
       }
-      x.unit_node.fail(fmt::format("a device that passes its flow (matrix: dem, replicate {})", r),
-                       fmt::format("a blockage: {} of {} particles fed, {} particles ({:.3g} kg) still held {:.3g} s after the last "
-                                   "one, around [{:.2f}, {:.2f}, {:.2f}] m",
-                                   run.fed(), run.to_feed(), sim.system().size(), held, o.hold_time, where.x(), where.y(), where.z()));
     }
-    m.report.breakages += sim.breakage() ? sim.breakage()->breakages() : 0;
-    m.report.particle_steps += run.particle_steps();
-    collected_before += run.collected();
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < workers; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  for (const Replicate& q : reps) {  // the first failing replicate in order
+    if (q.error) std::rethrow_exception(q.error);
+    if (!q.expected.empty()) x.unit_node.fail(q.expected, q.found);
+  }
+
+  Outcomes out;
+  for (Replicate& q : reps) {
+    out.cls.insert(out.cls.end(), q.out.cls.begin(), q.out.cls.end());
+    out.mass.insert(out.mass.end(), q.out.mass.begin(), q.out.mass.end());
+    out.collected.insert(out.collected.end(), q.out.collected.begin(), q.out.collected.end());
+    m.report.breakages += q.breakages;
+    m.report.particle_steps += q.particle_steps;
+    m.report.retained_particles += q.retained_particles;
+    m.report.retained_mass += q.retained_mass;
   }
   // the matrix: per feed class the mean outcome of its particles, and its standard error
   Eigen::MatrixXd b = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));

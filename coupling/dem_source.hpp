@@ -27,12 +27,15 @@ namespace st::coupling {
 /// Progress of one node's build, reported about twice a second.
 struct BuildProgress {
   std::string node;
-  int replicate = 0, replicates = 0;   ///< current (0-based) and total [-]
+  int replicate = 0;                   ///< the replicate reporting (0-based) [-]
+  int replicates = 0;                  ///< in all [-]
+  int replicates_done = 0;             ///< finished [-]
+  int replicates_running = 0;          ///< running now, side by side [-]
   std::size_t fed = 0, to_feed = 0;    ///< particles fed so far in this replicate, and in all [-]
   std::size_t collected = 0;           ///< fed particles whose mass is all collected [-]
-  std::size_t in_scene = 0;            ///< particles (and fragments) in the scene now [-]
-  std::size_t breakages = 0;           ///< in this replicate [-]
-  double simulated = 0.0;              ///< simulated time of this replicate [s]
+  std::size_t in_scene = 0;            ///< particles (and fragments) in the running replicates' scenes now [-]
+  std::size_t breakages = 0;           ///< in all replicates so far [-]
+  double simulated = 0.0;              ///< simulated time of the furthest running replicate [s]
   double wall = 0.0;                   ///< wall time of the node so far [s]
   double particle_steps_per_second = 0.0;
 };

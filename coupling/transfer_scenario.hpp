@@ -23,7 +23,7 @@ namespace st::coupling {
 /// The dem matrix source's own keys (`matrix: {source: dem, ...}` of a transfer unit).
 struct DemOptions {
   int particles = 3000;            ///< breakable particles per matrix, over all replicates [-]
-  int replicates = 3;              ///< independent runs (seeds) per matrix [-]
+  int replicates = 4;              ///< independent runs (seeds) per matrix, side by side [-]
   std::uint32_t seed = 1;          ///< seed of the first replicate (replicate r uses seed + r) [-]
   std::string parameters;          ///< DEM materials and pairs file (absolute)
   std::string bulk_material;       ///< the particles' material in that file

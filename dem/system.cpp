@@ -155,6 +155,8 @@ System::System(MaterialTable materials, ContactModel model) : m_materials(std::m
 }
 
 int System::add_template(ParticleTemplate t) {
+  m_inv_mass.push_back(1.0 / t.mass);
+  m_inv_inertia.push_back(t.inertia.cwiseInverse());
   m_templates.push_back(std::move(t));
   return static_cast<int>(m_templates.size()) - 1;
 }
@@ -165,6 +167,7 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   m_index[id] = m_id.size();
   m_id.push_back(id);
   m_tmpl.push_back(tmpl);
+  m_rb.push_back(t.shape.bounding_radius());
   m_x.push_back(x);
   m_v.push_back(v);
   m_q.push_back(q.normalized());
@@ -194,6 +197,7 @@ bool System::remove_particle(std::uint64_t id) {
   };
   move(m_id);
   move(m_tmpl);
+  move(m_rb);
   move(m_x);
   move(m_v);
   move(m_q);
@@ -287,11 +291,9 @@ std::vector<Vec3> System::world_vertices(std::size_t i) const {
   return out;
 }
 
-std::vector<std::string> System::set_time_step(double dt, double max_speed) {
-  if (!(dt > 0.0)) throw std::invalid_argument("time step must be positive");
-  std::vector<std::string> warnings;
-  double t_contact = std::numeric_limits<double>::infinity(), t_rayleigh = t_contact;
-  std::string which;
+TimeStepLimits System::time_step_limits(double max_speed) const {
+  TimeStepLimits lim;
+  lim.contact_time = lim.rayleigh = std::numeric_limits<double>::infinity();
   // names are built only for a new minimum: breakage libraries add thousands of fragment templates
   auto consider = [&](double r, double m, int ma, int mb, std::size_t a, long b) {
     const PairParameters* p = nullptr;
@@ -301,16 +303,16 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
       return;
     }
     const double tc = m_model.elastic->contact_time(r, m, *p, max_speed);
-    if (tc < t_contact) {
-      t_contact = tc;
-      which = b >= 0 ? m_templates[a].name + " - " + m_templates[static_cast<std::size_t>(b)].name
-                     : m_templates[a].name + " - wall " + m_walls[static_cast<std::size_t>(-b - 1)].name;
+    if (tc < lim.contact_time) {
+      lim.contact_time = tc;
+      lim.stiffest = b >= 0 ? m_templates[a].name + " - " + m_templates[static_cast<std::size_t>(b)].name
+                            : m_templates[a].name + " - wall " + m_walls[static_cast<std::size_t>(-b - 1)].name;
     }
   };
   for (std::size_t a = 0; a < m_templates.size(); ++a) {
     const auto& ta = m_templates[a];
     const Material& mat = m_materials.material(ta.material);
-    t_rayleigh = std::min(t_rayleigh, rayleigh_time_step(ta.shape.contact_radius(), ta.density, mat.shear, mat.poisson));
+    lim.rayleigh = std::min(lim.rayleigh, rayleigh_time_step(ta.shape.contact_radius(), ta.density, mat.shear, mat.poisson));
     for (std::size_t b = a; b < m_templates.size(); ++b) {
       const auto& tb = m_templates[b];
       const double r = 1.0 / (1.0 / ta.shape.contact_radius() + 1.0 / tb.shape.contact_radius());
@@ -320,17 +322,24 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
     for (std::size_t w = 0; w < m_walls.size(); ++w)
       consider(ta.shape.contact_radius(), ta.mass, ta.material, m_walls[w].material, a, -static_cast<long>(w) - 1);
   }
-  if (std::isfinite(t_contact)) {
-    if (dt > t_contact / 8.0)
+  return lim;
+}
+
+std::vector<std::string> System::set_time_step(double dt, double max_speed) {
+  if (!(dt > 0.0)) throw std::invalid_argument("time step must be positive");
+  std::vector<std::string> warnings;
+  const TimeStepLimits lim = time_step_limits(max_speed);
+  if (std::isfinite(lim.contact_time)) {
+    if (dt > lim.contact_time / kMinStepsPerContact)
       throw std::invalid_argument(fmt::format("time step {:.3g} s cannot resolve the stiffest contact ({}: contact time "
                                               "{:.3g} s at {:.3g} m/s); use at most {:.3g} s",
-                                              dt, which, t_contact, max_speed, t_contact / 8.0));
-    if (dt > t_contact / 30.0)
+                                              dt, lim.stiffest, lim.contact_time, max_speed, lim.contact_time / kMinStepsPerContact));
+    if (dt > lim.contact_time / 30.0)
       warnings.push_back(fmt::format("time step {:.3g} s resolves the stiffest contact ({}, {:.3g} s) with only {:.0f} steps",
-                                     dt, which, t_contact, t_contact / dt));
+                                     dt, lim.stiffest, lim.contact_time, lim.contact_time / dt));
   }
-  if (std::isfinite(t_rayleigh) && dt > 0.4 * t_rayleigh)
-    warnings.push_back(fmt::format("time step {:.3g} s is above 40 % of the Rayleigh step {:.3g} s (eq. 2.52)", dt, t_rayleigh));
+  if (std::isfinite(lim.rayleigh) && dt > 0.4 * lim.rayleigh)
+    warnings.push_back(fmt::format("time step {:.3g} s is above 40 % of the Rayleigh step {:.3g} s (eq. 2.52)", dt, lim.rayleigh));
   m_dt = dt;
   return warnings;
 }
@@ -338,21 +347,21 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
 void System::rebuild_pairs() {
   // sweep and prune on x over the bounding spheres inflated by half the skin
   double rmin = std::numeric_limits<double>::infinity();
-  for (int t : m_tmpl) rmin = std::min(rmin, m_templates[static_cast<std::size_t>(t)].shape.bounding_radius());
+  for (double r : m_rb) rmin = std::min(rmin, r);
   m_skin = std::isfinite(rmin) ? 0.4 * rmin : 0.0;
   const std::size_t n = m_id.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  auto lo = [&](std::size_t i) { return m_x[i].x() - m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius() - 0.5 * m_skin; };
+  auto lo = [&](std::size_t i) { return m_x[i].x() - m_rb[i] - 0.5 * m_skin; };
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lo(a) < lo(b); });
   m_pairs.clear();
   for (std::size_t a = 0; a < n; ++a) {
     const std::size_t i = order[a];
-    const double ri = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius() + 0.5 * m_skin;
+    const double ri = m_rb[i] + 0.5 * m_skin;
     const double hi = m_x[i].x() + ri;
     for (std::size_t b = a + 1; b < n && lo(order[b]) <= hi; ++b) {
       const std::size_t j = order[b];
-      const double rj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape.bounding_radius() + 0.5 * m_skin;
+      const double rj = m_rb[j] + 0.5 * m_skin;
       if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
     }
   }
@@ -465,7 +474,7 @@ void System::compute_forces() {
   m_world_v.resize(n);
   m_world_n.resize(n);
   m_needs_world.assign(n, 0);
-  auto bound = [&](std::size_t i) { return m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius(); };
+  auto bound = [&](std::size_t i) { return m_rb[i]; };
   for (const auto& [a, b] : m_pairs) {
     const double r = bound(a) + bound(b);
     if ((m_x[a] - m_x[b]).squaredNorm() < r * r) m_needs_world[a] = m_needs_world[b] = 1;
@@ -525,7 +534,7 @@ void System::compute_forces() {
     const Shape& sj = m_templates[static_cast<std::size_t>(m_tmpl[j])].shape;
     ContactPoint cp;
     bool touch = false;
-    const double reach = si.bounding_radius() + sj.bounding_radius();
+    const double reach = m_rb[i] + m_rb[j];
     if ((m_x[i] - m_x[j]).squaredNorm() >= reach * reach) {
       touch = false;  // bounding spheres apart (world vertices were not computed for such pairs)
     } else if (si.is_sphere() && sj.is_sphere()) {
@@ -552,8 +561,9 @@ void System::compute_forces() {
   m_wall_cp.resize(n * m_walls.size());
 #pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
   for (std::size_t i = 0; i < n; ++i) {
+    const double rb = m_rb[i];
+    if (nw == 0) continue;
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-    const double rb = t.shape.bounding_radius();
     for (std::size_t w = 0; w < nw; ++w) {
       const Wall& wall = m_walls[w];
       std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
@@ -589,18 +599,42 @@ void System::compute_forces() {
 
 namespace {
 /// Free-rotor splitting: rotations about the principal axes x (h/2), y (h/2), z (h), y (h/2), x (h/2).
-void rotate(Quat& q, const Vec3& l_world, const Vec3& inertia, double h) {
+/// Each sub-rotation by phi about body axis k turns the body-frame angular momentum by -phi and the
+/// orientation by +phi; both come from one sincos of phi/2 (cos phi = c^2 - s^2, sin phi = 2 s c).
+void rotate(Quat& q, const Vec3& l_world, const Vec3& inv_inertia, double h) {
   Vec3 lb = q.conjugate() * l_world;
   static const int axes[5] = {0, 1, 2, 1, 0};
   static const double parts[5] = {0.5, 0.5, 1.0, 0.5, 0.5};
-  for (int s = 0; s < 5; ++s) {
-    const int k = axes[s];
-    const double phi = parts[s] * h * lb(k) / inertia(k);
+  double qw = q.w();
+  Vec3 qv = q.vec();
+  for (int st = 0; st < 5; ++st) {
+    const int k = axes[st];
+    const double phi = parts[st] * h * lb(k) * inv_inertia(k);
     if (phi == 0.0) continue;
+    // the half angle of one step is small: its Taylor series is exact to round-off below 5e-3 rad
+    // (the first term dropped, x^7/5040, is below 2e-20), and costs no library call
+    const double x = 0.5 * phi, x2 = x * x;
+    double s, c;
+    if (std::abs(x) < 5e-3) {
+      s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
+      c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+    } else {
+      s = std::sin(x);
+      c = std::cos(x);
+    }
+    const double cp = c * c - s * s, sp = 2.0 * s * c;
+    const int a = k == 2 ? 0 : k + 1, b = k == 0 ? 2 : k - 1;
+    // lb <- R_k(-phi) lb
+    const double la = lb(a), lbb = lb(b);
+    lb(a) = cp * la + sp * lbb;
+    lb(b) = -sp * la + cp * lbb;
+    // q <- q (c, s e_k)
     const Vec3 e = Vec3::Unit(k);
-    lb = Eigen::AngleAxisd(-phi, e) * lb;
-    q = q * Quat(Eigen::AngleAxisd(phi, e));
+    const double w2 = qw * c - s * qv(k);
+    qv = qw * s * e + c * qv + s * qv.cross(e);
+    qw = w2;
   }
+  q = Quat(qw, qv.x(), qv.y(), qv.z());
   q.normalize();
 }
 }  // namespace
@@ -610,11 +644,11 @@ void System::step() {
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
   for (std::size_t i = 0; i < n; ++i) {
-    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-    m_v[i] += 0.5 * h / t.mass * m_f[i];
+    const auto t = static_cast<std::size_t>(m_tmpl[i]);
+    m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
     m_x[i] += h * m_v[i];
-    rotate(m_q[i], m_l[i], t.inertia, h);
+    rotate(m_q[i], m_l[i], m_inv_inertia[t], h);
   }
   for (auto& w : m_walls) {
     const auto kind = w.motion.kind;
@@ -633,8 +667,7 @@ void System::step() {
   }
   compute_forces();
   for (std::size_t i = 0; i < n; ++i) {
-    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-    m_v[i] += 0.5 * h / t.mass * m_f[i];
+    m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
   }
   m_time += h;
@@ -769,6 +802,8 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
       throw std::runtime_error("checkpoint: a particle template the scenario does not define");
   m_id = ids;
   m_tmpl.assign(tm.begin(), tm.end());
+  m_rb.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m_rb[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.bounding_radius();
   m_x = vec3("position");
   m_v = vec3("velocity");
   m_l = vec3("angular_momentum");

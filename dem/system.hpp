@@ -133,6 +133,14 @@ struct Energies {
   double total() const { return kinetic + rotational + potential + elastic + dissipated + fracture - wall_work - inserted; }
 };
 
+/// What limits the time step: the shortest contact time over every pair of templates (and template -
+/// wall) at the given impact speed, and the Rayleigh step (eq. 2.52).
+struct TimeStepLimits {
+  double contact_time = 0.0;   ///< shortest contact time; infinity when no pair is defined [s]
+  std::string stiffest;        ///< the pair that has it
+  double rayleigh = 0.0;       ///< smallest Rayleigh step; infinity without templates [s]
+};
+
 /// Thrown by the guards: names the particle, the contact and the step.
 class SimulationError : public std::runtime_error {
  public:
@@ -167,6 +175,10 @@ class System {
   /// Time step [s]; checked against the stiffest contact and the Rayleigh step: returns warnings,
   /// throws std::invalid_argument (with the numbers) when it cannot resolve a contact.
   std::vector<std::string> set_time_step(double dt, double max_speed = 10.0);
+  /// The contact time and Rayleigh step of the templates and walls now defined, at impact speed `max_speed` [m/s].
+  TimeStepLimits time_step_limits(double max_speed = 10.0) const;
+  /// The engine refuses a step above contact_time / kMinStepsPerContact [-].
+  static constexpr double kMinStepsPerContact = 8.0;
   double time_step() const { return m_dt; }
   double time() const { return m_time; }
   std::uint64_t steps() const { return m_step; }
@@ -265,9 +277,12 @@ class System {
   MaterialTable m_materials;
   ContactModel m_model;
   std::vector<ParticleTemplate> m_templates;
+  std::vector<double> m_inv_mass;       // per template [1/kg]
+  std::vector<Vec3> m_inv_inertia;      // per template, principal [1/(kg m^2)]
   std::vector<Wall> m_walls;
   std::vector<std::uint64_t> m_id;
   std::vector<int> m_tmpl;
+  std::vector<double> m_rb;  // bounding radius per particle (a copy of its template's, read in every loop) [m]
   std::vector<Vec3> m_x, m_v, m_l, m_f, m_t, m_x_at_build;
   std::vector<Quat> m_q;
   std::vector<double> m_cf;

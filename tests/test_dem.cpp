@@ -761,9 +761,14 @@ TEST(Regression, UnitCasesMeetTheirExpectationsAndRestart) {
         EXPECT_LT((mean - Vec3(std::stod(m[1]), std::stod(m[2]), std::stod(m[3]))).norm(), std::stod(m[4])) << name << ": " << mean.transpose();
         ++checks;
       } else if (std::regex_search(line, m, std::regex("^# expect_wall_force_z: (\\S+) weight (\\S+)"))) {
+        // the force on the wall points down; a settled pile of polyhedra still rattles by a few per cent of
+        // its weight, so the mean over the last quarter of the recorded steps is compared
         const auto f = r.doubles("/walls/" + std::string(m[1]) + "/force");
         const double weight = mass_of(tm) * 9.81;
-        EXPECT_NEAR(-f.back() / weight, 1.0, std::stod(m[2])) << name;  // the force on the wall points down
+        const std::size_t samples = f.size() / 3, from = samples - std::max<std::size_t>(1, samples / 4);
+        double fz = 0.0;
+        for (std::size_t k = from; k < samples; ++k) fz -= f[3 * k + 2] / static_cast<double>(samples - from);
+        EXPECT_NEAR(fz / weight, 1.0, std::stod(m[2])) << name;
         ++checks;
       } else if (std::regex_search(line, m, std::regex("^# expect_mass_balance: (\\S+)"))) {
         double fed = 0.0, out = 0.0;
