@@ -22,7 +22,10 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
   x.device = device;
   x.device_params = core::read_params(core::load_yaml_string(device_yaml, x.flowsheet), plant::transfer_devices().find(device)->schema,
                                       {"model"});
-  x.geometry = {3.0, 1.6, 2.0, device == "free_drop" ? "steel" : "conveyor_belt"};
+  x.geometry.drop_height = 3.0;
+  x.geometry.feed_speed = 1.6;
+  x.geometry.receiving_speed = 2.0;
+  x.geometry.surface = device == "free_drop" ? "steel" : "conveyor_belt";
   x.classes = &classes;
   x.material = &material;
   x.material_file = material.file();

@@ -130,7 +130,8 @@ class TransferRun final : public dem::StepObserver {
     // looked for every 8 steps: a flight shorter than 20 steps is not skipped anyway, and each candidate's
     // landing spot is checked against every particle
     if (sys.steps() % 8 != 0) return;
-    const double g = 9.81, dt = sys.time_step();
+    const Vec3& a = m_t.scene.gravity;
+    const double g = -a.z(), dt = sys.time_step();
     for (std::size_t i = 0; i < sys.size(); ++i) {
       if (sys.compressive_force(i) != 0.0 || sys.state_slot(i) >= 0) continue;
       const Vec3& x = sys.position(i);
@@ -141,14 +142,14 @@ class TransferRun final : public dem::StepObserver {
       if (v.z() > 0.0 && x.z() + v.z() * v.z() / (2.0 * g) >= m_t.scene.collect_below) continue;
       const double t = (v.z() + std::sqrt(v.z() * v.z() + 2.0 * g * (x.z() - land))) / g;
       if (t < 20.0 * dt) continue;
-      const Vec3 to(x.x() + v.x() * t, x.y() + v.y() * t, land);
+      const Vec3 to(x.x() + v.x() * t + 0.5 * a.x() * t * t, x.y() + v.y() * t + 0.5 * a.y() * t * t, land);
       bool free = true;
       for (std::size_t k = 0; k < sys.size() && free; ++k)
         if (k != i && (sys.position(k) - to).norm() < r + sys.particle_template(sys.template_of(k)).shape.bounding_radius() + 0.005)
           free = false;
       if (!free) continue;
       try {
-        sys.move_free_particle(i, to, Vec3(v.x(), v.y(), v.z() - g * t));
+        sys.move_free_particle(i, to, v + a * t);
       } catch (const std::logic_error&) {
       }
     }
@@ -164,8 +165,9 @@ class TransferRun final : public dem::StepObserver {
         if (v_break < 0.0) {
           through = true;
         } else if (x.z() < m_t.scene.collect_below) {
+          // its speed relative to the receiving surface and what falling onto it (normal gravity) adds
           const double v2 = (sys.velocity(i) - m_t.scene.receiving_velocity).squaredNorm() +
-                            2.0 * 9.81 * std::max(0.0, x.z() - tp.shape.bounding_radius());
+                            2.0 * -m_t.scene.gravity.z() * std::max(0.0, x.z() - tp.shape.bounding_radius());
           through = v2 < v_break * v_break;
         }
       }

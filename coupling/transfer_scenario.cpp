@@ -51,7 +51,7 @@ void receiving(Scene& s, const plant::TransferSpec& x, const DemOptions& o) {
 void release_towards(Scene& s, const Vec3& p, const Vec3& v_p, double clearance, double body, double width) {
   const double speed = std::max(v_p.norm(), 0.5);
   const double tau = clearance / speed;
-  const Vec3 a(0, 0, -g);
+  const Vec3 a = s.gravity;
   const Vec3 v_r = v_p - a * tau;
   s.release = p - v_r * tau - 0.5 * a * tau * tau;
   s.velocity = v_r;
@@ -61,12 +61,52 @@ void release_towards(Scene& s, const Vec3& p, const Vec3& v_p, double clearance,
 
 double clearance_for(double body) { return 1.5 * body + 0.05; }
 
+/// Belt-to-belt discharge: the stream leaves the head pulley along the discharging belt's incline and
+/// falls the drop height onto the receiving surface; an inclined receiving belt is the plane z = 0 of its
+/// own frame, gravity tilted by its incline.
 Scene free_drop(const plant::TransferSpec& x, const DemOptions& o, double body) {
   Scene s;
-  s.description = fmt::format("free drop of {:.2f} m onto {}", x.geometry.drop_height, x.geometry.surface);
+  const plant::TransferGeometry& geo = x.geometry;
+  s.description = fmt::format("free drop of {:.2f} m onto {} (discharging belt at {:.1f} deg, receiving at {:.1f} deg)", geo.drop_height,
+                              geo.surface, geo.feed_incline * 180 / M_PI, geo.receiving_incline * 180 / M_PI);
+  const double a = geo.receiving_incline;
+  s.gravity = Vec3(-g * std::sin(a), 0, -g * std::cos(a));
   receiving(s, x, o);
-  const Vec3 v(x.geometry.feed_speed, 0, -fall(x.geometry.drop_height));
+  // the stream's velocity at the surface, in the world, then in the receiving belt's frame
+  const double vx = geo.feed_speed * std::cos(geo.feed_incline), vz0 = geo.feed_speed * std::sin(geo.feed_incline);
+  const double vz = -std::sqrt(vz0 * vz0 + 2.0 * g * geo.drop_height);
+  const Vec3 v(vx * std::cos(a) + vz * std::sin(a), 0, -vx * std::sin(a) + vz * std::cos(a));
   release_towards(s, Vec3(0, 0, body), v, clearance_for(body), body, o.stream_width);
+  return s;
+}
+
+/// Drop into a bunker at a fill level: the stream falls onto the flank of the heap under the inlet, a
+/// slope of the bulk material at its angle of repose (38 deg) that runs down in the stream's direction
+/// from 0.3 m above the flat material surface z = 0 (the heap's far side and apex are not modelled: a
+/// convex crest of one-sided mesh faces would catch particles from behind), between the bunker's steel
+/// side walls and in front of a steel back wall.
+Scene bunker_drop(const plant::TransferSpec& x, const DemOptions& o, double body) {
+  Scene s;
+  const double depth = x.device_params.number("depth"), level = x.device_params.number("fill_level");
+  const double h = std::max(0.0, x.geometry.drop_height - level * depth), crest = 0.3, beta = 38.0 * M_PI / 180.0;
+  const std::string bed = dem_material_of_surface(x.device_params.text("bed_surface"), o);
+  s.description = fmt::format("drop of {:.2f} m into a bunker filled to {:.0f} % of {:.1f} m, onto its heap ({})", h, 100 * level, depth,
+                              x.device_params.text("bed_surface"));
+  s.walls += fmt::format("  - {{name: material_surface, type: plane, material: {}, point: [0, 0, 0], normal: [0, 0, 1]}}\n", bed);
+  const double run = crest / std::tan(beta), half = 0.5 * o.stream_width + 0.3;
+  const double slope = std::hypot(run, crest);
+  const Vec3 down(std::cos(beta), 0, -std::sin(beta));
+  const Vec3 top(-0.5 * run, 0, crest), mid(0, 0, 0.5 * crest);  // the slope runs from top to x = 0.5 run
+  // the face normal (e1 x e2) points up, out of the heap; the back wall's towards +x
+  s.walls += quads_wall("heap", bed, {quad(mid, 0.5 * slope * down, half * kAcross)});
+  s.walls += quads_wall("bunker_walls", "steel",
+                        {quad(top + Vec3(0, 0, 0.4), half * kAcross, Vec3(0, 0, 0.4)),
+                         quad(Vec3(0.5, -half, 0.5), Vec3(0, 0, 0.5), Vec3(1.5, 0, 0)),
+                         quad(Vec3(0.5, half, 0.5), Vec3(1.5, 0, 0), Vec3(0, 0, 0.5))});
+  const Vec3 v(x.geometry.feed_speed, 0, -fall(std::max(0.0, h - 0.5 * crest)));
+  const Vec3 n(std::sin(beta), 0, std::cos(beta));
+  release_towards(s, mid + body * n, v, clearance_for(body), body, o.stream_width);
+  s.max_speed = std::max(s.max_speed, fall(h) + x.geometry.feed_speed + 1.0);
   return s;
 }
 
@@ -168,7 +208,7 @@ Scene cross_flow_turbine(const plant::TransferSpec& x, const DemOptions& o, doub
 
 const std::vector<SceneEntry>& scene_builders() {
   static const std::vector<SceneEntry> entries = {
-      {"free_drop", free_drop},         {"chute_baffle", chute_baffle},
+      {"free_drop", free_drop},         {"chute_baffle", chute_baffle},  {"bunker_drop", bunker_drop},
       {"rock_box", rock_box},           {"dynamic_chute", dynamic_chute},
       {"cross_flow_turbine", cross_flow_turbine},
   };
@@ -244,6 +284,7 @@ TransferScenario make_transfer_scenario(const plant::TransferSpec& x, const DemO
   y += "\n";
   y += fmt::format("name: {}_r{}\ndescription: \"{}\"\n", x.node, replicate, t.scene.description);
   y += fmt::format("duration: {:.9g} s\ntime_step: {:.9g} s\nmax_speed: {:.9g} m/s\nseed: {}\n", duration, dt, t.scene.max_speed, seed);
+  y += fmt::format("gravity: [{:.9g} m/s2, {:.9g} m/s2, {:.9g} m/s2]\n", t.scene.gravity.x(), t.scene.gravity.y(), t.scene.gravity.z());
   // a small fragment caught under a large body on a soft bed overlaps deeply before it is pushed out
   y += fmt::format("max_overlap_fraction: 0.9\nthreads: {}\n", o.threads);
   y += fmt::format("parameters: {}\n", o.parameters);

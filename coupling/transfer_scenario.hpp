@@ -10,7 +10,9 @@
 /// section 12.4.1): no pending decision of the breakage model, and either not breakable (the last level's
 /// fragments) or, below the device, too slow for an impact above the class's breakage threshold.
 ///
-/// Frame: x along the discharging belt, z up; the receiving surface is the plane z = 0.
+/// Frame: x along the discharging belt, z up; the receiving surface is the plane z = 0. An inclined
+/// receiving belt (free_drop) is the plane z = 0 of its own frame (x along the belt, z normal to it), with
+/// gravity tilted by the incline.
 #include <functional>
 #include <string>
 #include <vector>
@@ -33,13 +35,13 @@ struct DemOptions {
   int max_seeds = 6;               ///< most seeds of a direct pattern [-]
   double min_volume_fraction = 0.3;///< tessellation slivers below this share of the mean fragment are merged [-]
   int delay = 50;                  ///< breakage delay [steps]
-  double time_step = 0.0;          ///< [s]; 0: the largest the contacts allow, halved to a safe margin
+  double time_step = 0.0;          ///< [s]; 0: 1/16 of the shortest contact time of bodies, fragments and walls
   double stream_width = 0.6;       ///< width of the stream across the belt [m]
   double mass_flow = 0.0;          ///< simulated mass flow of the breakable classes [kg/s]; 0: the inflow's
   double hold_time = 3.0;          ///< simulated time after the last feed before held particles are a blockage [s]
   double retained_limit = 0.02;    ///< held mass up to this share of the fed mass is retained (collected as it is), above: blockage [-]
   int calibration_impacts = 200;   ///< impacts per speed of the force calibration of the bodies [-]
-  int threads = 0;                 ///< OpenMP threads of the narrow phase (0: all; results do not depend on it) [-]
+  int threads = 0;                 ///< threads (0: all cores); replicates run side by side; results do not depend on it [-]
 };
 
 /// A device's walls and where its stream arrives.
@@ -49,6 +51,9 @@ struct Scene {
   dem::Vec3 release_half = dem::Vec3::Zero();  ///< half extents of the release slab [m]
   dem::Vec3 velocity = dem::Vec3::Zero();      ///< release velocity [m/s]
   dem::Vec3 receiving_velocity = dem::Vec3::Zero();  ///< surface velocity of the receiving plane z = 0 [m/s]
+  /// Gravity in the scene's frame: an inclined receiving belt keeps the plane z = 0 and tilts gravity by
+  /// its incline instead [m/s2].
+  dem::Vec3 gravity = dem::Vec3(0, 0, -9.81);
   double max_speed = 10.0;         ///< highest impact speed expected [m/s]
   /// Below this height nothing of the device can add energy to a particle: there, a particle whose
   /// largest possible next impact (its speed relative to the receiving surface and its fall onto it) stays

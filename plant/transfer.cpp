@@ -20,12 +20,51 @@ constexpr double g = 9.81;
 
 double fall_speed(double h) { return std::sqrt(2.0 * g * std::max(0.0, h)); }
 
+/// The speeds normal and tangential to the receiving surface of a stream that leaves the discharging belt
+/// along its incline and falls `drop` below its head pulley onto a belt that runs (and rises) along x.
+/// Horizontal belts: fall_speed(drop) normal, |v_feed - v_receiving| tangential.
+Impact landing(const TransferGeometry& x, double drop) {
+  const double vx = x.feed_speed * std::cos(x.feed_incline), vz0 = x.feed_speed * std::sin(x.feed_incline);
+  const double vz = -std::sqrt(vz0 * vz0 + 2.0 * g * std::max(0.0, drop));
+  const double a = x.receiving_incline;
+  const double nx = -std::sin(a), nz = std::cos(a);  // the receiving surface's normal
+  const double wx = vx - x.receiving_speed * std::cos(a), wz = vz - x.receiving_speed * std::sin(a);
+  const double wn = wx * nx + wz * nz;
+  const double tx = wx - wn * nx, tz = wz - wn * nz;
+  return {"receiving surface", std::abs(wn), std::sqrt(tx * tx + tz * tz), x.surface};
+}
+
+/// Belt-to-belt discharge: free fall from the head pulley onto the receiving surface, with both belts'
+/// speeds and inclines.
 class FreeDrop final : public TransferDevice {
  public:
   explicit FreeDrop(const core::Params&) {}
+  std::vector<Impact> impacts(const TransferGeometry& x) const override { return {landing(x, x.drop_height)}; }
+};
+
+/// Drop into a bunker at a given fill level: the stream falls from the discharge onto the heap of material
+/// in the bunker, whose surface stands `fill_level` x `depth` above the bottom; `drop_height` is the drop
+/// to the bottom of the empty bunker. (A `bunker` unit models its inlet drop itself, as its level moves:
+/// this device is the transfer point of a bunker modelled by its fill level alone.)
+class BunkerDrop final : public TransferDevice {
+ public:
+  explicit BunkerDrop(const core::Params& p)
+      : m_depth(p.number("depth")), m_level(p.number("fill_level")), m_bed(p.text("bed_surface")) {}
+  double drop(const TransferGeometry& x) const { return std::max(0.0, x.drop_height - m_level * m_depth); }
   std::vector<Impact> impacts(const TransferGeometry& x) const override {
-    return {{"receiving surface", fall_speed(x.drop_height), std::abs(x.feed_speed - x.receiving_speed), x.surface}};
+    TransferGeometry onto_heap = x;
+    onto_heap.receiving_speed = 0.0;
+    onto_heap.receiving_incline = 0.0;
+    onto_heap.surface = m_bed;
+    Impact i = landing(onto_heap, drop(x));
+    i.what = "material in the bunker";
+    return {i};
   }
+  std::vector<std::string> surfaces() const override { return {m_bed}; }
+
+ private:
+  double m_depth, m_level;
+  std::string m_bed;
 };
 
 /// Conventional chute with a baffle plate (section 7.2): the stream hits an inclined steel plate,
@@ -125,8 +164,14 @@ const DeviceRegistry& devices() { return transfer_devices(); }
 const DeviceRegistry& transfer_devices() {
   static const DeviceRegistry registry = [] {
     DeviceRegistry r("transfer device", "model", "free_drop");
-    r.add("free_drop", core::Schema("free_drop", "free fall from the discharge onto the receiving surface"),
+    r.add("free_drop", core::Schema("free_drop", "belt-to-belt discharge: free fall onto the receiving surface, with both belts' speeds and inclines"),
           [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<FreeDrop>(p); });
+    r.add("bunker_drop",
+          core::Schema("bunker_drop", "drop into a bunker at a given fill level: onto the heap of its material")
+              .number("depth", "length", "m", 10.0, 0.1, 100.0, "bunker depth from the rim to the bottom")
+              .number("fill_level", "fraction", "", 0.5, 0.0, 1.0, "height of the material surface over the depth")
+              .text("bed_surface", "sinter_bed", "surface of the material in the bunker"),
+          [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<BunkerDrop>(p); });
     r.add("chute_baffle",
           core::Schema("chute_baffle", "conventional chute: baffle plate impact, then the receiving surface")
               .number("baffle_drop", "length", "m", 0.5, 0.0, 100.0, "fall from the discharge to the baffle plate")
@@ -255,6 +300,8 @@ class TransferPoint final : public Unit {
     x.geometry.drop_height = p.number("drop_height");
     x.geometry.feed_speed = p.number("feed_speed");
     x.geometry.receiving_speed = p.number("receiving_speed");
+    x.geometry.feed_incline = p.number("feed_incline");
+    x.geometry.receiving_incline = p.number("receiving_incline");
     x.geometry.surface = p.text("surface");
     x.tangential_weight = p.number("tangential_weight");
     x.count = static_cast<int>(p.integer("count"));
@@ -285,6 +332,12 @@ class TransferPoint final : public Unit {
     if (!m_params.given("receiving_speed"))
       for (const Unit* r : receivers)
         if (r->belt_speed() > 0.0) m_spec.geometry.receiving_speed = r->belt_speed();
+    if (!m_params.given("feed_incline"))
+      for (const Unit* f : feeds)
+        if (f->belt_speed() > 0.0) m_spec.geometry.feed_incline = f->belt_incline();
+    if (!m_params.given("receiving_incline"))
+      for (const Unit* r : receivers)
+        if (r->belt_speed() > 0.0) m_spec.geometry.receiving_incline = r->belt_incline();
   }
 
   std::vector<std::string> outlets() const override { return {"out"}; }
@@ -326,6 +379,10 @@ void register_transfer_points(UnitRegistry& r) {
             .number("drop_height", "length", "m", std::nullopt, 0.0, 100.0, "height from the discharge to the receiving surface")
             .number("feed_speed", "speed", "m/s", 0.0, 0.0, 20.0, "discharging belt speed (default: the feeding belt's)")
             .number("receiving_speed", "speed", "m/s", 0.0, 0.0, 20.0, "receiving belt speed (default: the receiving belt's)")
+            .number("feed_incline", "angle", "deg", 0.0, -20.0, 20.0,
+                    "incline of the discharging belt, rising forward (default: the feeding belt's; free_drop)")
+            .number("receiving_incline", "angle", "deg", 0.0, -20.0, 20.0,
+                    "incline of the receiving belt, rising in its direction (default: the receiving belt's; free_drop)")
             .text("surface", "conveyor_belt", "receiving surface (a surface of the material)")
             .number("tangential_weight", "fraction", "", 0.2, 0.0, 1.0,
                     "weight of the tangential speed in E_cs = (v_n^2 + w v_t^2)/2 (tests were normal impacts)")

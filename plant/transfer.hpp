@@ -25,6 +25,8 @@ struct TransferGeometry {
   double drop_height = 0.0;      ///< total height from the discharge pulley to the receiving surface [m]
   double feed_speed = 0.0;       ///< speed of the discharging belt [m/s]
   double receiving_speed = 0.0;  ///< speed of the receiving belt [m/s]
+  double feed_incline = 0.0;     ///< incline of the discharging belt at its head pulley, rising forward [rad]
+  double receiving_incline = 0.0;  ///< incline of the receiving belt, rising in its running direction [rad]
   std::string surface;           ///< receiving surface (a surface of the material)
 };
 

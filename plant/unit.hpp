@@ -86,6 +86,8 @@ class Unit {
   virtual const Stream* received_return_fines() const { return nullptr; }
   /// Speed of a belt [m/s] (transfer points take their default belt speeds from it); 0: not a belt.
   virtual double belt_speed() const { return 0.0; }
+  /// A belt's incline, rising in its running direction (0 for other units) [rad].
+  virtual double belt_incline() const { return 0.0; }
   /// The demand this unit sets for the bunkers upstream of it.
   virtual const DemandSource* demand_source() const { return nullptr; }
   /// Bunkers: follow this demand unless a discharge rate is given.

@@ -175,6 +175,7 @@ class Belt final : public Unit {
     m_residence.init(ctx, p.number("degradation_intensity"), m_tau);
   }
   double belt_speed() const override { return m_speed; }
+  double belt_incline() const override { return m_incline; }
   std::vector<std::string> outlets() const override { return {"out"}; }
   bool holds_material() const override { return true; }
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {

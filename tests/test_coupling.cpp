@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -136,6 +137,7 @@ TEST(DemMatrix, DevicesPassASmallFeed) {
       {"cross_flow_turbine", "{model: cross_flow_turbine, rotational_speed: 30 rpm}", 3.0, "sinter_bed"},
       {"dynamic_chute", "{model: dynamic_chute}", 1.0, "conveyor_belt"},
       {"free_drop", "", 2.0, "conveyor_belt"},
+      {"bunker_drop", "{model: bunker_drop, depth: 4 m, fill_level: 0.5}", 4.0, "sinter_bed"},
   };
   for (const auto& [device, yaml, drop, surface] : devices) {
     SCOPED_TRACE(device);
@@ -144,6 +146,16 @@ TEST(DemMatrix, DevicesPassASmallFeed) {
     expect_valid(m, s.classes);
     EXPECT_EQ(m.report.particles, 12u);
   }
+  // belt to belt with inclines: a discharging belt rising at 12 deg onto a receiving belt rising at 10 deg
+  // (the receiving plane of the belt's own frame, gravity tilted)
+  Spec s("free_drop", "", 2.0, "conveyor_belt", {{2, 0.5}, {3, 0.5}});
+  s.x.geometry.feed_incline = 12.0 * M_PI / 180.0;
+  s.x.geometry.receiving_incline = 10.0 * M_PI / 180.0;
+  const coupling::TransferScenario t = coupling::make_transfer_scenario(s.x, small(12, 1), 0, 1e-5, "", "");
+  EXPECT_NEAR(t.scene.gravity.x(), -9.81 * std::sin(s.x.geometry.receiving_incline), 1e-12);
+  EXPECT_NE(t.yaml.find("gravity: [-1.70"), std::string::npos) << t.yaml;
+  const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, small(12, 1), work_dir("devices"));
+  expect_valid(m, s.classes);
 }
 
 TEST(DemMatrix, ABlockedDeviceIsReportedNotMatrixed) {

@@ -3,12 +3,14 @@
 // overrides, outputs, and one data-driven driver over the malformed files in tests/data.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 
 #include "plant/flowsheet.hpp"
 #include "plant/forecast.hpp"
+#include "plant/transfer.hpp"
 #include "test_util.hpp"
 
 using namespace st;
@@ -125,6 +127,66 @@ TEST(Flowsheet, DeviceTrends) {
   const double drop6 = made("device: free_drop, drop_height: 6 m, surface: sinter_bed");
   const double turbine = made("device: {model: cross_flow_turbine, diameter: 1.5 m, rotational_speed: 5 rpm}, drop_height: 6 m, surface: sinter_bed");
   EXPECT_LT(turbine, drop6);
+}
+
+// Belt-to-belt discharge with inclines: the impact speeds normal and tangential to the receiving belt.
+// Horizontal belts: sqrt(2 g h) normal and |v_feed - v_receiving| tangential; a receiving belt rising at
+// a under a horizontal stream: the stream's velocity (v_f, -sqrt(2 g h)) minus the belt's v_r (cos a, sin a),
+// projected on the belt's normal (-sin a, cos a) and its direction.
+TEST(Flowsheet, FreeDropImpactSpeedsFollowBeltSpeedsAndInclines) {
+  const auto& free_drop = *plant::transfer_devices().find("free_drop");
+  const auto device = free_drop.make(core::read_params(core::ConfigNode(), free_drop.schema), core::ConfigNode());
+  plant::TransferGeometry g;
+  g.drop_height = 2.0;
+  g.feed_speed = 1.6;
+  g.receiving_speed = 2.0;
+  g.surface = "conveyor_belt";
+  const double vz = std::sqrt(2.0 * 9.81 * 2.0);
+  auto im = device->impacts(g).at(0);
+  EXPECT_NEAR(im.normal_speed, vz, 1e-12);
+  EXPECT_NEAR(im.tangential_speed, 0.4, 1e-12);
+  for (double deg : {-10.0, 5.0, 15.0}) {
+    const double a = deg * M_PI / 180.0;
+    g.receiving_incline = a;
+    im = device->impacts(g).at(0);
+    const double wx = 1.6 - 2.0 * std::cos(a), wz = -vz - 2.0 * std::sin(a);
+    EXPECT_NEAR(im.normal_speed, std::abs(-wx * std::sin(a) + wz * std::cos(a)), 1e-12) << deg;
+    EXPECT_NEAR(im.tangential_speed, std::abs(wx * std::cos(a) + wz * std::sin(a)), 1e-12) << deg;
+  }
+  // a discharging belt rising at 12 deg throws the stream up: it lands faster, and the horizontal part is
+  // v cos 12 deg
+  g.receiving_incline = 0.0;
+  g.feed_incline = 12.0 * M_PI / 180.0;
+  im = device->impacts(g).at(0);
+  EXPECT_NEAR(im.normal_speed, std::sqrt(std::pow(1.6 * std::sin(g.feed_incline), 2) + vz * vz), 1e-12);
+  EXPECT_NEAR(im.tangential_speed, 2.0 - 1.6 * std::cos(g.feed_incline), 1e-12);
+  // the flowsheet takes both inclines from the neighbouring belts unless given
+  const std::string file = write_temp("inclines.yaml", header() + "units:\n"
+      "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, " + std::string(kPsd) + "}\n"
+      "  - {name: up, type: belt, feed: src, length: 50 m, speed: 1.6 m/s, incline: 12 deg}\n"
+      "  - {name: tp, type: transfer, feed: up, drop_height: 2 m}\n"
+      "  - {name: flat, type: belt, feed: tp, length: 50 m, speed: 1.6 m/s}\n"
+      "  - {name: bf, type: blast_furnace, feed: flat, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
+      "  - {name: rf, type: return_fines, feed: bf.undersize}\n");
+  const double inclined = made_by(forecast(file), "tp");
+  const double level = made_by(forecast(file, {"tp.feed_incline=0 deg"}), "tp");
+  EXPECT_GT(inclined, level);
+}
+
+// A drop into a bunker at a fill level: the fall onto the material is the drop to the empty bunker's bottom
+// less the filled depth, onto the sinter bed; fuller bunkers break less.
+TEST(Flowsheet, BunkerDropFallsOntoTheMaterialAtItsFillLevel) {
+  double last = 1e30;
+  for (double level : {0.0, 0.4, 0.8}) {
+    const double m = made_by(forecast(write_temp("bd.yaml", one_transfer(
+        "device: {model: bunker_drop, depth: 10 m, fill_level: " + std::to_string(level) + "}, drop_height: 12 m"))), "tp");
+    EXPECT_LT(m, last) << level;
+    last = m;
+  }
+  // at 50 % of 10 m under a 12 m drop it is a 7 m drop onto the sinter bed
+  const double bunker = made_by(forecast(write_temp("bd.yaml", one_transfer("device: {model: bunker_drop, depth: 10 m, fill_level: 0.5}, drop_height: 12 m"))), "tp");
+  const double drop = made_by(forecast(write_temp("fd.yaml", one_transfer("device: free_drop, drop_height: 7 m, surface: sinter_bed, feed_speed: 0 m/s"))), "tp");
+  EXPECT_NEAR(bunker, drop, 1e-9 * drop);
 }
 
 TEST(Flowsheet, HotSinterBreaksMore) {
