@@ -14,14 +14,14 @@ const std::string kWeek = std::string(SINTERTWIN_SOURCE_DIR) + "/configs/plant/b
 
 /// Baseline: reading and building the flowsheet (YAML, materials, graph), no solving.
 void BM_LoadDefault(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(st::plant::Flowsheet::load(kDefault));
+  for (auto _ : state) benchmark::DoNotOptimize(st::plant::Flowsheet::load(kDefault, {"transfer_matrix=analytic"}));
 }
 BENCHMARK(BM_LoadDefault)->Unit(benchmark::kMillisecond);
 
 /// The default steady-state forecast, load included (what `sintertwin run` does before writing files).
 void BM_SteadyDefault(benchmark::State& state) {
   for (auto _ : state) {
-    st::plant::Flowsheet fs = st::plant::Flowsheet::load(kDefault);
+    st::plant::Flowsheet fs = st::plant::Flowsheet::load(kDefault, {"transfer_matrix=analytic"});
     const auto s = fs.solve_steady();
     benchmark::DoNotOptimize(st::plant::make_forecast(fs, s));
   }

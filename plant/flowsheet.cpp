@@ -94,6 +94,8 @@ const core::Schema& Flowsheet::schema() {
           .node("economics", false, "prices and energy of return fines")
           .node("steady", false, "steady-state solver: tolerance, max_iterations")
           .node("dynamic", false, "dynamic run: output_interval, rtol")
+          .node("transfer_matrix", false, "matrix source of every transfer point without its own 'matrix' (a name or a map "
+                                          "with 'source' and its keys; default analytic)")
           .node("units", true, "list of units, each a map with 'name', 'type', 'feed' and its type's keys");
   return s;
 }
@@ -259,6 +261,7 @@ Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string
     ctx.material = fs.m_unit_material[u];
     ctx.index = u;
     ctx.name = names[u];
+    if (p.given("transfer_matrix")) ctx.transfer_matrix = p.node("transfer_matrix");
     fs.m_units.push_back(unit_types().create(items[u], common_unit_keys(), ctx));
     if (fs.m_units.back()->is_source() && !feeds[u].empty())
       items[u].child("feed").fail("no 'feed': a " + fs.m_units.back()->type() + " is a source");

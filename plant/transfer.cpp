@@ -320,8 +320,9 @@ class TransferPoint final : public Unit {
       x.matrix_file = core::resolve_path(node.file(), p.text("matrix_file"));
       x.matrix_file_node = p.node("matrix_file");
     }
-    m_source = matrix_sources().create(p.node("matrix"), {}, x);
-    const core::ConfigNode mn = p.node("matrix");
+    // the unit's own `matrix`, else the flowsheet's `transfer_matrix`
+    const core::ConfigNode mn = p.given("matrix") || !ctx.transfer_matrix.defined() ? p.node("matrix") : ctx.transfer_matrix;
+    m_source = matrix_sources().create(mn, {}, x);
     m_source_name = !mn.defined() ? std::string("analytic") : mn.is_scalar() ? mn.scalar() : mn.child("source").scalar();
   }
 

@@ -26,6 +26,7 @@ struct BuildContext {
   const pbm::Material* material = nullptr;  ///< the unit's material (resolved along the graph)
   std::size_t index = 0;               ///< this unit's index (its attribution row)
   std::string name;                    ///< this unit's name
+  core::ConfigNode transfer_matrix;    ///< the flowsheet's `transfer_matrix` (undefined: not given)
 };
 
 /// A piecewise-constant schedule of one quantity over time (SI values).

@@ -7,8 +7,13 @@ include(GoogleTest)
 gtest_discover_tests(sintertwin_tests DISCOVERY_TIMEOUT 60)
 
 # the program end to end: the default forecast, validation of every shipped flowsheet, schema, bad input
+# (the default plant's transfer points are DEM nodes: here with test-sized matrices, in a cache of the build)
 add_test(NAME cli_run_default COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --quiet
-         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default)
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_default_cache
+         --set "transfer_matrix={source: dem, particles: 12, replicates: 2, calibration_impacts: 20}")
+add_test(NAME cli_run_default_analytic COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default_analytic --set transfer_matrix=analytic)
+set_tests_properties(cli_run_default_analytic PROPERTIES PASS_REGULAR_EXPRESSION "return fines +[0-9.]+ t/h")
 add_test(NAME cli_schema COMMAND sintertwin schema)
 file(GLOB SHIPPED_FLOWSHEETS ${PROJECT_SOURCE_DIR}/configs/plant/*.yaml)
 add_test(NAME cli_validate_shipped COMMAND sintertwin validate ${SHIPPED_FLOWSHEETS})
@@ -67,5 +72,10 @@ set_tests_properties(cli_matrices_build PROPERTIES PASS_REGULAR_EXPRESSION "tp +
 add_test(NAME cli_run_reads_dem_cache COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run)
 set_tests_properties(cli_run_reads_dem_cache PROPERTIES PASS_REGULAR_EXPRESSION "tp +free_drop .* cache" FIXTURES_REQUIRED dem_cache)
+# a what-if variant whose DEM node changes device builds the variant's own matrix (cached) and compares
+add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
+         --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache
+         --variant "flowscrape:tp.device=dynamic_chute,tp.surface=conveyor_belt,tp.feed_speed=1.6 m/s,tp.receiving_speed=2 m/s,tp.matrix={source: dem, particles: 12, replicates: 2, calibration_impacts: 20}")
+set_tests_properties(cli_compare_variant_dem PROPERTIES PASS_REGULAR_EXPRESSION "flowscrape" FIXTURES_REQUIRED dem_cache)
 add_test(NAME cli_schema_lists_dem_source COMMAND sintertwin schema units)
 set_tests_properties(cli_schema_lists_dem_source PROPERTIES PASS_REGULAR_EXPRESSION "smallest_breakable")

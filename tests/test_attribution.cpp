@@ -148,13 +148,7 @@ TEST(Attribution, UndersizeConveyedToTheSinkIsCountedOnce) {
   // the layout of the issue: the cold screen's undersize travels on a belt and through a transfer point to
   // the return fines; the coarse it carries breaks there. Before, the screen was credited with all the coarse it
   // misplaced and the belt and drop again with the fines made of it: the shares summed to 1.0054.
-  std::string text;
-  {
-    std::ifstream in(test::source_path("configs/plant/default.yaml"));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
+  std::string text = test::analytic_default_text();
   text.replace(text.find("../materials/"), 13, test::source_path("configs/materials/"));
   const std::string sink = "feed: [hot_screen.undersize, cold_screen.undersize, blast_furnace.undersize]";
   text.replace(text.find(sink), sink.size(), "feed: [hot_screen.undersize, rf_drop, blast_furnace.undersize]");
@@ -276,7 +270,7 @@ std::vector<std::vector<std::string>> read_csv(const std::string& path) {
 }  // namespace
 
 TEST(Outputs, CsvFilesRoundTripAtFullPrecision) {
-  const Solved r = solve(test::source_path("configs/plant/default.yaml"));
+  const Solved r = solve(test::source_path("configs/plant/default.yaml"), test::kAnalytic);
   const std::string dir = (std::filesystem::temp_directory_path() / "sintertwin_attr_csv").string();
   std::filesystem::create_directories(dir);
   plant::write_streams_csv(dir + "/streams.csv", r.fs, r.s);

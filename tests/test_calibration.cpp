@@ -433,8 +433,7 @@ TEST(FitMaterial, FittedMaterialRunsTheDefaultFlowsheet) {
   const std::string dir = (std::filesystem::temp_directory_path() / "st_calibration" / "plant").string();
   std::filesystem::create_directories(dir);
   write_calibration(c, base, dir + "/fitted.yaml", "", "");
-  std::ifstream in(test::source_path("configs/plant/default.yaml"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = test::analytic_default_text();
   const std::string from = "sinter_A: ../materials/sinter_A.yaml";
   ASSERT_NE(text.find(from), std::string::npos);
   text.replace(text.find(from), from.size(), "sinter_A: fitted.yaml");

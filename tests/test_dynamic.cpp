@@ -37,7 +37,7 @@ double event_time(const plant::DynamicResult& r, const std::string& what) {
 }  // namespace
 
 TEST(Dynamic, SteadyStartStaysSteady) {
-  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"));
+  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"), test::kAnalytic);
   const plant::Forecast steady = plant::make_forecast(f, f.solve_steady());
   const plant::DynamicResult r = plant::run_dynamic(f, 2 * 3600.0);
   const auto& rf = r.series("return_fines_t_per_h");

@@ -48,7 +48,7 @@ double made_by(const plant::Forecast& f, const std::string& unit) {
 }  // namespace
 
 TEST(Flowsheet, DefaultPlantConservesMassAndAttributesEveryTonne) {
-  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"));
+  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"), test::kAnalytic);
   const plant::SteadyState s = f.solve_steady();
   const plant::Forecast fc = plant::make_forecast(f, s);
   EXPECT_LT(fc.mass_balance_error, 1e-13);
@@ -237,8 +237,8 @@ TEST(Flowsheet, MatrixFromFile) {
 
 TEST(Flowsheet, OverridesForWhatIf) {
   const std::string file = test::source_path("configs/plant/default.yaml");
-  const plant::Forecast base = forecast(file);
-  const plant::Forecast soft = forecast(file, {"tp_1.device=dynamic_chute"});
+  const plant::Forecast base = forecast(file, test::kAnalytic);
+  const plant::Forecast soft = forecast(file, {"transfer_matrix=analytic", "tp_1.device=dynamic_chute"});
   EXPECT_LT(made_by(soft, "tp_1"), made_by(base, "tp_1"));
   EXPECT_THROW(forecast(file, {"tp_9.drop_height=2 m"}), core::ConfigError);
   EXPECT_THROW(forecast(file, {"tp_1.drop_heigt=2 m"}), core::ConfigError);
@@ -262,7 +262,7 @@ TEST(Flowsheet, FiveMillimetreCutAndFinerGrid) {
 }
 
 TEST(Flowsheet, WritesOutputsAtomically) {
-  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"));
+  plant::Flowsheet f = plant::Flowsheet::load(test::source_path("configs/plant/default.yaml"), test::kAnalytic);
   const plant::SteadyState s = f.solve_steady();
   const plant::Forecast fc = plant::make_forecast(f, s);
   const fs::path dir = fs::temp_directory_path() / "sintertwin_out_test";

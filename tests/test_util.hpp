@@ -6,6 +6,7 @@
 #include <functional>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "core/config.hpp"
 #include "pbm/material.hpp"
@@ -21,6 +22,18 @@ inline std::string write_temp(const std::string& folder, const std::string& name
 }
 
 inline std::string source_path(const std::string& rel) { return std::string(SINTERTWIN_SOURCE_DIR) + "/" + rel; }
+
+/// The default plant resolves its transfer points by the DEM (`transfer_matrix: dem`); the flowsheet tests
+/// use it on the analytic source: this override with Flowsheet::load ...
+inline const std::vector<std::string> kAnalytic = {"transfer_matrix=analytic"};
+/// ... or this text of configs/plant/default.yaml without the line (material paths as in the file).
+inline std::string analytic_default_text() {
+  std::ifstream in(source_path("configs/plant/default.yaml"));
+  std::string text, line;
+  while (std::getline(in, line))
+    if (line.rfind("transfer_matrix:", 0) != 0) text += line + "\n";
+  return text;
+}
 
 /// A minimal material; `function` replaces the breakage function block, `continuous` the continuous block.
 inline pbm::Material material(const std::string& function = "", const std::string& continuous = "") {
