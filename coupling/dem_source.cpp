@@ -319,6 +319,8 @@ std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double 
     y = replace_all(y, fmt::format("threads: {}\n", o.threads), "");  // the matrix does not depend on it
     key += "--- replicate " + std::to_string(r) + "\n" + y;
   }
+  if (x.device == "stl_geometry")
+    key += "--- device mesh\n" + read_text(stl_path(x));  // the geometry itself, not only its name
   key += "--- material file\n" + read_text(x.material_file);
   key += "--- DEM parameter file\n" + read_text(o.parameters);
   return key;
@@ -625,7 +627,7 @@ class DemSource final : public plant::MatrixSource {
     try {
       dem_material_of_surface(x.geometry.surface, m_options);
       const core::Schema& device = plant::transfer_devices().find(x.device)->schema;
-      for (const char* key : {"plate_surface", "bed_surface", "chain_surface", "blade_surface"})
+      for (const char* key : {"plate_surface", "bed_surface", "chain_surface", "blade_surface", "mesh_surface"})
         if (device.find(key)) dem_material_of_surface(x.device_params.text(key), m_options);
     } catch (const std::invalid_argument& e) {
       m_where.fail("surfaces the DEM can model", e.what());

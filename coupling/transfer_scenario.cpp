@@ -80,6 +80,33 @@ Scene free_drop(const plant::TransferSpec& x, const DemOptions& o, double body) 
   return s;
 }
 
+/// A user's own device from an STL mesh (the transfer point's frame: x along the discharging belt, z up,
+/// origin on the receiving surface below the head pulley): the stream leaves the head pulley at the drop
+/// height along the discharging belt's incline and meets whatever the mesh holds; below the mesh's lowest
+/// point nothing of it can add energy.
+Scene stl_geometry(const plant::TransferSpec& x, const DemOptions& o, double body) {
+  Scene s;
+  const plant::TransferGeometry& geo = x.geometry;
+  const std::string path = stl_path(x);
+  const double scale = x.device_params.number("scale");
+  const dem::TriMesh mesh = dem::read_stl(path, scale);
+  if (mesh.vertices.empty()) throw std::invalid_argument("the STL file '" + path + "' holds no triangles");
+  double lowest = mesh.vertices.front().z();
+  for (const Vec3& v : mesh.vertices) lowest = std::min(lowest, v.z());
+  const std::string mat = dem_material_of_surface(x.device_params.text("mesh_surface"), o);
+  s.description = fmt::format("the device of {} ({} triangles), the stream leaving the head pulley {:.2f} m above {}", path,
+                              mesh.triangles.size(), geo.drop_height, geo.surface);
+  receiving(s, x, o);
+  s.walls += fmt::format("  - {{name: device, type: stl, material: {}, file: {}, scale: {:.9g}{}}}\n", mat, path, scale,
+                         x.device_params.flag("flip_normals") ? ", flip_normals: true" : "");
+  s.release = Vec3(0.5 * body, 0, geo.drop_height);
+  s.velocity = Vec3(geo.feed_speed * std::cos(geo.feed_incline), 0, geo.feed_speed * std::sin(geo.feed_incline));
+  s.release_half = Vec3(0.5 * body, 0.5 * o.stream_width, 0.5 * body);
+  s.max_speed = std::max(s.max_speed, fall(geo.drop_height) + geo.feed_speed + 1.0);
+  s.collect_below = std::max(0.0, lowest - 0.01);
+  return s;
+}
+
 /// Drop into a bunker at a fill level: the stream falls onto the flank of the heap under the inlet, a
 /// slope of the bulk material at its angle of repose (38 deg) that runs down in the stream's direction
 /// from 0.3 m above the flat material surface z = 0 (the heap's far side and apex are not modelled: a
@@ -162,7 +189,8 @@ Scene dynamic_chute(const plant::TransferSpec& x, const DemOptions& o, double bo
   const double h_e = x.device_params.number("entry_drop"), h_x = x.device_params.number("exit_drop");
   const std::string chain = dem_material_of_surface(x.device_params.text("chain_surface"), o);
   const double g1 = 35.0 * M_PI / 180.0, g2 = 15.0 * M_PI / 180.0, l1 = 0.5, l2 = 0.4;
-  const double v = std::max(x.geometry.receiving_speed, 0.1);
+  // the chains run at the receiving belt's speed (at the feed's when nothing receives it on a belt)
+  const double v = std::max(x.geometry.receiving_speed > 0.0 ? x.geometry.receiving_speed : x.geometry.feed_speed, 0.1);
   s.description = fmt::format("dynamic chute: {:.2f} m onto {} chains at {:.2f} m/s, off them {:.2f} m onto {}", h_e,
                               x.device_params.text("chain_surface"), v, h_x, x.geometry.surface);
   receiving(s, x, o);
@@ -208,7 +236,7 @@ Scene cross_flow_turbine(const plant::TransferSpec& x, const DemOptions& o, doub
 
 const std::vector<SceneEntry>& scene_builders() {
   static const std::vector<SceneEntry> entries = {
-      {"free_drop", free_drop},         {"chute_baffle", chute_baffle},  {"bunker_drop", bunker_drop},
+      {"free_drop", free_drop},         {"chute_baffle", chute_baffle},  {"bunker_drop", bunker_drop},  {"stl_geometry", stl_geometry},
       {"rock_box", rock_box},           {"dynamic_chute", dynamic_chute},
       {"cross_flow_turbine", cross_flow_turbine},
   };
@@ -220,6 +248,8 @@ const SceneEntry* find_scene_builder(const std::string& device) {
     if (e.device == device) return &e;
   return nullptr;
 }
+
+std::string stl_path(const plant::TransferSpec& x) { return core::resolve_path(x.flowsheet, x.device_params.text("file")); }
 
 std::string dem_material_of_surface(const std::string& surface, const DemOptions& o) {
   if (surface == "steel") return "steel";

@@ -87,6 +87,9 @@ struct TransferScenario {
   double mass_flow = 0.0;          ///< simulated feed rate [kg/s]
 };
 
+/// The STL file of an `stl_geometry` device, resolved against the flowsheet.
+std::string stl_path(const plant::TransferSpec& x);
+
 /// The DEM material of a flowsheet surface name (steel, conveyor_belt, rubber, sinter_bed); throws
 /// std::invalid_argument naming the known ones.
 std::string dem_material_of_surface(const std::string& surface, const DemOptions& o);

@@ -122,7 +122,9 @@ class DynamicChute final : public TransferDevice {
   explicit DynamicChute(const core::Params& p)
       : m_entry(p.number("entry_drop")), m_exit(p.number("exit_drop")), m_chain(p.text("chain_surface")) {}
   std::vector<Impact> impacts(const TransferGeometry& x) const override {
-    return {{"chain entry", fall_speed(std::min(m_entry, x.drop_height)), std::abs(x.feed_speed - x.receiving_speed), m_chain},
+    // the chains run at the receiving belt's speed (at the feed's when nothing receives it on a belt)
+    const double chains = x.receiving_speed > 0.0 ? x.receiving_speed : x.feed_speed;
+    return {{"chain entry", fall_speed(std::min(m_entry, x.drop_height)), std::abs(x.feed_speed - chains), m_chain},
             {"receiving surface", fall_speed(m_exit), 0.0, x.surface}};
   }
   std::vector<std::string> surfaces() const override { return {m_chain}; }
@@ -156,6 +158,23 @@ class CrossFlowTurbine final : public TransferDevice {
   std::string m_blade;
 };
 
+/// A user's own device: a triangle mesh from an STL file in the transfer point's frame (x along the
+/// discharging belt, z up, origin on the receiving surface below the head pulley, which discharges at the
+/// drop height). Only the DEM knows its impacts (matrix: dem); the file is checked when the flowsheet loads.
+class StlGeometry final : public TransferDevice {
+ public:
+  StlGeometry(const core::Params& p, const core::ConfigNode& node) : m_surface(p.text("mesh_surface")) {
+    const std::string path = core::resolve_path(node.file(), p.text("file"));
+    if (!std::ifstream(path)) p.node("file").fail("a readable STL file", "'" + path + "'");
+  }
+  std::vector<Impact> impacts(const TransferGeometry&) const override { return {}; }
+  std::vector<std::string> surfaces() const override { return {m_surface}; }
+  bool has_impact_model() const override { return false; }
+
+ private:
+  std::string m_surface;
+};
+
 using DeviceRegistry = core::Registry<TransferDevice>;
 
 const DeviceRegistry& devices() { return transfer_devices(); }
@@ -166,6 +185,14 @@ const DeviceRegistry& transfer_devices() {
     DeviceRegistry r("transfer device", "model", "free_drop");
     r.add("free_drop", core::Schema("free_drop", "belt-to-belt discharge: free fall onto the receiving surface, with both belts' speeds and inclines"),
           [](const core::Params& p, const core::ConfigNode&) { return std::make_unique<FreeDrop>(p); });
+    r.add("stl_geometry",
+          core::Schema("stl_geometry", "a user's own device from an STL mesh, for the DEM only (matrix: dem)")
+              .text("file", std::nullopt, "STL mesh (relative to the flowsheet) in the transfer point's frame: x along "
+                                          "the discharging belt, z up, origin on the receiving surface below the head pulley")
+              .number("scale", "dimensionless", "", 1e-3, 1e-9, 1e9, "file unit in m (1e-3: the file is in mm)")
+              .flag("flip_normals", false, "turn every triangle around (triangles face the particles)")
+              .text("mesh_surface", "steel", "surface of the mesh (steel, conveyor_belt, rubber or sinter_bed)"),
+          [](const core::Params& p, const core::ConfigNode& n) { return std::make_unique<StlGeometry>(p, n); });
     r.add("bunker_drop",
           core::Schema("bunker_drop", "drop into a bunker at a given fill level: onto the heap of its material")
               .number("depth", "length", "m", 10.0, 0.1, 100.0, "bunker depth from the rim to the bottom")
@@ -408,7 +435,13 @@ MatrixSourceRegistry& matrix_sources() {
     MatrixSourceRegistry r("matrix source", "source", "analytic");
     r.add("analytic",
           core::Schema("analytic", "the device's impacts and the material's breakage function (section 2.9, chapter 6)"),
-          [](const core::Params&, const core::ConfigNode&, const TransferSpec&) { return std::make_unique<AnalyticSource>(); });
+          [](const core::Params&, const core::ConfigNode& where, const TransferSpec& x) {
+            if (x.device_model && !x.device_model->has_impact_model())
+              (where.defined() ? where : x.unit_node)
+                  .fail("a device with an analytic impact model (matrix: analytic)",
+                        "'" + x.device + "': its geometry is known only to the DEM; use matrix: dem");
+            return std::make_unique<AnalyticSource>();
+          });
     r.add("file", core::Schema("file", "a CSV matrix named by the unit's 'matrix_file' key"),
           [](const core::Params&, const core::ConfigNode&, const TransferSpec& x) { return std::make_unique<FileSource>(x); });
     return r;

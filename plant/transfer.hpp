@@ -45,6 +45,8 @@ class TransferDevice {
   virtual std::vector<Impact> impacts(const TransferGeometry& g) const = 0;
   /// Surfaces the device uses besides the receiving one (checked against the material).
   virtual std::vector<std::string> surfaces() const { return {}; }
+  /// False for a device whose geometry only a DEM run knows (a user's STL mesh): no analytic matrix.
+  virtual bool has_impact_model() const { return true; }
 };
 
 /// The public description of a transfer point: everything a matrix source may use. The device is named

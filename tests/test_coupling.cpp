@@ -283,3 +283,73 @@ TEST(DemSource, ConfigurationErrorsAreLocated) {
   msg = message("replicates.yaml", text);
   EXPECT_NE(msg.find("'units[1].matrix.replicates': expected at most 'particles' (16) replicates"), std::string::npos) << msg;
 }
+
+namespace {
+/// An ASCII STL (mm) of a plate inclined `angle_deg` from the vertical, centred at `cx` m along the belt and
+/// `cz` m up, 1 m long and 1 m wide, its triangles facing the oncoming stream.
+std::string plate_stl(double cx, double cz, double angle_deg) {
+  const double a = angle_deg * M_PI / 180.0;
+  const Eigen::Vector3d c(cx, 0, cz), e1 = 0.5 * Eigen::Vector3d(std::sin(a), 0, std::cos(a)), e2(0, 0.5, 0);
+  const Eigen::Vector3d p[4] = {c - e1 - e2, c + e1 - e2, c + e1 + e2, c - e1 + e2};
+  auto facet = [&](int i, int j, int k) {
+    std::string f = "facet normal 0 0 0\n outer loop\n";
+    for (int v : {i, j, k}) f += fmt::format("  vertex {} {} {}\n", 1e3 * p[v].x(), 1e3 * p[v].y(), 1e3 * p[v].z());
+    return f + " endloop\nendfacet\n";
+  };
+  return "solid plate\n" + facet(0, 1, 2) + facet(0, 2, 3) + "endsolid plate\n";
+}
+std::string stl_flowsheet(const std::string& matrix) {
+  return "name: own geometry\nmaterials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+         "units:\n"
+         "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {40 mm: 50 %, 25 mm: 50 %}}\n"
+         "  - {name: tp, type: transfer, feed: src, device: {model: stl_geometry, file: plate.stl}, drop_height: 2 m,\n"
+         "     feed_speed: 1.6 m/s, receiving_speed: 2 m/s, matrix: " + matrix + "}\n"
+         "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
+         "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+}
+}  // namespace
+
+// A user's own device from STL: the plate the stream meets is the file's, the collector sits under its
+// lowest point, the matrix is a matrix, the analytic source is refused (it has no impacts to model), and
+// the cache key holds the mesh itself: a moved plate is a miss.
+TEST(DemSource, UsersOwnStlGeometry) {
+  test::write_temp("sintertwin_coupling_stl", "plate.stl", plate_stl(0.65, 1.1, 20.0));
+  const std::string file = test::write_temp("sintertwin_coupling_stl", "own.yaml",
+                                            stl_flowsheet("{source: dem, particles: 16, replicates: 2, calibration_impacts: 20}"));
+  auto ctx = std::make_shared<coupling::DemContext>();
+  ctx->cache_dir = work_dir("stl_cache");
+  fs::remove_all(ctx->cache_dir);
+  coupling::register_dem_source(plant::matrix_sources(), ctx);
+  plant::Flowsheet f = plant::Flowsheet::load(file);
+  const plant::Forecast fc = plant::make_forecast(f, f.solve_steady());
+  EXPECT_LT(fc.mass_balance_error, 1e-12);
+  ASSERT_EQ(ctx->reports.size(), 1u);
+  EXPECT_EQ(ctx->reports[0].device, "stl_geometry");
+  EXPECT_EQ(ctx->reports[0].particles, 16u);
+  // the scenario: the file's mesh as a wall, collected below its lowest point (1.1 - 0.5 cos 20 deg)
+  Spec s("stl_geometry", "{file: plate.stl}", 2.0, "conveyor_belt", {{2, 0.5}, {3, 0.5}});
+  s.x.flowsheet = file;
+  const coupling::TransferScenario t = coupling::make_transfer_scenario(s.x, small(12, 1), 0, 1e-5, "", "");
+  EXPECT_NE(t.yaml.find("type: stl"), std::string::npos) << t.yaml;
+  EXPECT_NEAR(t.scene.collect_below, 1.1 - 0.5 * std::cos(20.0 * M_PI / 180.0) - 0.01, 1e-9);
+  expect_valid(coupling::build_dem_matrix(s.x, small(12, 1), work_dir("stl")), s.classes);
+  // moved by 5 cm: the key differs, so a read-only cache has no matrix for it
+  test::write_temp("sintertwin_coupling_stl", "plate.stl", plate_stl(0.70, 1.1, 20.0));
+  ctx->read_only = true;
+  plant::Flowsheet moved = plant::Flowsheet::load(file);
+  EXPECT_THROW(moved.solve_steady(), std::runtime_error);
+  ctx->read_only = false;
+  // the analytic source knows no impacts of a mesh: refused where the unit is
+  const std::string analytic = test::write_temp("sintertwin_coupling_stl", "own_analytic.yaml", stl_flowsheet("analytic"));
+  try {
+    plant::Flowsheet::load(analytic);
+    ADD_FAILURE() << "an STL device ran on the analytic source";
+  } catch (const core::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("use matrix: dem"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("own_analytic.yaml:"), std::string::npos) << msg;
+  }
+  // a missing file: a located error when the flowsheet loads
+  fs::remove(fs::path(file).parent_path() / "plate.stl");
+  EXPECT_THROW(plant::Flowsheet::load(file), core::ConfigError);
+}
