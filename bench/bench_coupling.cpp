@@ -1,7 +1,8 @@
 // Cost of a DEM breakage matrix of a transfer point (the coupling): a 3 m free drop onto steel and a chute
-// (0.8 m onto the baffle, 3 m in all) fed sinter A of the default plant's coarse classes, the particle
-// count as the argument, one replicate, time step, pattern library and force calibration included (the
-// work directory is fresh per run). Counters: breakable particles per second of wall time and the
+// (0.8 m onto the baffle, 3 m in all) fed sinter A of the default plant's coarse classes; arguments: the
+// particle count and the replicates (which run side by side, one per core); time step, pattern library and
+// force calibration included (the work directory is fresh per run). The case: the chute with 3000
+// particles in 4 replicates on 2 cores. Counters: breakable particles per second of wall time and the
 // particle-steps per second inside the runs. Run: build/bench/sintertwin_bench --benchmark_filter=DemMatrix
 #include <benchmark/benchmark.h>
 
@@ -34,7 +35,7 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
   x.mass_flow = 300.0 / 3.6;
   coupling::DemOptions o;
   o.particles = static_cast<int>(state.range(0));
-  o.replicates = 1;
+  o.replicates = static_cast<int>(state.range(1));
   o.parameters = std::string(SINTERTWIN_SOURCE_DIR) + "/configs/dem/thesis_ch11.yaml";
   o.bulk_material = "sinter_B";
   double particles = 0.0, steps = 0.0, wall = 0.0;
@@ -50,9 +51,14 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
   state.counters["particles"] = particles;
   state.counters["particle_steps_per_s"] = wall > 0.0 ? steps / wall : 0.0;
 }
-BENCHMARK_CAPTURE(BM_DemMatrix, free_drop, std::string("free_drop"), std::string("{}"))->Arg(300)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DemMatrix, free_drop, std::string("free_drop"), std::string("{}"))
+    ->Args({300, 1})
+    ->Args({3000, 4})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_DemMatrix, chute_baffle, std::string("chute_baffle"), std::string("{model: chute_baffle, baffle_drop: 0.8 m}"))
-    ->Arg(300)
+    ->Args({300, 1})
+    ->Args({3000, 4})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 }  // namespace

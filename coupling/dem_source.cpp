@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <hdf5.h>
+#include <sched.h>
 
 #include <atomic>
 #include <chrono>
@@ -199,6 +200,30 @@ class TransferRun final : public dem::StepObserver {
   std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
 };
+
+/// The feed as a `mass_flow` factory, for the scenario files `--write-scenarios` writes: `sintertwin dem`
+/// then runs the same stream (its mass shares by class, rate, release slab and velocity), fed for the whole
+/// duration rather than the replicate's particle count, and without the builder's collector.
+std::string feed_factory(const TransferScenario& t) {
+  double total = 0.0;
+  for (const auto& f : t.feed) total += f.count * f.body_mass;
+  std::string psd;
+  for (const auto& f : t.feed) psd += fmt::format("{}{}: {:.9g}", psd.empty() ? "" : ", ", f.tmpl, f.count * f.body_mass / total);
+  const Vec3 lo = t.scene.release - t.scene.release_half, hi = t.scene.release + t.scene.release_half;
+  return fmt::format("# the matrix builder feeds the stream itself; for 'sintertwin dem' the same stream as a factory:\n"
+                     "factories:\n  - {{type: mass_flow, rate: {:.9g} t/h, psd: {{{}}}, min: [{:.9g}, {:.9g}, {:.9g}], "
+                     "max: [{:.9g}, {:.9g}, {:.9g}], velocity: [{:.9g}, {:.9g}, {:.9g}]}}\n",
+                     t.mass_flow * 3.6, psd, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), t.scene.velocity.x(), t.scene.velocity.y(),
+                     t.scene.velocity.z());
+}
+
+/// The cores this process may run on (its affinity mask: `taskset`, cpusets), at least one.
+int available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 /// Steps per shortest contact time of an automatic time step [-].
 constexpr double kStepsPerContact = 2.0 * dem::System::kMinStepsPerContact;
@@ -441,7 +466,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   std::vector<Replicate> reps(static_cast<std::size_t>(o.replicates));
   std::size_t total = 0;
   for (const auto& f : probe.feed) total += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
-  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int hardware = available_cores();
   const int threads = o.threads > 0 ? o.threads : hardware;
   const int workers = std::max(1, std::min(threads, o.replicates));
   const int threads_per_run = std::max(1, threads / workers);
@@ -494,7 +519,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       if (!scenario_dir.empty()) {
         fs::create_directories(scenario_dir);
         core::write_file_atomically((fs::path(scenario_dir) / fmt::format("{}_r{}.yaml", x.node, r)).string(),
-                                    [&](std::ostream& os) { os << t.yaml; });
+                                    [&](std::ostream& os) { os << t.yaml << feed_factory(t); });
       }
       const dem::Scenario sc = load_scenario(t, fmt::format("{} replicate {}", x.node, r));
       sim_ptr = std::make_unique<dem::Simulation>(sc);

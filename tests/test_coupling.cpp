@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "coupling/dem_source.hpp"
+#include "dem/scenario.hpp"
 #include "plant/flowsheet.hpp"
 #include "plant/forecast.hpp"
 #include "test_util.hpp"
@@ -105,6 +106,22 @@ TEST(DemMatrix, FreeDropIsStochasticConservesMassAndRepeats) {
   const coupling::DemMatrix c = coupling::build_dem_matrix(s.x, o, dir);
   expect_valid(c, s.classes);
   EXPECT_NE(a.collected, c.collected);
+}
+
+// --write-scenarios: every replicate's scenario file, with the builder's feed as a mass_flow factory, loads
+// as an ordinary DEM scenario (what `sintertwin dem` runs)
+TEST(DemMatrix, WrittenScenariosCarryTheirFeed) {
+  Spec s("free_drop", "", 2.0, "conveyor_belt", {{2, 0.5}, {3, 0.5}});
+  const std::string dir = work_dir("written");
+  fs::remove_all(dir + "/scenarios");
+  coupling::build_dem_matrix(s.x, small(8, 2), dir, {}, dir + "/scenarios");
+  for (int r : {0, 1}) {
+    const std::string file = fmt::format("{}/scenarios/tp_r{}.yaml", dir, r);
+    ASSERT_TRUE(fs::is_regular_file(file)) << file;
+    const dem::Scenario sc = dem::Scenario::load(file);
+    EXPECT_EQ(sc.factories.size(), 1u) << file;
+    EXPECT_EQ(sc.seed, 1u + static_cast<unsigned>(r));
+  }
 }
 
 TEST(DemMatrix, SingleDropAgreesWithTheAnalyticImpactMatrix) {
