@@ -73,8 +73,8 @@ Scene free_drop(const plant::TransferSpec& x, const DemOptions& o, double body) 
   s.gravity = Vec3(-g * std::sin(a), 0, -g * std::cos(a));
   receiving(s, x, o);
   // the stream's velocity at the surface, in the world, then in the receiving belt's frame
-  const double vx = geo.feed_speed * std::cos(geo.feed_incline), vz0 = geo.feed_speed * std::sin(geo.feed_incline);
-  const double vz = -std::sqrt(vz0 * vz0 + 2.0 * g * geo.drop_height);
+  const Eigen::Vector2d w = plant::landing_velocity(geo, geo.drop_height);
+  const double vx = w.x(), vz = w.y();
   const Vec3 v(vx * std::cos(a) + vz * std::sin(a), 0, -vx * std::sin(a) + vz * std::cos(a));
   release_towards(s, Vec3(0, 0, body), v, clearance_for(body), body, o.stream_width);
   return s;
@@ -189,8 +189,7 @@ Scene dynamic_chute(const plant::TransferSpec& x, const DemOptions& o, double bo
   const double h_e = x.device_params.number("entry_drop"), h_x = x.device_params.number("exit_drop");
   const std::string chain = dem_material_of_surface(x.device_params.text("chain_surface"), o);
   const double g1 = 35.0 * M_PI / 180.0, g2 = 15.0 * M_PI / 180.0, l1 = 0.5, l2 = 0.4;
-  // the chains run at the receiving belt's speed (at the feed's when nothing receives it on a belt)
-  const double v = std::max(x.geometry.receiving_speed > 0.0 ? x.geometry.receiving_speed : x.geometry.feed_speed, 0.1);
+  const double v = std::max(plant::chain_speed(x.geometry), 0.1);
   s.description = fmt::format("dynamic chute: {:.2f} m onto {} chains at {:.2f} m/s, off them {:.2f} m onto {}", h_e,
                               x.device_params.text("chain_surface"), v, h_x, x.geometry.surface);
   receiving(s, x, o);

@@ -24,8 +24,8 @@ double fall_speed(double h) { return std::sqrt(2.0 * g * std::max(0.0, h)); }
 /// along its incline and falls `drop` below its head pulley onto a belt that runs (and rises) along x.
 /// Horizontal belts: fall_speed(drop) normal, |v_feed - v_receiving| tangential.
 Impact landing(const TransferGeometry& x, double drop) {
-  const double vx = x.feed_speed * std::cos(x.feed_incline), vz0 = x.feed_speed * std::sin(x.feed_incline);
-  const double vz = -std::sqrt(vz0 * vz0 + 2.0 * g * std::max(0.0, drop));
+  const Eigen::Vector2d v = landing_velocity(x, drop);
+  const double vx = v.x(), vz = v.y();
   const double a = x.receiving_incline;
   const double nx = -std::sin(a), nz = std::cos(a);  // the receiving surface's normal
   const double wx = vx - x.receiving_speed * std::cos(a), wz = vz - x.receiving_speed * std::sin(a);
@@ -122,9 +122,7 @@ class DynamicChute final : public TransferDevice {
   explicit DynamicChute(const core::Params& p)
       : m_entry(p.number("entry_drop")), m_exit(p.number("exit_drop")), m_chain(p.text("chain_surface")) {}
   std::vector<Impact> impacts(const TransferGeometry& x) const override {
-    // the chains run at the receiving belt's speed (at the feed's when nothing receives it on a belt)
-    const double chains = x.receiving_speed > 0.0 ? x.receiving_speed : x.feed_speed;
-    return {{"chain entry", fall_speed(std::min(m_entry, x.drop_height)), std::abs(x.feed_speed - chains), m_chain},
+    return {{"chain entry", fall_speed(std::min(m_entry, x.drop_height)), std::abs(x.feed_speed - chain_speed(x)), m_chain},
             {"receiving surface", fall_speed(m_exit), 0.0, x.surface}};
   }
   std::vector<std::string> surfaces() const override { return {m_chain}; }
@@ -179,6 +177,13 @@ using DeviceRegistry = core::Registry<TransferDevice>;
 
 const DeviceRegistry& devices() { return transfer_devices(); }
 }  // namespace
+
+Eigen::Vector2d landing_velocity(const TransferGeometry& x, double drop) {
+  const double vz0 = x.feed_speed * std::sin(x.feed_incline);
+  return {x.feed_speed * std::cos(x.feed_incline), -std::sqrt(vz0 * vz0 + 2.0 * g * std::max(0.0, drop))};
+}
+
+double chain_speed(const TransferGeometry& x) { return x.receiving_speed > 0.0 ? x.receiving_speed : x.feed_speed; }
 
 const DeviceRegistry& transfer_devices() {
   static const DeviceRegistry registry = [] {

@@ -30,6 +30,14 @@ struct TransferGeometry {
   std::string surface;           ///< receiving surface (a surface of the material)
 };
 
+/// The stream's velocity (along the discharging belt x, up z) where it lands `drop` below the head pulley,
+/// having left it along the belt's incline: (v cos a_f, -sqrt((v sin a_f)^2 + 2 g drop)) [m/s]. The
+/// analytic devices and the DEM scenes take it from here.
+Eigen::Vector2d landing_velocity(const TransferGeometry& g, double drop);
+/// The speed of a dynamic chute's chains: the receiving belt's, or the feed's when nothing receives the
+/// stream on a belt [m/s].
+double chain_speed(const TransferGeometry& g);
+
 /// One impact of the analytic model: speeds normal and tangential to the surface hit.
 struct Impact {
   std::string what;              ///< "baffle plate", "receiving surface", ...
