@@ -1,7 +1,9 @@
 #pragma once
 /// DEM scenario files (`sintertwin dem SCENARIO.yaml`): materials and their pairs, the contact model,
-/// particle templates with registered shape generators, walls with registered builders and motions,
-/// registered particle factories, sensors, duration, time step and output. Errors name
+/// particle templates with registered shape generators (dem/shapes.hpp), walls with registered builders
+/// and motions (dem/walls.hpp), registered particle factories (dem/factories.hpp), sensors, duration,
+/// time step and output. A Scenario is a plain struct: code fills it with the same builders the YAML
+/// readers use, and `dem::Simulation` runs it in memory. Errors name
 /// file:line:column, the key path, what was expected and what was found (the flowsheet's readers).
 #include <functional>
 #include <memory>
@@ -12,21 +14,10 @@
 #include "core/config.hpp"
 #include "core/registry.hpp"
 #include "dem/breakage_setup.hpp"
+#include "dem/factories.hpp"
 #include "dem/system.hpp"
 
 namespace st::dem {
-
-/// Places particles into a system: once at the start (lattice, random box fill) and/or continuously
-/// during the run (feeding a belt at a mass flow), drawing from seeded streams.
-class Factory {
- public:
-  virtual ~Factory() = default;
-  /// At t = 0.
-  virtual void place(System&, std::mt19937&) const {}
-  /// Every step of length `dt` [s]; `owed` is this factory's running mass balance [kg] (kept by the run
-  /// and the checkpoint).
-  virtual void feed(System&, std::mt19937&, double /*dt*/, double& /*owed*/) const {}
-};
 
 /// A PSD sensor: the particles inside a box sorted into size classes by template name (the leading
 /// number, section 10.6), by 1D passing (the smallest dimension, as the vibrating sorter) and by 2D

@@ -1,4 +1,4 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_breakage.cpp test_coupling.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_breakage.cpp test_coupling.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling GTest::gtest GTest::gtest_main)
 target_include_directories(sintertwin_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sintertwin_tests PRIVATE ${HDF5_C_LIBRARIES})

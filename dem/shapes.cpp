@@ -1,0 +1,119 @@
+#include "dem/shapes.hpp"
+
+#include <stdexcept>
+
+#include "core/schema.hpp"
+#include "dem/geometry.hpp"
+
+namespace st::dem {
+
+Shape sphere_shape(double diameter) {
+  if (!(diameter > 0.0)) throw std::invalid_argument("sphere: a positive diameter");
+  Shape s;
+  s.sphere_radius = 0.5 * diameter;
+  return s;
+}
+
+Shape polyhedron_shape(const TriMesh& mesh) {
+  Shape s;
+  s.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(mesh));
+  return s;
+}
+
+Shape uv_sphere_shape(double diameter, int n_phi, int n_theta) {
+  return polyhedron_shape(uv_sphere(diameter, n_phi, n_theta));
+}
+
+Shape ellipsoid_shape(double d_min, double d_med, double d_max, int n_phi, int n_theta) {
+  if (!(d_min > 0.0 && d_min <= d_med && d_med <= d_max)) throw std::invalid_argument("ellipsoid: 0 < d_min <= d_med <= d_max");
+  return polyhedron_shape(ellipsoid(d_min, d_med, d_max, n_phi, n_theta));
+}
+
+Shape box_shape(double a, double b, double c) {
+  if (!(a > 0.0 && b > 0.0 && c > 0.0)) throw std::invalid_argument("box: positive edge lengths");
+  return polyhedron_shape(box(a, b, c));
+}
+
+Shape stl_shape(const std::string& path, double scale) { return polyhedron_shape(read_stl(path, scale)); }
+
+namespace {
+
+class FixedShape final : public ShapeGenerator {
+ public:
+  explicit FixedShape(Shape s) : m_shape(std::move(s)) {}
+  Shape shape() const override { return m_shape; }
+
+ private:
+  Shape m_shape;
+};
+
+/// Runs a builder and turns its std::invalid_argument into an error at the shape's YAML node.
+template <class F>
+std::unique_ptr<ShapeGenerator> located(const core::ConfigNode& where, F&& build) {
+  try {
+    return std::make_unique<FixedShape>(build());
+  } catch (const std::invalid_argument& e) {
+    where.fail(std::string("a closed convex shape (") + e.what() + ")", "a shape that is not");
+  }
+}
+
+}  // namespace
+
+const ShapeRegistry& shape_types() {
+  static const ShapeRegistry r = [] {
+    ShapeRegistry reg("particle shape", "type");
+    reg.add("sphere", core::Schema("sphere", "a sphere").number("diameter", "length", "mm", std::nullopt, 1e-3, 1e4, "diameter"),
+            [](const core::Params& p, const core::ConfigNode&, const std::string&) {
+              return std::make_unique<FixedShape>(sphere_shape(p.number("diameter")));
+            });
+    reg.add("uv_sphere",
+            core::Schema("uv_sphere", "polyhedral sphere of the thesis (ParaView Sphere, section 10.1)")
+                .number("diameter", "length", "mm", std::nullopt, 1e-3, 1e4, "diameter of the vertices' sphere")
+                .integer("n_phi", 18, 3, 400, "segments around the axis")
+                .integer("n_theta", 18, 2, 400, "rings from pole to pole"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
+              return located(n, [&] {
+                return uv_sphere_shape(p.number("diameter"), static_cast<int>(p.integer("n_phi")), static_cast<int>(p.integer("n_theta")));
+              });
+            });
+    reg.add("ellipsoid",
+            core::Schema("ellipsoid", "ellipsoid-like polyhedron from the particle dimensions (Table 5.1)")
+                .number("d_min", "length", "mm", std::nullopt, 1e-3, 1e4, "smallest dimension")
+                .number("d_med", "length", "mm", std::nullopt, 1e-3, 1e4, "middle dimension")
+                .number("d_max", "length", "mm", std::nullopt, 1e-3, 1e4, "largest dimension")
+                .integer("n_phi", 18, 3, 400, "segments around the axis")
+                .integer("n_theta", 18, 2, 400, "rings from pole to pole"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
+              if (!(p.number("d_min") <= p.number("d_med") && p.number("d_med") <= p.number("d_max")))
+                n.fail("d_min <= d_med <= d_max");
+              return located(n, [&] {
+                return ellipsoid_shape(p.number("d_min"), p.number("d_med"), p.number("d_max"), static_cast<int>(p.integer("n_phi")),
+                                       static_cast<int>(p.integer("n_theta")));
+              });
+            });
+    reg.add("box",
+            core::Schema("box", "a cuboid").number_list("size", "length", "mm", true, 1e-3, 1e4, "edge lengths [a, b, c]"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
+              const auto& s = p.number_list("size");
+              if (s.size() != 3) p.node("size").fail("three edge lengths");
+              return located(n, [&] { return box_shape(s[0], s[1], s[2]); });
+            });
+    reg.add("stl",
+            core::Schema("stl", "a convex polyhedron from an STL file (path relative to the scenario)")
+                .text("file", std::nullopt, "STL file")
+                .number("scale", "dimensionless", "", 1e-3, 1e-9, 1e9, "file unit in m (1e-3: the file is in mm)"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string& base) {
+              TriMesh m;
+              try {
+                m = read_stl(core::resolve_path(base, p.text("file")), p.number("scale"));
+              } catch (const std::exception& e) {
+                p.node("file").fail(std::string("a readable STL file (") + e.what() + ")");
+              }
+              return located(n, [&] { return polyhedron_shape(m); });
+            });
+    return reg;
+  }();
+  return r;
+}
+
+}  // namespace st::dem
