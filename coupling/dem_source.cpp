@@ -48,10 +48,10 @@ struct Outcomes {
 /// Feeds the stream, collects what has settled on the receiving surface, and keeps the books.
 class TransferRun final : public dem::StepObserver {
  public:
-  /// `uppers`: the flowsheet's class upper edges, coarsest first [m].
-  TransferRun(const TransferScenario& t, const dem::System& sys, std::vector<double> uppers, std::uint32_t seed, double hold_time,
+  /// `classes`: the flowsheet's size classes (the breakage library's are the same grid).
+  TransferRun(const TransferScenario& t, const dem::System& sys, const pbm::SizeClasses& classes, std::uint32_t seed, double hold_time,
               Outcomes& out)
-      : m_t(t), m_rng(seed), m_uppers(std::move(uppers)), m_classes(m_uppers.size()), m_hold(hold_time), m_out(out) {
+      : m_t(t), m_rng(seed), m_grid(classes), m_classes(classes.size()), m_hold(hold_time), m_out(out) {
     for (const auto& f : t.feed) {
       m_tmpl.push_back(sys.find_template(f.tmpl));
       if (m_tmpl.back() < 0) throw std::logic_error("transfer run: template '" + f.tmpl + "' missing");
@@ -92,10 +92,12 @@ class TransferRun final : public dem::StepObserver {
         const dem::BodyLaw& law = model->laws()[b];
         m_breaking_speed[static_cast<std::size_t>(model->library().bodies()[b].tmpl)] = law.a > 0.0 ? law.min_force / law.a : 0.0;
       }
+    // a template's size_class is the upper edge of the class it was made for: the grid's rule must give
+    // exactly that class (anything else is a template of another grid, refused below when it is collected)
     for (std::size_t t = 0; t < sys.template_count(); ++t) {
       const double upper = sys.particle_template(static_cast<int>(t)).size_class;
-      for (std::size_t i = 0; i < m_uppers.size(); ++i)
-        if (std::abs(m_uppers[i] - upper) <= 1e-9) m_class_of[t] = static_cast<int>(i);
+      const std::size_t i = m_grid.index_of(upper);
+      if (i < m_grid.size() && std::abs(m_grid.upper(i) - upper) <= 1e-9 * m_grid.upper(i)) m_class_of[t] = static_cast<int>(i);
     }
   }
   void feed(dem::System& sys) {
@@ -189,7 +191,7 @@ class TransferRun final : public dem::StepObserver {
  private:
   const TransferScenario& m_t;
   std::mt19937 m_rng;
-  std::vector<double> m_uppers;
+  pbm::SizeClasses m_grid;
   std::size_t m_classes;
   double m_hold;
   Outcomes& m_out;
@@ -449,8 +451,6 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   m.report.device = x.device;
   m.report.replicates = o.replicates;
   m.report.time_step = dt;
-  std::vector<double> uppers;
-  for (std::size_t i = 0; i < n; ++i) uppers.push_back(c.upper(i));
 
   // Replicates are independent runs: they run side by side, each on its share of the threads (a dilute
   // stream of a few hundred bodies gains little from threads inside one run). Each keeps its own books;
@@ -526,7 +526,9 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     }
     dem::Simulation& sim = *sim_ptr;
     sim.system().set_threads(threads_per_run);
-    TransferRun run(t, sim.system(), uppers, sim.scenario().seed * 2654435761u + 7u, o.hold_time, me.out);
+    if (sim.breakage() && !(sim.breakage()->library().options().classes == c))
+      throw std::logic_error(x.node + ": the DEM breakage library's size classes differ from the flowsheet's");
+    TransferRun run(t, sim.system(), c, sim.scenario().seed * 2654435761u + 7u, o.hold_time, me.out);
     sim.add_observer(run);
     {
       std::lock_guard<std::mutex> lock(books);

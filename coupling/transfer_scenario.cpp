@@ -329,7 +329,7 @@ TransferScenario make_transfer_scenario(const plant::TransferSpec& x, const DemO
   y += "breakage:\n";
   y += fmt::format("  material: {}\n  classes: [", x.material_file);
   for (std::size_t i = 0; i < c.size(); ++i) y += fmt::format("{}{:.9g} mm", i ? ", " : "", c.upper(i) * 1e3);
-  y += "]\n  breakable: [";
+  y += fmt::format("]\n  fines_cut: {:.9g} mm\n  breakable: [", c.fines_cut() * 1e3);
   for (std::size_t k = 0; k < t.feed.size(); ++k) y += fmt::format("{}{{template: {}}}", k ? ", " : "", t.feed[k].tmpl);
   y += "]\n";
   y += fmt::format("  levels: {}\n  max_seeds: {}\n  min_volume_fraction: {:.9g}\n  delay: {}\n  seed: {}\n  temperature: {:.9g} degC\n",

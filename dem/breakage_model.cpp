@@ -314,7 +314,7 @@ void BreakageModel::write_events(core::Hdf5Writer& out, const std::string& g) co
     kinds.push_back(static_cast<std::int64_t>(p.kind));
     bodies.push_back(m_library.bodies()[static_cast<std::size_t>(p.body)].tmpl);
     fragments.push_back(static_cast<std::int64_t>(p.pattern.templates.size()));
-    target.push_back(m_library.options().class_upper[p.target]);
+    target.push_back(m_library.options().classes.upper(p.target));
     surface.push_back(p.new_surface);
   }
   const std::uint64_t np = names.size();

@@ -48,6 +48,7 @@ const core::Schema& BreakageSetup::schema() {
           .text("material", std::nullopt, "pbm material file: E_min, replacement probabilities or breakage function")
           .number_list("classes", "length", "mm", false, 1e-3, 1e4,
                        "upper edges of the size classes, coarsest first (default 100, 50, 40, 25, 16, 10, 6.3 mm)")
+          .number("fines_cut", "length", "mm", 0.0, 0.0, 1e4, "return-fines cut, an inner edge (0: the finest class's upper edge)")
           .number_list("class_mean_mass", "mass", "g", false, 1e-9, 1e9,
                        "mean particle mass per class for eq. 10.1 (default: a sphere of the class's geometric mean size)")
           .node("breakable", true, "list of {template, class}")
@@ -109,11 +110,19 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
     if (!std::filesystem::is_regular_file(path)) p.node("material").fail("a readable material file", "'" + path + "' (no such file)");
     s->material = std::make_shared<pbm::Material>(pbm::Material::load(path));
   }
-  std::vector<double>& cu = s->library.class_upper;
-  cu = p.given("classes") ? p.number_list("classes") : std::vector<double>{0.1, 0.05, 0.04, 0.025, 0.016, 0.01, 0.0063};
-  if (cu.size() < 2) p.node("classes").fail("at least two classes");
-  for (std::size_t k = 1; k < cu.size(); ++k)
-    if (!(cu[k] < cu[k - 1])) p.node("classes").fail("upper edges decreasing (coarsest first)");
+  {
+    const std::vector<double> uppers =
+        p.given("classes") ? p.number_list("classes") : std::vector<double>{0.1, 0.05, 0.04, 0.025, 0.016, 0.01, 0.0063};
+    if (uppers.size() < 2) p.node("classes").fail("at least two classes");
+    for (std::size_t k = 1; k < uppers.size(); ++k)
+      if (!(uppers[k] < uppers[k - 1])) p.node("classes").fail("upper edges decreasing (coarsest first)");
+    try {
+      s->library.classes = pbm::SizeClasses::from_uppers(uppers, p.number("fines_cut"));
+    } catch (const std::invalid_argument& e) {
+      p.node("fines_cut").fail(std::string("an inner edge of 'classes' (") + e.what() + ")", fmt::format("{:g} mm", p.number("fines_cut") * 1e3));
+    }
+  }
+  const std::vector<double>& cu = s->library.classes.uppers();
   const std::size_t nc = cu.size();
   if (p.given("class_mean_mass")) {
     s->library.class_mean_mass = p.number_list("class_mean_mass");
@@ -197,7 +206,7 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
 }
 
 pbm::ReplacementTable BreakageSetup::table_for(std::size_t cls) const {
-  const std::vector<double>& cu = library.class_upper;
+  const std::vector<double>& cu = library.classes.uppers();
   const std::size_t nc = cu.size();
   if (const pbm::ReplacementTable* t = material->replacement_table(cu[cls])) {
     std::vector<double> want(cu.begin() + static_cast<long>(cls), cu.end());
@@ -210,9 +219,7 @@ pbm::ReplacementTable BreakageSetup::table_for(std::size_t cls) const {
     return *t;
   }
   // generated from the breakage function: column `cls` of the impact matrix at every knot
-  std::vector<double> edges{0.0};
-  for (std::size_t k = nc; k-- > 0;) edges.push_back(cu[k]);
-  const pbm::SizeClasses classes(edges, cu.back());
+  const pbm::SizeClasses& classes = library.classes;
   Eigen::MatrixXd prob(static_cast<Eigen::Index>(table_energies.size()), static_cast<Eigen::Index>(nc - cls));
   for (std::size_t r = 0; r < table_energies.size(); ++r) {
     const pbm::BreakageMatrix b = material->impact_matrix(classes, table_energies[r], surface_factor, temperature);
@@ -245,7 +252,7 @@ BreakageModel BreakageSetup::build(System& system, std::vector<std::string>* not
     BodyLaw law;
     law.a = force_velocity.a(t.name, t.mass);
     // minimum breakage force: E_min of the class (Table 6.1, at its passing size) through eq. 10.3
-    law.min_force = law.a * std::sqrt(2.0 * material->breakage_threshold(library.class_upper[b.cls]));
+    law.min_force = law.a * std::sqrt(2.0 * material->breakage_threshold(library.classes.upper(b.cls)));
     const auto table = tables.find(b.cls);
     law.table = table != tables.end() ? table->second : table_for(b.cls);  // set-ups made in code may lack it
     for (std::size_t k = 0; k < law.table.n_classes(); ++k) law.table_class.push_back(b.cls + k);

@@ -13,8 +13,8 @@ namespace st::dem {
 namespace {
 std::vector<double> option_numbers(const LibraryOptions& o) {
   std::vector<double> v{static_cast<double>(o.levels), static_cast<double>(o.seeds_per_level), static_cast<double>(o.max_seeds),
-                        o.min_volume_fraction, static_cast<double>(o.seed), static_cast<double>(o.class_upper.size())};
-  v.insert(v.end(), o.class_upper.begin(), o.class_upper.end());
+                        o.min_volume_fraction, static_cast<double>(o.seed), static_cast<double>(o.classes.size())};
+  v.insert(v.end(), o.classes.uppers().begin(), o.classes.uppers().end());
   v.insert(v.end(), o.class_mean_mass.begin(), o.class_mean_mass.end());
   return v;
 }
@@ -33,11 +33,9 @@ std::vector<double> root_numbers(const System& system, const std::vector<std::pa
 }  // namespace
 
 PatternLibrary::PatternLibrary(LibraryOptions options) : m_options(std::move(options)) {
-  const auto& c = m_options.class_upper;
-  if (c.empty()) throw std::invalid_argument("pattern library: no size classes");
-  for (std::size_t k = 1; k < c.size(); ++k)
-    if (!(c[k] < c[k - 1])) throw std::invalid_argument("pattern library: class upper edges must decrease (coarsest first)");
-  if (m_options.class_mean_mass.size() != c.size())
+  // the grid type checks its own edges (decreasing uppers, the finest reaching 0)
+  if (m_options.classes.size() == 0) throw std::invalid_argument("pattern library: no size classes");
+  if (m_options.class_mean_mass.size() != m_options.classes.size())
     throw std::invalid_argument("pattern library: one mean mass per class is needed");
   for (double m : m_options.class_mean_mass)
     if (!(m > 0.0)) throw std::invalid_argument("pattern library: class mean masses must be positive");
@@ -46,7 +44,7 @@ PatternLibrary::PatternLibrary(LibraryOptions options) : m_options(std::move(opt
 }
 
 std::string PatternLibrary::class_label(std::size_t cls) const {
-  return fmt::format("{:g}", std::round(m_options.class_upper.at(cls) * 1e7) / 1e4);
+  return fmt::format("{:g}", std::round(m_options.classes.uppers().at(cls) * 1e7) / 1e4);
 }
 
 std::size_t PatternLibrary::fragment_templates() const {
@@ -62,7 +60,7 @@ int PatternLibrary::add_body(int tmpl, std::size_t cls, int level, int number) {
   b.cls = cls;
   b.level = level;
   b.number = number;
-  b.pattern.assign(m_options.class_upper.size(), -1);
+  b.pattern.assign(m_options.classes.size(), -1);
   m_bodies.push_back(b);
   return static_cast<int>(m_bodies.size()) - 1;
 }
@@ -98,7 +96,7 @@ int PatternLibrary::register_pattern(System& system, int body, std::size_t targe
   lp.new_surface = area - surface_area(system.particle_template(b.tmpl).shape.polyhedron->mesh());
   lp.fragment_bodies.assign(fragments.size(), -1);
   // step fragments of a body below the last level are breakable (never the fines class)
-  if (kind == LibraryPattern::Kind::step && b.level < m_options.levels && target + 1 < m_options.class_upper.size())
+  if (kind == LibraryPattern::Kind::step && b.level < m_options.levels && target + 1 < m_options.classes.size())
     for (std::size_t k = 0; k < fragments.size(); ++k)
       lp.fragment_bodies[k] = add_body(lp.pattern.templates[k], target, b.level + 1, lp.number);
   m_patterns.push_back(lp);
@@ -155,7 +153,7 @@ int PatternLibrary::ensure_pattern(System& system, int body, std::size_t target)
 void PatternLibrary::add_root(System& system, int root_template, std::size_t cls) {
   const ParticleTemplate& t = system.particle_template(root_template);
   if (!t.shape.polyhedron) throw std::invalid_argument("breakable template '" + t.name + "' must be a polyhedron");
-  if (cls >= m_options.class_upper.size()) throw std::invalid_argument("breakable template '" + t.name + "': class out of range");
+  if (cls >= m_options.classes.size()) throw std::invalid_argument("breakable template '" + t.name + "': class out of range");
   for (const auto& b : m_bodies)
     if (b.tmpl == root_template) throw std::invalid_argument("template '" + t.name + "' is breakable twice");
   m_roots.emplace_back(root_template, cls);
@@ -165,7 +163,7 @@ void PatternLibrary::add_root(System& system, int root_template, std::size_t cls
   }
   const std::size_t first = m_bodies.size();
   add_body(root_template, cls, 1, ++m_counter);
-  const std::size_t n = m_options.class_upper.size();
+  const std::size_t n = m_options.classes.size();
   // step patterns breadth first (the numbering of Table 10.3); m_bodies grows while we walk it
   for (std::size_t b = first; b < m_bodies.size(); ++b) {
     if (m_bodies[b].cls + 1 >= n) continue;

@@ -22,12 +22,13 @@
 #include <vector>
 
 #include "dem/breakage.hpp"
+#include "pbm/size_classes.hpp"
 
 namespace st::dem {
 
 /// How a library is built.
 struct LibraryOptions {
-  std::vector<double> class_upper;      ///< upper edges of the size classes, coarsest first [m]; the last reaches 0
+  pbm::SizeClasses classes;             ///< the size classes (the flowsheet's grid type; index 0 coarsest, the finest reaches 0)
   std::vector<double> class_mean_mass;  ///< mean particle mass per class, the eq. 10.1 target [kg]
   int levels = 1;                       ///< breakage levels L [-]
   int seeds_per_level = 2;              ///< seeds of a step pattern s [-]

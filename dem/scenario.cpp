@@ -15,6 +15,7 @@
 #include "dem/shapes.hpp"
 #include "dem/walls.hpp"
 #include "dem/yaml_read.hpp"
+#include "pbm/size_classes.hpp"
 
 #include <omp.h>
 
@@ -332,11 +333,7 @@ PsdResult measure_psd(const System& sys, const PsdBox& b) {
   r.by_name.assign(nc, 0.0);
   r.by_1d.assign(nc, 0.0);
   r.by_2d.assign(nc, 0.0);
-  auto cls = [&](double size) {
-    std::size_t k = 0;
-    while (k < b.edges.size() && size > b.edges[k] * (1.0 + 1e-9)) ++k;
-    return k;
-  };
+  auto cls = [&](double size) { return pbm::ascending_class_index(b.edges, size); };  // the flowsheet's rule
   for (std::size_t i = 0; i < sys.size(); ++i) {
     const Vec3& x = sys.position(i);
     if ((x - b.lo).minCoeff() < 0.0 || (b.hi - x).minCoeff() < 0.0) continue;

@@ -32,6 +32,28 @@ SizeClasses SizeClasses::standard() {
   return SizeClasses({0.0, 6.3e-3, 10e-3, 16e-3, 25e-3, 40e-3, 50e-3, 100e-3}, 6.3e-3);
 }
 
+SizeClasses SizeClasses::from_uppers(const std::vector<double>& u, double fines_cut) {
+  if (u.size() < 2) throw std::invalid_argument("size classes: at least two classes");
+  for (std::size_t k = 1; k < u.size(); ++k)
+    if (!(u[k] < u[k - 1] && u[k] > 0.0)) throw std::invalid_argument("size classes: upper edges decreasing (coarsest first) and positive");
+  std::vector<double> edges{0.0};
+  for (std::size_t k = u.size(); k-- > 0;) edges.push_back(u[k]);
+  return SizeClasses(edges, fines_cut > 0.0 ? fines_cut : u.back());
+}
+
+std::size_t ascending_class_index(const std::vector<double>& upper_ascending, double size) {
+  std::size_t k = 0;
+  while (k < upper_ascending.size() && size > upper_ascending[k] * (1.0 + 1e-9)) ++k;
+  return k;
+}
+
+std::size_t SizeClasses::index_of(double x) const {
+  // m_upper is descending: walk from the finest class up
+  for (std::size_t k = m_upper.size(); k-- > 0;)
+    if (!(x > m_upper[k] * (1.0 + 1e-9))) return k;
+  return m_upper.size();
+}
+
 double SizeClasses::mean_size(std::size_t i) const {
   return m_lower[i] > 0.0 ? std::sqrt(m_lower[i] * m_upper[i]) : 0.5 * m_upper[i];
 }

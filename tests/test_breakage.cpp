@@ -255,8 +255,8 @@ OneTemplate one_template(double d = 0.050, int n_phi = 12, int n_theta = 10) {
 
 LibraryOptions sinter_b_options(int levels) {
   LibraryOptions o;
-  o.class_upper = {0.050, 0.040, 0.025, 0.016, 0.010, 0.0063};
-  for (double x : o.class_upper) o.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
+  o.classes = st::pbm::SizeClasses::from_uppers({0.050, 0.040, 0.025, 0.016, 0.010, 0.0063});
+  for (double x : o.classes.uppers()) o.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
   o.levels = levels;
   o.seeds_per_level = 2;
   o.max_seeds = 6;
@@ -314,7 +314,7 @@ TEST(PatternLibrary, EveryPatternConservesItsBodysMass) {
     double sum = 0.0;
     for (int t : p.pattern.templates) {
       sum += o.sys.particle_template(t).mass;
-      EXPECT_NEAR(std::stod(o.sys.particle_template(t).name) * 1e-3, lib.options().class_upper[p.target], 1e-12) << p.pattern.name;
+      EXPECT_NEAR(std::stod(o.sys.particle_template(t).name) * 1e-3, lib.options().classes.upper(p.target), 1e-12) << p.pattern.name;
     }
     EXPECT_NEAR(sum / m, 1.0, 1e-9) << p.pattern.name;
     EXPECT_GT(p.new_surface, 0.0) << p.pattern.name;
@@ -404,7 +404,7 @@ BreakageModel always_breaks(OneTemplate& o, std::shared_ptr<const FractureEnergy
   law.min_force = 50.0;
   Eigen::MatrixXd p = Eigen::MatrixXd::Zero(2, 6);
   p(0, 1) = p(1, 1) = 1.0;
-  law.table = st::pbm::ReplacementTable(0.040, 0.050, lib.options().class_upper, {0.0, 100.0}, p);
+  law.table = st::pbm::ReplacementTable(0.040, 0.050, lib.options().classes.uppers(), {0.0, 100.0}, p);
   for (std::size_t k = 0; k < 6; ++k) law.table_class.push_back(k);
   law.reference_energy = 50.0;
   BreakageSettings set;
@@ -653,8 +653,8 @@ namespace {
 TEST(BreakageModel, ChoicesFollowTheTableAtTheJudgedEnergies) {
   OneTemplate o = one_template(0.040);
   LibraryOptions lo;
-  lo.class_upper = {0.040, 0.025, 0.016, 0.0063};
-  for (double x : lo.class_upper) lo.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
+  lo.classes = st::pbm::SizeClasses::from_uppers({0.040, 0.025, 0.016, 0.0063});
+  for (double x : lo.classes.uppers()) lo.class_mean_mass.push_back(1800.0 * M_PI / 6.0 * std::pow(0.8 * x, 3));
   lo.max_seeds = 4;
   PatternLibrary lib(lo);
   lib.add_root(o.sys, o.root, 0);
@@ -663,7 +663,7 @@ TEST(BreakageModel, ChoicesFollowTheTableAtTheJudgedEnergies) {
   law.min_force = 100.0;
   Eigen::MatrixXd p(3, 4);
   p << 1.0, 0.0, 0.0, 0.0, 0.6, 0.3, 0.1, 0.0, 0.2, 0.4, 0.3, 0.1;
-  law.table = st::pbm::ReplacementTable(0.025, 0.040, lo.class_upper, {0.0, 20.0, 60.0}, p);
+  law.table = st::pbm::ReplacementTable(0.025, 0.040, lo.classes.uppers(), {0.0, 20.0, 60.0}, p);
   law.table_class = {0, 1, 2, 3};
   BreakageSettings set;
   set.delay = 20;

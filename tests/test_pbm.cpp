@@ -29,6 +29,29 @@ TEST(SizeClasses, StandardGrid) {
   EXPECT_EQ(five.label(five.first_fines()), "2-5 mm");
 }
 
+TEST(SizeClasses, OneClassingRuleForFlowsheetLibraryAndSensors) {
+  const SizeClasses c = SizeClasses::standard();
+  EXPECT_EQ(c.index_of(0.080), 0u);
+  EXPECT_EQ(c.index_of(0.100), 0u);            // on the top edge: still the coarsest class
+  EXPECT_EQ(c.index_of(0.1001), c.size());     // oversize
+  EXPECT_EQ(c.index_of(0.040), 2u);            // an edge belongs to the class below it: 25-40 mm
+  EXPECT_EQ(c.index_of(0.040 * (1 + 1e-12)), 2u);
+  EXPECT_EQ(c.index_of(0.0401), 1u);
+  EXPECT_EQ(c.index_of(0.001), 6u);
+  EXPECT_EQ(c.index_of(0.0), 6u);
+  // the DEM's breakage setup lists upper edges coarsest first: the same grid
+  const SizeClasses d = SizeClasses::from_uppers({0.1, 0.05, 0.04, 0.025, 0.016, 0.01, 0.0063});
+  EXPECT_TRUE(d == c);
+  EXPECT_EQ(d.uppers(), c.uppers());
+  EXPECT_THROW(SizeClasses::from_uppers({0.05}), std::invalid_argument);
+  EXPECT_THROW(SizeClasses::from_uppers({0.04, 0.05}), std::invalid_argument);
+  EXPECT_THROW(SizeClasses::from_uppers({0.05, 0.04}, 0.03), std::invalid_argument);  // cut not an inner edge
+  // a PSD sensor's ascending edges follow the rule of index_of
+  const std::vector<double> asc{0.0063, 0.01, 0.016, 0.025, 0.04, 0.05, 0.1};
+  for (double x : {0.0, 0.003, 0.0063, 0.0064, 0.02, 0.04, 0.045, 0.1, 0.2})
+    EXPECT_EQ(pbm::ascending_class_index(asc, x), x > 0.1 ? asc.size() : c.size() - 1 - c.index_of(x)) << x;
+}
+
 TEST(SpecialFunctions, IncompleteBeta) {
   EXPECT_NEAR(pbm::incomplete_beta(0.5, 2.0, 3.0), 0.6875, 1e-13);
   for (double x : {0.01, 0.2, 0.7, 0.99})

@@ -35,7 +35,7 @@ int run(int argc, char** argv) {
   const bool large = argc > 1 && std::strcmp(argv[1], "--large") == 0;
   const int count = large ? 1000 : 25;
   const Scenario sc = Scenario::load("examples/impact_breakage/impact_breakage.yaml");
-  const auto& classes = sc.breakage->library.class_upper;
+  const auto& classes = sc.breakage->library.classes.uppers();
   std::cout << fmt::format("{} particles of 40 mm sinter C per speed; classes (upper edges, mm):", count);
   for (double c : classes) std::cout << fmt::format(" {:g}", c * 1e3);
   std::cout << "\n";

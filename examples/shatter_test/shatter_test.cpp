@@ -63,7 +63,7 @@ std::pair<std::vector<double>, std::size_t> drop(const Scenario& sc, std::uint32
     sys.step();
     model.after_step(sys);
   }
-  const auto& classes = sc.breakage->library.class_upper;
+  const auto& classes = sc.breakage->library.classes.uppers();
   PsdBox all{"all", Vec3::Constant(-100), Vec3::Constant(100), {}};
   for (auto c = classes.rbegin(); c != classes.rend(); ++c) all.edges.push_back(*c);
   const PsdResult psd = measure_psd(sys, all);
@@ -76,7 +76,7 @@ int run(int argc, char** argv) {
   const int replicates = argc > 1 ? std::max(1, std::atoi(argv[1])) : 25;
   const int particles = 160;
   const Scenario sc = Scenario::load("examples/impact_breakage/impact_breakage.yaml");
-  const auto& classes = sc.breakage->library.class_upper;
+  const auto& classes = sc.breakage->library.classes.uppers();
   const std::size_t nc = classes.size();
   std::vector<std::vector<double>> fractions;  // per replicate, mass % per class
   std::cout << fmt::format("shatter test: {} replicates of {} particles (7.5 kg) from 3.8 m onto steel\n", replicates, particles);
