@@ -332,8 +332,9 @@ TransferScenario make_transfer_scenario(const plant::TransferSpec& x, const DemO
   y += fmt::format("]\n  fines_cut: {:.9g} mm\n  breakable: [", c.fines_cut() * 1e3);
   for (std::size_t k = 0; k < t.feed.size(); ++k) y += fmt::format("{}{{template: {}}}", k ? ", " : "", t.feed[k].tmpl);
   y += "]\n";
-  y += fmt::format("  levels: {}\n  max_seeds: {}\n  min_volume_fraction: {:.9g}\n  delay: {}\n  seed: {}\n  temperature: {:.9g} degC\n",
-                   o.levels, o.max_seeds, o.min_volume_fraction, o.delay, seed, x.temperature - 273.15);
+  y += o.levels > 0 ? fmt::format("  levels: {}\n", o.levels) : fmt::format("  breakable_down_to: {:.9g} mm\n", o.smallest_breakable * 1e3);
+  y += fmt::format("  max_seeds: {}\n  min_volume_fraction: {:.9g}\n  delay: {}\n  seed: {}\n  temperature: {:.9g} degC\n",
+                   o.max_seeds, o.min_volume_fraction, o.delay, seed, x.temperature - 273.15);
   if (!calibration.empty()) y += "  calibration: " + calibration + "\n";
   if (!pattern_cache.empty()) y += "  cache: " + pattern_cache + "\n";
   y += "output: {interval: 0.05 s, vtk: true}\n";

@@ -53,6 +53,9 @@ const core::Schema& BreakageSetup::schema() {
                        "mean particle mass per class for eq. 10.1 (default: a sphere of the class's geometric mean size)")
           .node("breakable", true, "list of {template, class}")
           .integer("levels", 1, 1, 8, "breakage levels L (section 10.7)")
+          .number("breakable_down_to", "length", "mm", 0.0, 0.0, 1e4,
+                  "instead of levels: step fragments break again while their class's upper edge is at least this "
+                  "(16 mm: the thesis's 16/25/40 mm bodies with L = 1/2/3, section 12.4.2; 0: off)")
           .integer("seeds_per_level", 2, 2, 64, "seeds s of a step pattern (Figure 10.10)")
           .integer("max_seeds", 30, 1, 2000, "most seeds of a direct pattern (finer fragments are represented coarser)")
           .number("min_volume_fraction", "fraction", "-", 0.1, 0.0, 0.9, "sliver merge threshold of the tessellation")
@@ -135,6 +138,9 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
     }
   }
   s->library.levels = static_cast<int>(p.integer("levels"));
+  s->library.breakable_down_to = p.number("breakable_down_to");
+  if (p.given("levels") && p.given("breakable_down_to"))
+    p.node("breakable_down_to").fail("either 'levels' or 'breakable_down_to'", "both");
   s->library.seeds_per_level = static_cast<int>(p.integer("seeds_per_level"));
   s->library.max_seeds = static_cast<int>(p.integer("max_seeds"));
   s->library.min_volume_fraction = p.number("min_volume_fraction");
@@ -192,9 +198,15 @@ std::shared_ptr<const BreakageSetup> BreakageSetup::from_node(const core::Config
   }
   if (s->roots.empty()) list.fail("at least one breakable template", "an empty list");
   // every class a body can have gets its table now, so that a bad one is reported with the location
+  const PatternLibrary rule(s->library);
   for (std::size_t c = 0; c + 1 < nc; ++c) {
     bool used = false;
-    for (const auto& r : s->roots) used = used || (c >= r.second && c < r.second + static_cast<std::size_t>(s->library.levels));
+    for (const auto& r : s->roots) {
+      // a body of class c exists when c is the root's class, or every step down to c makes breakable fragments
+      bool reached = c >= r.second;
+      for (std::size_t k = r.second + 1; k <= c && reached; ++k) reached = rule.step_fragments_breakable(static_cast<int>(k - r.second), k);
+      used = used || reached;
+    }
     if (!used) continue;
     try {
       s->tables.emplace(c, s->table_for(c));

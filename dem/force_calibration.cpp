@@ -29,7 +29,13 @@ std::vector<double> impact_peak_forces(const MaterialTable& materials, const Con
   const auto n = static_cast<std::size_t>(impacts);
   std::vector<double> peak(n, 0.0);
   std::vector<char> touched(n, 0), done(n, 0);
+  std::vector<std::uint64_t> first_touch(n, 0);
   std::size_t finished = 0;
+  // an irregular fragment may hit on an edge, turn and come to rest flat on the plate (no gravity holds it,
+  // but nothing pushes it off either): its peak is known once the impact is long over, so it is done then
+  // with its normal rebound speed (zero or nearly)
+  const double t_contact = sys.time_step_limits(speed).contact_time;
+  const auto linger = static_cast<std::uint64_t>(std::isfinite(t_contact) ? std::clamp(std::ceil(20.0 * t_contact / dt), 2000.0, 1e7) : 2000.0);
   // the gap is 1 % of the radius; a contact lasts far less than the time to cross the radius once more
   const auto max_steps = static_cast<std::uint64_t>(std::ceil(4.0 * r / speed / dt)) + 100000;
   for (std::uint64_t step = 0; finished < n && step < max_steps; ++step) {
@@ -38,15 +44,15 @@ std::vector<double> impact_peak_forces(const MaterialTable& materials, const Con
       if (done[i]) continue;
       const double cf = sys.compressive_force(i);
       peak[i] = std::max(peak[i], cf);
-      if (cf > 0.0) touched[i] = 1;
-      if (touched[i] && cf == 0.0 && sys.velocity(i).z() > 0.0) {
+      if (cf > 0.0 && !touched[i]) touched[i] = 1, first_touch[i] = step;
+      if (touched[i] && ((cf == 0.0 && sys.velocity(i).z() > 0.0) || step - first_touch[i] > linger)) {
         done[i] = 1;
         ++finished;
-        if (rebound) rebound->resize(n, 0.0), (*rebound)[i] = sys.velocity(i).z() / speed;
+        if (rebound) rebound->resize(n, 0.0), (*rebound)[i] = std::max(0.0, sys.velocity(i).z()) / speed;
       }
     }
   }
-  if (finished < n) throw std::runtime_error(fmt::format("impact test of '{}': {} of {} particles did not rebound", t.name, n - finished, n));
+  if (finished < n) throw std::runtime_error(fmt::format("impact test of '{}': {} of {} particles never reached the plate", t.name, n - finished, n));
   return peak;
 }
 

@@ -16,6 +16,7 @@ std::vector<double> option_numbers(const LibraryOptions& o) {
                         o.min_volume_fraction, static_cast<double>(o.seed), static_cast<double>(o.classes.size())};
   v.insert(v.end(), o.classes.uppers().begin(), o.classes.uppers().end());
   v.insert(v.end(), o.class_mean_mass.begin(), o.class_mean_mass.end());
+  if (o.breakable_down_to > 0.0) v.push_back(o.breakable_down_to);  // (absent: the key of a fixed L is unchanged)
   return v;
 }
 std::vector<double> root_numbers(const System& system, const std::vector<std::pair<int, std::size_t>>& roots) {
@@ -39,12 +40,19 @@ PatternLibrary::PatternLibrary(LibraryOptions options) : m_options(std::move(opt
     throw std::invalid_argument("pattern library: one mean mass per class is needed");
   for (double m : m_options.class_mean_mass)
     if (!(m > 0.0)) throw std::invalid_argument("pattern library: class mean masses must be positive");
+  if (!(m_options.breakable_down_to >= 0.0)) throw std::invalid_argument("pattern library: breakable_down_to >= 0");
   if (m_options.levels < 1 || m_options.seeds_per_level < 2 || m_options.max_seeds < 1)
     throw std::invalid_argument("pattern library: levels >= 1, seeds per level >= 2, max seeds >= 1");
 }
 
 std::string PatternLibrary::class_label(std::size_t cls) const {
   return fmt::format("{:g}", std::round(m_options.classes.uppers().at(cls) * 1e7) / 1e4);
+}
+
+bool PatternLibrary::step_fragments_breakable(int level, std::size_t target) const {
+  if (target + 1 >= m_options.classes.size()) return false;  // never the finest class (the fines)
+  if (m_options.breakable_down_to > 0.0) return m_options.classes.upper(target) >= m_options.breakable_down_to * (1.0 - 1e-9);
+  return level < m_options.levels;
 }
 
 std::size_t PatternLibrary::fragment_templates() const {
@@ -96,7 +104,7 @@ int PatternLibrary::register_pattern(System& system, int body, std::size_t targe
   lp.new_surface = area - surface_area(system.particle_template(b.tmpl).shape.polyhedron->mesh());
   lp.fragment_bodies.assign(fragments.size(), -1);
   // step fragments of a body below the last level are breakable (never the fines class)
-  if (kind == LibraryPattern::Kind::step && b.level < m_options.levels && target + 1 < m_options.classes.size())
+  if (kind == LibraryPattern::Kind::step && step_fragments_breakable(b.level, target))
     for (std::size_t k = 0; k < fragments.size(); ++k)
       lp.fragment_bodies[k] = add_body(lp.pattern.templates[k], target, b.level + 1, lp.number);
   m_patterns.push_back(lp);

@@ -30,7 +30,10 @@ namespace st::dem {
 struct LibraryOptions {
   pbm::SizeClasses classes;             ///< the size classes (the flowsheet's grid type; index 0 coarsest, the finest reaches 0)
   std::vector<double> class_mean_mass;  ///< mean particle mass per class, the eq. 10.1 target [kg]
-  int levels = 1;                       ///< breakage levels L [-]
+  int levels = 1;                       ///< breakage levels L [-] (when breakable_down_to is 0)
+  /// > 0: instead of a fixed L, a step fragment is breakable again while its class's upper edge is at least
+  /// this [m]; 16 mm gives the thesis's 16/25/40 mm bodies L = 1/2/3 (section 12.4.2) and a 100 mm body L = 5.
+  double breakable_down_to = 0.0;
   int seeds_per_level = 2;              ///< seeds of a step pattern s [-]
   int max_seeds = 60;                   ///< most seeds of a direct pattern [-]
   double min_volume_fraction = 0.1;     ///< sliver merge threshold (tessellate) [-]
@@ -73,6 +76,8 @@ class PatternLibrary {
   /// "40" for 40 mm, "6.3" for 6.3 mm.
   std::string class_label(std::size_t cls) const;
   std::size_t fragment_templates() const;  ///< templates the library registered [-]
+  /// Whether the step fragments (class `target`) of a body at `level` are breakable bodies themselves.
+  bool step_fragments_breakable(int level, std::size_t target) const;
 
   /// Writes the library's fragment meshes and structure (a cache keyed by the options and the roots).
   void save(const std::string& path) const;

@@ -264,6 +264,33 @@ LibraryOptions sinter_b_options(int levels) {
   return o;
 }
 
+// Section 12.4.2: 16, 25 and 40 mm bodies with L = 1, 2 and 3 are one rule, "fragments of 16 mm or coarser
+// break again" (breakable_down_to); a 50 mm body gets L = 4 by it.
+TEST(PatternLibrary, BreakableDownToGivesTheThesisLevelsPerClass) {
+  for (const auto& [d, cls, bodies, deepest] : std::vector<std::tuple<double, std::size_t, std::size_t, int>>{
+           {0.045, 0, 15u, 4}, {0.032, 1, 7u, 3}, {0.020, 2, 3u, 2}, {0.013, 3, 1u, 1}}) {
+    OneTemplate o = one_template(d);
+    LibraryOptions opt = sinter_b_options(1);
+    opt.breakable_down_to = 0.016;
+    PatternLibrary lib(opt);
+    lib.add_root(o.sys, o.root, cls);
+    EXPECT_EQ(lib.bodies().size(), bodies) << d;  // 1 + 2 + 4 + ... down to the 16 mm class
+    int top = 0;
+    for (const auto& b : lib.bodies()) {
+      top = std::max(top, b.level);
+      EXPECT_GE(lib.options().classes.upper(b.cls), 0.016 * (1 - 1e-9)) << d;  // no breakable body below 16 mm
+    }
+    EXPECT_EQ(top, deepest) << d;
+    if (cls == 1) {  // the same library as a fixed L = 3 for the 40 mm body (Figure 10.10)
+      OneTemplate p = one_template(d);
+      PatternLibrary fixed(sinter_b_options(3));
+      fixed.add_root(p.sys, p.root, cls);
+      EXPECT_EQ(fixed.bodies().size(), lib.bodies().size());
+      EXPECT_EQ(fixed.patterns().size(), lib.patterns().size());
+    }
+  }
+}
+
 // Figure 10.10 / 10.11 and Table 10.3: a 50 mm sphere, L = 3, s = 2.
 TEST(PatternLibrary, NamesAndLevelsFollowFigure10_11AndTable10_3) {
   OneTemplate o = one_template();
