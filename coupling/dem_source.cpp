@@ -288,6 +288,7 @@ DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
   o.hold_time = p.number("hold_time");
   o.retained_limit = p.number("retained_limit");
   o.calibration_impacts = static_cast<int>(p.integer("calibration_impacts"));
+  o.calibration_bodies = static_cast<int>(p.integer("calibration_bodies"));
   o.threads = static_cast<int>(p.integer("threads"));
   if (o.replicates > o.particles) p.node("replicates").fail(fmt::format("at most 'particles' ({}) replicates", o.particles));
   if (!fs::is_regular_file(o.parameters))
@@ -322,6 +323,9 @@ const core::Schema& dem_source_schema() {
           .number("retained_limit", "fraction", "", 0.02, 0.0, 1.0, "held mass up to this share of the fed mass is retained (collected "
                                                                     "as it is, reported); more is a blockage")
           .integer("calibration_impacts", 200, 1, 1000000, "impacts per speed of the bodies' force calibration (eq. 10.3)")
+          .integer("calibration_bodies", 1, 0, 1000000,
+                   "breakable fragments per class and level that are impact-tested (the feed bodies always); the others take "
+                   "the power law a(m) of the tested ones (Figure 10.12); 0: every body")
           .integer("threads", 0, 0, 1024, "threads (0: all cores): replicates run side by side, each on its share; the matrix does not depend on it");
   return s;
 }
@@ -338,9 +342,9 @@ std::string content_hash(const std::string& text) {
 std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double time_step) {
   std::string key = std::string("engine: ") + kDemEngineVersion + "\n";
   key += fmt::format("options: particles {} replicates {} seed {} mesh {} smallest_breakable {:.17g} levels {} max_seeds {} delay {} time_step {:.17g} "
-                     "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} bulk {}\n",
+                     "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} calibration_bodies {} bulk {}\n",
                      o.particles, o.replicates, o.seed, o.mesh, o.smallest_breakable, o.levels, o.max_seeds, o.delay, time_step, o.stream_width,
-                     o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.bulk_material);
+                     o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.calibration_bodies, o.bulk_material);
   for (int r = 0; r < o.replicates; ++r) {
     std::string y = make_transfer_scenario(x, o, r, time_step, "", "").yaml;
     y = replace_all(replace_all(y, x.material_file, "<material file>"), o.parameters, "<DEM parameter file>");
@@ -434,7 +438,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   const TransferScenario probe = make_transfer_scenario(x, o, 0, 1e-5, "", "");
   const std::string bodies = content_hash(std::string(kDemEngineVersion) + probe.yaml.substr(probe.yaml.find("templates:")) +
                                           read_text(o.parameters) + read_text(x.material_file) +
-                                          std::to_string(o.calibration_impacts));
+                                          std::to_string(o.calibration_impacts) + " " + std::to_string(o.calibration_bodies));
   const std::string patterns = (fs::path(work_dir) / ("patterns-" + bodies + ".h5")).string();
   const double dt = choose_time_step(x, o, patterns);
   const std::string calibration = (fs::path(work_dir) / ("force-" + bodies + content_hash(fmt::format("{:.17g}", dt)) + ".yaml")).string();
@@ -444,6 +448,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     io.velocities = {3.0, 6.0, 12.0, 18.0};
     io.impacts = o.calibration_impacts;
     io.wall_material = "steel";
+    io.per_class_level = o.calibration_bodies;
     dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
   }
 

@@ -41,6 +41,7 @@ struct DemOptions {
   double hold_time = 3.0;          ///< simulated time after the last feed before held particles are a blockage [s]
   double retained_limit = 0.02;    ///< held mass up to this share of the fed mass is retained (collected as it is), above: blockage [-]
   int calibration_impacts = 200;   ///< impacts per speed of the force calibration of the bodies [-]
+  int calibration_bodies = 1;      ///< fragment bodies per class and level impact-tested; the rest take the power law (0: all) [-]
   int threads = 0;                 ///< threads (0: all cores); replicates run side by side; results do not depend on it [-]
 };
 

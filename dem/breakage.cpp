@@ -90,7 +90,7 @@ Replacement replace_particle(System& system, std::size_t index, const Pattern& p
     p += mk * vk;
     l += mk * r.cross(vk) + system.angular_momentum(fi);
   }
-  system.remove_particle(id);
+  system.remove_particle(id, true);  // the fragments inherit its contacts' elastic energy
   out.mass_error = std::abs(mass - m) / m;
   const double scale_p = m * (v.norm() + omega.norm() * parent.shape.bounding_radius()) + 1e-300;
   out.momentum_error = (p - m * v).norm() / scale_p;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "core/atomic_file.hpp"
@@ -84,7 +85,9 @@ ForceCalibrationResult calibrate_force(const Scenario& s, const ImpactOptions& o
   std::vector<int> bodies;
   if (s.breakage) {
     const BreakageModel model = s.breakage->build(templates);
-    for (const auto& b : model.library().bodies()) bodies.push_back(b.tmpl);
+    std::map<std::pair<std::size_t, int>, int> tested;  // (class, level) -> bodies taken
+    for (const auto& b : model.library().bodies())
+      if (o.per_class_level <= 0 || b.level == 1 || tested[{b.cls, b.level}]++ < o.per_class_level) bodies.push_back(b.tmpl);
   } else {
     for (std::size_t t = 0; t < s.templates.size(); ++t)
       if (s.templates[t].shape.polyhedron) bodies.push_back(static_cast<int>(t));

@@ -23,6 +23,9 @@ struct ImpactOptions {
   int impacts = 1000;                                     ///< particles per speed [-]
   std::uint32_t seed = 1;                                 ///< orientations [-]
   std::string wall_material;                              ///< the plate (default: the first wall's)
+  /// At most this many breakable bodies of each (class, level) are impact-tested (the roots always); the
+  /// others take the power law a(m) fitted to the tested ones (Figure 10.12). 0: every body [-].
+  int per_class_level = 0;
 };
 
 /// One template's impacts.

@@ -184,13 +184,14 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   return id;
 }
 
-bool System::remove_particle(std::uint64_t id) {
+bool System::remove_particle(std::uint64_t id, bool replaced) {
   const auto it = m_index.find(id);
   if (it == m_index.end()) return false;
   const std::size_t i = it->second, last = m_id.size() - 1;
   m_inserted -= particle_energy(i);
-  for (const auto& [k, c] : m_contacts)
-    if (k.a == id || k.b == id) m_inserted -= c.elastic;
+  if (!replaced)
+    for (const auto& [k, c] : m_contacts)
+      if (k.a == id || k.b == id) m_inserted -= c.elastic;
   auto move = [&](auto& vec) {
     vec[i] = vec[last];
     vec.pop_back();
@@ -706,13 +707,22 @@ void System::check_guards() {
           worst = i;
         }
       }
+      const Energies& l = m_last_parts;
+      const std::string parts =
+          m_have_parts ? fmt::format("; since step {}: kinetic {:+.3g}, rotational {:+.3g}, potential {:+.3g}, elastic {:+.3g}, wall "
+                                     "work {:+.3g}, inserted {:+.3g} J; {} particles",
+                                     m_step - 1000, e.kinetic - l.kinetic, e.rotational - l.rotational, e.potential - l.potential,
+                                     e.elastic - l.elastic, e.wall_work - l.wall_work, e.inserted - l.inserted, m_id.size())
+                       : std::string();
       throw SimulationError(fmt::format("step {}: the energy grew by {:.3g} J without work done on the system (fastest "
-                                        "particle {}, {:.3g} m/s): time step too large for the contacts",
+                                        "particle {}, {:.3g} m/s{}): time step too large for the contacts",
                                         m_step, total - m_last_total, m_id.empty() ? 0 : m_id[worst],
-                                        m_id.empty() ? 0.0 : m_v[worst].norm()));
+                                        m_id.empty() ? 0.0 : m_v[worst].norm(), parts));
     }
   }
   m_last_total = total;
+  m_last_parts = e;
+  m_have_parts = true;
 }
 
 double System::particle_energy(std::size_t i) const {

@@ -160,8 +160,10 @@ class System {
   /// the particle (the coupling's feed class), carried with it, inherited by its fragments, checkpointed.
   std::uint64_t add_particle(int tmpl, const Vec3& x, const Vec3& v = Vec3::Zero(), const Quat& q = Quat::Identity(),
                              const Vec3& omega = Vec3::Zero(), std::int64_t tag = -1);
-  /// Removes a particle by id (its contacts end); false if unknown.
-  bool remove_particle(std::uint64_t id);
+  /// Removes a particle by id (its contacts end); false if unknown. The energy ledger counts its kinetic and
+  /// potential energy and its contacts' elastic energy as taken out; `replaced`: fragments take its place, so
+  /// its contacts' elastic energy is handed on to the contacts they form (counted as staying in the system).
+  bool remove_particle(std::uint64_t id, bool replaced = false);
   int add_wall(Wall w);
   /// Changes a wall's motion during a run (e.g. lifting the angle-of-repose cylinder); prescribed offsets
   /// use the run's clock, the wall moves by their increments from now on.
@@ -309,6 +311,8 @@ class System {
   double m_dissipated = 0.0, m_wall_work = 0.0, m_inserted = 0.0, m_fracture = 0.0;
   double particle_energy(std::size_t i) const;
   double m_last_total = 0.0;
+  Energies m_last_parts;     // the energies of the last check (diagnostics of the guard; not checkpointed)
+  bool m_have_parts = false;
   bool m_have_last = false;
 };
 

@@ -655,6 +655,17 @@ max_seeds: 4
   EXPECT_NEAR(fv.coefficient / r.coefficient, 1.0, 1e-5);
   EXPECT_NEAR(fv.a(r.templates[1].name, 1.0) / r.templates[1].a, 1.0, 1e-5);
   EXPECT_NEAR(fv.a("unknown", 0.01) / (r.coefficient * std::pow(0.01, r.exponent)), 1.0, 1e-5);
+  // a sample of the fragments per class and level: the root and one half are tested, in the same stream,
+  // so the root's slope is the one of the full calibration; the other half takes the power law
+  o.per_class_level = 1;
+  const ForceCalibrationResult q = calibrate_force(s, o);
+  ASSERT_EQ(q.templates.size(), 2u);
+  EXPECT_EQ(q.templates[0].name, r.templates[0].name);
+  EXPECT_EQ(q.templates[1].name, r.templates[1].name);
+  EXPECT_EQ(q.templates[0].a, r.templates[0].a);
+  EXPECT_GT(q.exponent, 0.3);
+  EXPECT_LT(q.exponent, 0.9);
+  EXPECT_NEAR(q.coefficient * std::pow(r.templates[2].mass, q.exponent) / r.templates[2].a, 1.0, 0.1);  // the untested half
 }
 
 // Section 10.5: for spheres the rebound equals the law's restitution, so bisection must return the target.
