@@ -230,6 +230,38 @@ TEST(Breakage, ReplacementConservesMassMomentumAndAngularMomentum) {
   EXPECT_LT((p2 - p).norm(), 1e-9 * m);
 }
 
+// A body that breaks while pressed onto a plate: the contact's elastic energy passes to the fragments' contacts
+// (the energy ledger counted it as taken out, so the fragments' new contacts looked like energy from nothing
+// and the guard fired in the coupling's runs)
+TEST(Breakage, ReplacementInContactHandsItsElasticEnergyOn) {
+  MaterialTable mats;
+  const int sinter = mats.add("sinter_C", 1455.0, 10e6, 0.25);
+  const int steel = mats.add("steel", 7850.0, 10e6, 0.25);
+  mats.set_pair(sinter, sinter, 0.75, 0.62, 0.5);
+  mats.set_pair(sinter, steel, 0.5, 0.5, 0.1);
+  System sys(mats, make_contact_model("hooke"));
+  Shape shape;
+  shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(box(0.04, 0.04, 0.04)));
+  const int parent = sys.add_template(ParticleTemplate::make("40_ptc_1", sinter, shape, 0.0, sys.materials()));
+  const Pattern pattern = make_pattern(sys, parent, tessellate(shape.polyhedron->mesh(), {2, 3, 0.1}), "25_ptc_2");
+  sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_gravity(Vec3::Zero());
+  sys.set_time_step(1e-6);
+  sys.add_particle(parent, Vec3(0, 0, 0.0199));  // face-on, 0.1 mm into the plate
+  auto total = [&] {
+    const Energies e = sys.energies();
+    return e.kinetic + e.rotational + e.potential + e.elastic - e.wall_work - e.inserted;
+  };
+  sys.step();
+  const double e0 = sys.energies().elastic, t0 = total();
+  ASSERT_GT(e0, 0.0);
+  replace_particle(sys, 0, pattern);
+  sys.step();
+  const double e1 = sys.energies().elastic;
+  EXPECT_GT(e1, 0.1 * e0);  // the fragments rest on the plate as the body did
+  EXPECT_NEAR(total() - t0, e1 - e0, 0.05 * e0);  // not e1: the parent's elastic energy stays in the books
+}
+
 }  // namespace
 
 namespace {
