@@ -309,9 +309,10 @@ const core::Schema& dem_source_schema() {
           .number("smallest_breakable", "length", "mm", 16.0, 0.001, 1e4,
                   "upper edge of the finest class fed as breakable bodies; finer classes are not simulated (identity "
                   "columns), as the thesis's non-breakable classes (section 12.4.2)")
-          .integer("levels", 0, 0, 6,
+          .integer("levels", 1, 0, 6,
                    "breakage levels L (section 10.7); 0: fragments of smallest_breakable or coarser break again, as the "
-                   "thesis's 16/25/40 mm bodies with L = 1/2/3 (section 12.4.2)")
+                   "thesis's 16/25/40 mm bodies with L = 1/2/3 (section 12.4.2; slower, and exposed to the contact's "
+                   "energy jumps when fragments rest on the belt: see the README)")
           .integer("max_seeds", 6, 1, 200, "most seeds of a direct pattern")
           .number("min_volume_fraction", "fraction", "", 0.3, 0.0, 0.9,
                   "tessellation slivers below this share of the mean fragment are merged (small fragments set the time step)")

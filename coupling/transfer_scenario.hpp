@@ -31,7 +31,7 @@ struct DemOptions {
   std::string bulk_material;       ///< the particles' material in that file
   int mesh = 8;                    ///< UV-sphere segments of a feed body (n_phi = n_theta) [-]
   double smallest_breakable = 0.016; ///< upper edge of the finest class fed as breakable bodies [m] (section 12.4.2: 16 mm)
-  int levels = 0;                  ///< breakage levels L (section 10.7); 0: fragments of smallest_breakable or coarser break again [-]
+  int levels = 1;                  ///< breakage levels L (section 10.7); 0: fragments of smallest_breakable or coarser break again [-]
   int max_seeds = 6;               ///< most seeds of a direct pattern [-]
   double min_volume_fraction = 0.3;///< tessellation slivers below this share of the mean fragment are merged [-]
   int delay = 50;                  ///< breakage delay [steps]

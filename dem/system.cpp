@@ -708,12 +708,24 @@ void System::check_guards() {
         }
       }
       const Energies& l = m_last_parts;
-      const std::string parts =
+      std::string parts =
           m_have_parts ? fmt::format("; since step {}: kinetic {:+.3g}, rotational {:+.3g}, potential {:+.3g}, elastic {:+.3g}, wall "
                                      "work {:+.3g}, inserted {:+.3g} J; {} particles",
                                      m_step - 1000, e.kinetic - l.kinetic, e.rotational - l.rotational, e.potential - l.potential,
                                      e.elastic - l.elastic, e.wall_work - l.wall_work, e.inserted - l.inserted, m_id.size())
                        : std::string();
+      // the contact holding the most elastic energy (where an energy jump usually sits)
+      const Contact* big = nullptr;
+      Key big_key{0, 0, 0};
+      for (const auto& [k, c] : m_contacts)
+        if (c.touched && (!big || c.elastic > big->elastic)) big = &c, big_key = k;
+      std::string where;
+      if (big) {
+        const std::string other = (big_key.b & wall_bit) ? "wall " + m_walls.at(static_cast<std::size_t>(big_key.b & ~wall_bit)).name
+                                                         : fmt::format("particle {}", big_key.b);
+        where = fmt::format("; largest contact: particle {} with {} (feature {}), {:.3g} J", big_key.a, other, big_key.sub, big->elastic);
+      }
+      parts += where;
       throw SimulationError(fmt::format("step {}: the energy grew by {:.3g} J without work done on the system (fastest "
                                         "particle {}, {:.3g} m/s{}): time step too large for the contacts",
                                         m_step, total - m_last_total, m_id.empty() ? 0 : m_id[worst],

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -110,6 +111,29 @@ TEST(DemMatrix, FreeDropIsStochasticConservesMassAndRepeats) {
 
 // --write-scenarios: every replicate's scenario file, with the builder's feed as a mass_flow factory, loads
 // as an ordinary DEM scenario (what `sintertwin dem` runs)
+// levels: 0 makes the step fragments of 16 mm (smallest_breakable) and coarser breakable again: the 25 and 40 mm
+// classes' bodies get L = 2 and 3 as in section 12.4.2; the matrix stays valid
+TEST(DemMatrix, LevelsZeroBreaksCoarseFragmentsAgain) {
+  Spec s("free_drop", "", 3.0, "steel", {{2, 0.5}, {3, 0.5}});
+  coupling::DemOptions o = small(12, 1);
+  o.levels = 0;
+  const coupling::TransferScenario t = coupling::make_transfer_scenario(s.x, o, 0, 1e-5, "", "");
+  EXPECT_NE(t.yaml.find("breakable_down_to: 16 mm"), std::string::npos);
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(t.yaml, s.x.flowsheet));
+  dem::System sys = sc.build();
+  const dem::BreakageModel model = sc.breakage->build(sys);
+  std::map<std::size_t, int> deepest;  // root class -> deepest level
+  for (const auto& b : model.library().bodies()) {
+    EXPECT_GE(s.classes.upper(b.cls), 0.016 * (1 - 1e-9));
+    int& d = deepest[b.cls - static_cast<std::size_t>(b.level - 1)];
+    d = std::max(d, b.level);
+  }
+  EXPECT_EQ(deepest[2], 3);  // 25-40 mm: 40 -> 25 -> 16 mm
+  EXPECT_EQ(deepest[3], 2);  // 16-25 mm: 25 -> 16 mm
+  const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, o, work_dir("levels0"));
+  expect_valid(m, s.classes);
+}
+
 TEST(DemMatrix, WrittenScenariosCarryTheirFeed) {
   Spec s("free_drop", "", 2.0, "conveyor_belt", {{2, 0.5}, {3, 0.5}});
   const std::string dir = work_dir("written");
