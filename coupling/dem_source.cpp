@@ -9,6 +9,7 @@
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <unordered_set>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -465,6 +466,9 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   // they are joined in replicate order, so the matrix does not depend on the number of threads.
   struct Replicate {
     Outcomes out;
+    Eigen::MatrixXd decided, decided_var;  // see DemMatrix::decided_expectation
+    std::vector<std::size_t> decisions, firsts;
+    std::vector<double> energy_sum, first_sum;
     std::size_t fed = 0, collected = 0, in_scene = 0, breakages = 0, retained_particles = 0;
     double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
     bool running = false, finished = false;
@@ -575,6 +579,40 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
         return;
       }
     }
+    // the decisions on the feed bodies: what the replacement tables expected at the judged energies
+    me.decided = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    me.decided_var = me.decided;
+    me.decisions.assign(n, 0);
+    me.energy_sum.assign(n, 0.0);
+    me.firsts.assign(n, 0);
+    me.first_sum.assign(n, 0.0);
+    if (const dem::BreakageModel* model = sim.breakage(); model && !model->settings().damage) {
+      std::vector<int> feed_class(sys.template_count(), -1);
+      std::unordered_set<std::uint64_t> judged;  // bodies with a decision so far
+      for (const auto& f : t.feed) feed_class[static_cast<std::size_t>(sys.find_template(f.tmpl))] = static_cast<int>(f.cls);
+      for (const dem::BreakageEvent& ev : model->events()) {
+        const int j = ev.parent_template >= 0 && static_cast<std::size_t>(ev.parent_template) < feed_class.size()
+                          ? feed_class[static_cast<std::size_t>(ev.parent_template)]
+                          : -1;
+        if (j < 0) continue;
+        const int body = model->library().body_of_template()[static_cast<std::size_t>(ev.parent_template)];
+        const dem::BodyLaw& law = model->laws()[static_cast<std::size_t>(body)];
+        const Eigen::VectorXd p = law.table.at(ev.e_cs);
+        const double mass = sys.particle_template(ev.parent_template).mass;
+        for (Eigen::Index q = 0; q < p.size(); ++q) {
+          const auto i = static_cast<Eigen::Index>(law.table_class[static_cast<std::size_t>(q)]);
+          if (i == j) continue;
+          me.decided(i, j) += mass * p(q);
+          me.decided_var(i, j) += mass * mass * p(q) * (1.0 - p(q));
+        }
+        ++me.decisions[static_cast<std::size_t>(j)];
+        me.energy_sum[static_cast<std::size_t>(j)] += ev.e_cs;
+        if (judged.insert(ev.parent).second) {
+          ++me.firsts[static_cast<std::size_t>(j)];
+          me.first_sum[static_cast<std::size_t>(j)] += ev.e_cs;
+        }
+      }
+    }
     std::lock_guard<std::mutex> lock(books);
     me.breakages = sim.breakage() ? sim.breakage()->breakages() : 0;
     me.particle_steps = run.particle_steps();
@@ -605,7 +643,23 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   }
 
   Outcomes out;
+  m.decided_expectation = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  m.decided_variance = m.decided_expectation;
+  m.decisions.assign(n, 0);
+  m.mean_decided_energy.assign(n, 0.0);
+  m.mean_first_energy.assign(n, 0.0);
+  std::vector<std::size_t> firsts(n, 0);
   for (Replicate& q : reps) {
+    if (q.decided.size() > 0) {
+      m.decided_expectation += q.decided;
+      m.decided_variance += q.decided_var;
+      for (std::size_t j = 0; j < n; ++j) {
+        m.decisions[j] += q.decisions[j];
+        m.mean_decided_energy[j] += q.energy_sum[j];
+        m.mean_first_energy[j] += q.first_sum[j];
+        firsts[j] += q.firsts[j];
+      }
+    }
     out.cls.insert(out.cls.end(), q.out.cls.begin(), q.out.cls.end());
     out.mass.insert(out.mass.end(), q.out.mass.begin(), q.out.mass.end());
     out.collected.insert(out.collected.end(), q.out.collected.begin(), q.out.collected.end());
@@ -639,6 +693,12 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       se(static_cast<Eigen::Index>(i), jj) = nj > 1 ? std::sqrt(s2 / static_cast<double>(nj - 1) / static_cast<double>(nj))
                                                     : std::sqrt(std::max(0.0, bij * (1.0 - bij)));
     }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    if (m.decisions[j] > 0) m.mean_decided_energy[j] /= static_cast<double>(m.decisions[j]);
+    if (firsts[j] > 0) m.mean_first_energy[j] /= static_cast<double>(firsts[j]);
+    if (m.fed(jj) > 0.0) m.decided_expectation(jj, jj) = m.fed(jj) - (m.decided_expectation.col(jj).sum() - m.decided_expectation(jj, jj));
   }
   const std::string err = pbm::check_breakage_matrix(b, 1e-12);
   if (!err.empty()) throw std::logic_error("node '" + x.node + "': the DEM matrix does not conserve mass: " + err);

@@ -81,6 +81,16 @@ struct DemMatrix {
   Eigen::VectorXd fed;                     ///< mass fed per class (0: not fed, identity column) [kg]
   Eigen::MatrixXd collected;               ///< mass collected per (class, feed class) [kg]
   std::vector<std::size_t> particles;      ///< fed particles per class [-]
+  /// The breakage model's decisions on the feed bodies, summed over the replicates: per (class, feed class)
+  /// the mass that the replacement probabilities at each judged E_cs put into a finer class on average
+  /// (E[sum of indicators] = sum of probabilities, however many decisions a body gets), its own class the
+  /// rest of the fed mass [kg]; with one breakage level this is the expectation of `collected` given the
+  /// judged energies, and `decided_variance` the variance of `collected` about it [kg2]. Built runs only (a
+  /// matrix read from the cache has them empty).
+  Eigen::MatrixXd decided_expectation, decided_variance;
+  std::vector<std::size_t> decisions;      ///< per feed class: decisions on its feed bodies [-]
+  std::vector<double> mean_decided_energy; ///< per feed class: mean judged E_cs of those decisions [J/kg]
+  std::vector<double> mean_first_energy;   ///< per feed class: mean judged E_cs of each body's first decision [J/kg]
   NodeReport report;
 };
 

@@ -149,7 +149,7 @@ TEST(DemMatrix, WrittenScenariosCarryTheirFeed) {
 }
 
 TEST(DemMatrix, SingleDropAgreesWithTheAnalyticImpactMatrix) {
-  // one class, 25-40 mm, dropped 5 m onto steel: the DEM judges E_cs from the peak force through the bodies'
+  // one class, 16-25 mm, dropped 5 m onto steel: the DEM judges E_cs from the peak force through the bodies'
   // own force calibration and draws from the replacement tables of the material's breakage function; the
   // analytic matrix evaluates that breakage function at E_cs = g h. They must agree within the sampling
   // error (a second, weaker impact after the rebound can only add breakage: it is shown, not hidden).
@@ -162,13 +162,31 @@ TEST(DemMatrix, SingleDropAgreesWithTheAnalyticImpactMatrix) {
   const std::size_t j = 3;
   double dem_broken = 1.0 - m.matrix(j, j), an_broken = 1.0 - an(j, j);
   double se_broken = se(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j));
-  std::cout << fmt::format("[ single drop ] 25-40 mm at {:.1f} J/kg: kept in class DEM {:.4f} +- {:.4f}, analytic {:.4f}\n", e,
+  std::cout << fmt::format("[ single drop ] 16-25 mm at {:.1f} J/kg: kept in class DEM {:.4f} +- {:.4f}, analytic {:.4f}\n", e,
                            m.matrix(j, j), se_broken, an(j, j));
   for (std::size_t i = j + 1; i < s.classes.size(); ++i)
     std::cout << fmt::format("[ single drop ]   into {}: DEM {:.4f} +- {:.4f}, analytic {:.4f}\n", s.classes.label(i), m.matrix(i, j),
                              se(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), an(i, j));
   EXPECT_GT(dem_broken, 0.0);
   EXPECT_NEAR(dem_broken, an_broken, 4.0 * se_broken + 0.02);
+  // at the same E_cs the agreement is exact in expectation: the mass the replacement probabilities put into
+  // each class at the energies the DEM judged (every decision, the rebounds' too) against what was collected
+  ASSERT_GT(m.decisions[j], m.particles[j] / 2);
+  const Eigen::Index jj = static_cast<Eigen::Index>(j);
+  std::cout << fmt::format("[ single drop ] {} decisions on {} bodies, mean judged E_cs {:.2f} J/kg, of the first impacts {:.2f} "
+                           "(g h = {:.2f})\n",
+                           m.decisions[j], m.particles[j], m.mean_decided_energy[j], m.mean_first_energy[j], e);
+  EXPECT_LT(m.mean_decided_energy[j], m.mean_first_energy[j]);  // the rebounds are weaker
+  for (std::size_t i = j; i < s.classes.size(); ++i) {
+    const Eigen::Index ii = static_cast<Eigen::Index>(i);
+    const double sd = std::sqrt(m.decided_variance.col(jj).sum());  // the own class carries all the others' noise
+    std::cout << fmt::format("[ single drop ]   {}: collected {:.4f} kg, expected at the judged E_cs {:.4f} kg +- {:.4f}\n",
+                             s.classes.label(i), m.collected(ii, jj), m.decided_expectation(ii, jj),
+                             i == j ? sd : std::sqrt(m.decided_variance(ii, jj)));
+    EXPECT_NEAR(m.collected(ii, jj), m.decided_expectation(ii, jj), 4.0 * (i == j ? sd : std::sqrt(m.decided_variance(ii, jj))) + 1e-9)
+        << s.classes.label(i);
+  }
+  EXPECT_NEAR(m.decided_expectation.col(jj).sum(), m.fed(jj), 1e-9 * m.fed(jj));
 }
 
 TEST(DemMatrix, DevicesPassASmallFeed) {
