@@ -1,8 +1,11 @@
 #include "core/config.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace st::core {
@@ -114,10 +117,37 @@ void ConfigNode::fail(const std::string& expected, const std::string& found) con
 }
 
 namespace {
+/// yaml-cpp keeps both entries of a key given twice in a map and its lookups return the first: a silent
+/// "first value wins". Every map of a document is checked, and a repeated key is refused with both places.
+void refuse_duplicate_keys(const YAML::Node& n, const std::string& file, const std::string& path, int depth) {
+  if (depth > 256) return;  // deeper than any file of this program (and alias chains end)
+  if (n.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      const std::string child = path.empty() ? key : path + "." + key;
+      if (it->first.IsScalar()) {
+        const auto [where, fresh] = seen.emplace(key, it->first.Mark());
+        if (!fresh) {
+          const YAML::Mark m = it->first.Mark();
+          throw ConfigError(Location{file, m.line + 1, m.column + 1}, child,
+                            fmt::format("each key once in a map (first given at {}:{}:{})", file, where->second.line + 1,
+                                        where->second.column + 1),
+                            "'" + key + "' again");
+        }
+      }
+      refuse_duplicate_keys(it->second, file, child, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t k = 0; k < n.size(); ++k) refuse_duplicate_keys(n[k], file, fmt::format("{}[{}]", path, k), depth + 1);
+  }
+}
+
 ConfigNode parse(const std::string& text, const std::string& name) {
   auto file = std::make_shared<const std::string>(name);
   try {
     YAML::Node root = YAML::Load(text);
+    refuse_duplicate_keys(root, name, "", 0);
     return ConfigNode(root, file, "", YAML::Mark());
   } catch (const YAML::Exception& e) {
     Location loc{name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column >= 0 ? e.mark.column + 1 : 0};

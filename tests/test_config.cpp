@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
+#include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
@@ -47,6 +49,25 @@ TEST(Quantities, BadUnitNamesTheAcceptedOnes) {
   }
   EXPECT_THROW(parse_quantity("abc", "length", "m"), UnitError);
   EXPECT_THROW(parse_quantity("", "length", "m"), UnitError);
+}
+
+// yaml-cpp keeps both entries of a repeated key and returns the first: refused in every map of every file
+TEST(Config, DuplicateKeysAreRefusedWithBothLocations) {
+  EXPECT_NO_THROW(load_yaml_string("a: 1\nb: {c: 2, d: [ {e: 1}, {e: 2} ]}\n", "ok.yaml"));
+  for (const auto& [text, where, path] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"mass_flow: 300 t/h\nmass_flow: 200 t/h\n", "dup.yaml:2:1", "mass_flow"},
+           {"units:\n  - {name: a, feed: b, feed: c}\n", "dup.yaml:2:24", "units[0].feed"},
+           {"x:\n  y:\n    z: 1\n    z: 2\n", "dup.yaml:4:5", "x.y.z"}}) {
+    try {
+      load_yaml_string(text, "dup.yaml");
+      FAIL() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(where), std::string::npos) << m;
+      EXPECT_EQ(e.key_path(), path) << m;
+      EXPECT_NE(m.find("first given at dup.yaml:"), std::string::npos) << m;
+    }
+  }
 }
 
 TEST(Config, UnknownKeyNamesClosestAndLocation) {
