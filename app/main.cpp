@@ -8,14 +8,21 @@
 ///   sintertwin dem SCENARIO.yaml [--out DIR] [--restart results.h5]
 ///   sintertwin matrices FLOWSHEET.yaml [--cache DIR]
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <H5public.h>
 #include <fmt/format.h>
+#include <sundials/sundials_config.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <regex>
+#include <sstream>
 
 #include "app/commands.hpp"
+#include "core/config.hpp"
+#include "sintertwin_version.hpp"
 #include "coupling/dem_source.hpp"
 #include "calibration/generator.hpp"
 #include "dem/scenario.hpp"
@@ -168,11 +175,47 @@ int cmd_compare(const std::vector<std::string>& files, const std::vector<std::st
   return 0;
 }
 
+/// `sintertwin --version`.
+std::string version_text() {
+  return fmt::format("sintertwin {} (git {}, {} build)\n  Eigen {}.{}.{}, SUNDIALS {}, HDF5 {}.{}.{}, yaml-cpp {}, CLI11 {}, fmt {}.{}.{}, "
+                     "compiler GCC {}",
+                     SINTERTWIN_VERSION, SINTERTWIN_GIT_COMMIT, SINTERTWIN_BUILD_TYPE, EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
+                     EIGEN_MINOR_VERSION, SUNDIALS_VERSION, H5_VERS_MAJOR, H5_VERS_MINOR, H5_VERS_RELEASE, SINTERTWIN_YAML_CPP_VERSION,
+                     CLI11_VERSION, FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100, __VERSION__);
+}
+
+/// A usage error (README: exit code 2): one line saying what is wrong, then the usage of the (sub)command that
+/// was being parsed and where its options are listed.
+int usage_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  const CLI::App* sub = &app;
+  for (const CLI::App* s : app.get_subcommands()) sub = s;
+  std::string what = e.what();
+  // an unknown first word is a mistyped command: name the closest
+  if (argc > 1 && argv[1][0] != '-' && sub == &app) {
+    std::vector<std::string> names;
+    for (const CLI::App* s : app.get_subcommands({})) names.push_back(s->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end())
+      what = fmt::format("unknown command '{}' (did you mean '{}'?)", argv[1], st::core::closest(argv[1], names));
+  }
+  // CLI11's range checks print the largest double in full: say what is meant
+  what = std::regex_replace(what, std::regex("Value (.*) not in range ([-0-9.e+]+) to [0-9]{100,}\\.0+"), "'$1' is not a number >= $2");
+  std::cerr << "error: " << what << "\n";
+  std::string usage;
+  std::istringstream help(sub->help());
+  for (std::string line; std::getline(help, line);)
+    if (line.rfind("Usage:", 0) == 0) usage = sub == &app ? "Usage: sintertwin" + line.substr(line.find(' ', 7)) : "Usage: sintertwin " + line.substr(7);
+  const std::string path = sub == &app ? "sintertwin" : "sintertwin " + sub->get_name();
+  if (!usage.empty()) std::cerr << usage << "\n";
+  std::cerr << "Run '" << path << " --help' for the options.\n";
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"sintertwin: return-fines digital twin of the sinter path (sinter plant to blast furnace)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text());
 
   std::string run_file, run_out;
   double hours = 0.0;
@@ -209,7 +252,13 @@ int main(int argc, char** argv) {
   app::add_bench_drop(app, action);
   app::add_matrices(app, action, dem, &quiet);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(app, e, argc, argv);
+  }
   try {
     if (action) return action();
     if (*run) return cmd_run(run_file, run_out, hours, sets, quiet, *dem);

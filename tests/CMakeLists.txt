@@ -79,3 +79,19 @@ add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURC
 set_tests_properties(cli_compare_variant_dem PROPERTIES PASS_REGULAR_EXPRESSION "flowscrape" FIXTURES_REQUIRED dem_cache)
 add_test(NAME cli_schema_lists_dem_source COMMAND sintertwin schema units)
 set_tests_properties(cli_schema_lists_dem_source PROPERTIES PASS_REGULAR_EXPRESSION "smallest_breakable")
+
+# the command-line contract (README): usage errors exit with 2, one line saying what is wrong and the
+# subcommand's usage; --version names the commit and the dependencies
+function(cli_exit name code stderr)
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;${ARGN}" -DCODE=${code} "-DSTDERR=${stderr}"
+                                -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endfunction()
+cli_exit(cli_usage_missing_argument 2 "error: file is required\nUsage: sintertwin run" run)
+cli_exit(cli_usage_unknown_option 2 "not expected: --bogus" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --bogus)
+cli_exit(cli_usage_bad_number 2 "--hours: 'abc' is not a number" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --hours abc)
+cli_exit(cli_usage_unknown_command 2 "unknown command 'rnu' \\(did you mean 'run'\\?\\)" rnu x.yaml)
+cli_exit(cli_usage_no_command 2 "A subcommand is required" "")
+cli_exit(cli_config_error 2 "bad_duplicate_key.yaml:6:61" validate ${PROJECT_SOURCE_DIR}/tests/data/bad_duplicate_key.yaml)
+add_test(NAME cli_version COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;--version" -DCODE=0
+                                  "-DSTDOUT=sintertwin [0-9.]+ \\(git [^,]+, [A-Za-z]+ build\\).*Eigen 3.*SUNDIALS.*HDF5"
+                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
