@@ -167,7 +167,7 @@ int cmd_compare(const std::vector<std::string>& files, const std::vector<std::st
     const std::string rest = v.substr(colon + 1);
     const std::regex next_key(",(?=\\s*[A-Za-z_][A-Za-z0-9_]*\\.[A-Za-z0-9_.]+=)");
     for (std::sregex_token_iterator it(rest.begin(), rest.end(), next_key, -1), end; it != end; ++it) sets.push_back(*it);
-    plant::Flowsheet fs = plant::Flowsheet::load(files.front(), sets);
+    plant::Flowsheet fs = plant::Flowsheet::load(files.front(), sets, "--variant " + v.substr(0, colon) + ":");
     fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
     labels.push_back(v.substr(0, colon));
   }

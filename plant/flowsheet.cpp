@@ -38,10 +38,11 @@ std::vector<FeedRef> read_feeds(const core::ConfigNode& node) {
   return out;
 }
 
-void apply_override(YAML::Node root, const std::string& text) {
+/// Applies "unit.key=value" or "section.key=value"; returns the key path it set ("units[5].drop_height").
+std::string apply_override(YAML::Node root, const std::string& text, const std::string& option, const core::Schema& top) {
+  const core::Location at{option + " " + text, 0, 0};
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw core::ConfigError({"--set " + text, 0, 0}, "", "KEY.PATH=VALUE", "'" + text + "'");
+  if (eq == std::string::npos || eq == 0) throw core::ConfigError(at, "", "KEY.PATH=VALUE", "'" + text + "'");
   std::vector<std::string> path;
   std::string key = text.substr(0, eq);
   std::size_t start = 0;
@@ -51,9 +52,15 @@ void apply_override(YAML::Node root, const std::string& text) {
     if (d == std::string::npos) break;
     start = d + 1;
   }
-  YAML::Node value = YAML::Load(text.substr(eq + 1));
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw core::ConfigError(at, key, "a YAML value after '='", "a syntax error (" + e.msg + ")");
+  }
   YAML::Node target = root;
   std::size_t k = 0;
+  std::string resolved;
   // a first component naming a unit addresses that unit's map
   if (root["units"] && root["units"].IsSequence()) {
     YAML::Node list = root["units"];
@@ -62,24 +69,34 @@ void apply_override(YAML::Node root, const std::string& text) {
       if (u.IsMap() && u["name"] && u["name"].Scalar() == path[0]) {
         target.reset(u);
         k = 1;
+        resolved = fmt::format("units[{}]", i);
       }
     }
   }
+  if (k == 0 && !root[path[0]] && top.find(path[0]) && path.size() > 1)
+    root[path[0]] = YAML::Node(YAML::NodeType::Map);  // a documented section the file leaves at its defaults
   if (k == 0 && !root[path[0]]) {
     std::vector<std::string> names;
-    for (auto it = root.begin(); it != root.end(); ++it) names.push_back(it->first.Scalar());
+    for (const auto& k : top.keys()) names.push_back(k);
     if (root["units"])
       for (std::size_t i = 0; i < root["units"].size(); ++i)
         if (root["units"][i].IsMap() && root["units"][i]["name"]) names.push_back(root["units"][i]["name"].Scalar());
-    throw core::ConfigError({"--set " + text, 0, 0}, key, "a unit name or top-level key (closest: '" +
+    throw core::ConfigError(at, key, "a unit name or top-level key (closest: '" +
                             core::closest(path[0], names) + "')", "'" + path[0] + "'");
   }
-  if (k == path.size()) throw core::ConfigError({"--set " + text, 0, 0}, key, "a key inside the unit", "the unit itself");
+  if (k == path.size()) throw core::ConfigError(at, key, "a key inside the unit", "the unit itself");
+  for (std::size_t q = k; q < path.size(); ++q) resolved += (resolved.empty() ? "" : ".") + path[q];
   for (; k + 1 < path.size(); ++k) {
+    if (!target[path[k]] || !target[path[k]].IsMap()) {
+      if (target[path[k]] && !target[path[k]].IsNull())
+        throw core::ConfigError(at, key, fmt::format("'{}' to be a map of keys", path[k]), "a value that is not a map");
+      target[path[k]] = YAML::Node(YAML::NodeType::Map);
+    }
     YAML::Node next = target[path[k]];
     target.reset(next);
   }
   target[path.back()] = value;
+  return resolved;
 }
 }  // namespace
 
@@ -135,13 +152,29 @@ const core::Schema& Flowsheet::size_classes_schema() {
   return s;
 }
 
-Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string>& overrides) {
+Flowsheet Flowsheet::load(const std::string& path, const std::vector<std::string>& overrides, const std::string& option) {
   core::ConfigNode root = core::load_yaml_file(path);
   root.require_map("a flowsheet: a map with 'materials' and 'units'");
+  std::vector<std::pair<std::string, std::string>> applied;  // key path set, the override's text
   {
     YAML::Node y = root.yaml();
-    for (const auto& o : overrides) apply_override(y, o);
+    for (const auto& o : overrides) applied.emplace_back(apply_override(y, o, option, schema()), o);
   }
+  try {
+    return from_root(root, path);
+  } catch (const core::ConfigError& e) {
+    // an error inside an overridden value is the option's, not the file's (the last override of a path wins)
+    for (auto it = applied.rbegin(); it != applied.rend(); ++it) {
+      const std::string& k = it->first;
+      const std::string& kp = e.key_path();
+      if (kp == k || (kp.size() > k.size() && kp.compare(0, k.size(), k) == 0 && (kp[k.size()] == '.' || kp[k.size()] == '[')))
+        throw core::ConfigError(core::Location{option + " " + it->second, 0, 0}, kp, e.expected(), e.found());
+    }
+    throw;
+  }
+}
+
+Flowsheet Flowsheet::from_root(const core::ConfigNode& root, const std::string& path) {
   const core::Params p = core::read_params(root, schema());
   Flowsheet fs;
   fs.m_path = path;

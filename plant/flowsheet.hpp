@@ -51,8 +51,11 @@ struct SteadyState {
 
 class Flowsheet {
  public:
-  /// Loads a flowsheet file; `overrides` are "unit.key=value" or "section.key=value" (what-if runs).
-  static Flowsheet load(const std::string& path, const std::vector<std::string>& overrides = {});
+  /// Loads a flowsheet file; `overrides` are "unit.key=value" or "section.key=value" (what-if runs): a
+  /// documented top-level section absent from the file is created. An error in an overridden value is located
+  /// at the option (`option` and the override's text, e.g. "--set tp_1.drop_height=abc"), not in the file.
+  static Flowsheet load(const std::string& path, const std::vector<std::string>& overrides = {},
+                        const std::string& option = "--set");
   static const core::Schema& schema();
   static const core::Schema& economics_schema();
   static const core::Schema& size_classes_schema();
@@ -90,6 +93,7 @@ class Flowsheet {
 
  private:
   Flowsheet() = default;
+  static Flowsheet from_root(const core::ConfigNode& root, const std::string& path);
   std::string m_name, m_path;
   std::unique_ptr<pbm::SizeClasses> m_classes;
   std::map<std::string, std::shared_ptr<const pbm::Material>> m_materials;

@@ -95,3 +95,10 @@ cli_exit(cli_config_error 2 "bad_duplicate_key.yaml:6:61" validate ${PROJECT_SOU
 add_test(NAME cli_version COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;--version" -DCODE=0
                                   "-DSTDOUT=sintertwin [0-9.]+ \\(git [^,]+, [A-Za-z]+ build\\).*Eigen 3.*SUNDIALS.*HDF5"
                                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+# --set: an error in an overridden value names the option; a documented section absent from the file is created
+cli_exit(cli_set_error_names_the_option 2 "error: --set tp_1.drop_height=abc: 'units\\[5\\].drop_height': expected a length"
+         run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --set transfer_matrix=analytic --set tp_1.drop_height=abc)
+cli_exit(cli_set_unknown_section 2 "--set stedy.tolerance=1e-3: 'stedy.tolerance': expected a unit name or top-level key \\(closest: 'steady'\\)"
+         run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --set stedy.tolerance=1e-3)
+cli_exit(cli_set_absent_section 0 "" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_set_section
+         --set transfer_matrix=analytic --set steady.tolerance=1e-3 --set economics.return_fines_cost=25)
