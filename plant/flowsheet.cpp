@@ -388,8 +388,24 @@ Flowsheet Flowsheet::from_root(const core::ConfigNode& root, const std::string& 
     };
     for (std::size_t u = 0; u < n; ++u)
       if (fs.m_units[u]->is_source() && state[u] == 0) dfs(u);
+    // what no source reaches is a loop fed only by itself: it would run with zero flows
     for (std::size_t u = 0; u < n; ++u)
-      if (state[u] == 0) dfs(u);
+      if (state[u] == 0) {
+        std::string loop;
+        std::vector<char> on(n, 0);
+        for (std::size_t v = u; !on[v];) {
+          on[v] = 1;
+          loop += (loop.empty() ? "" : " -> ") + fs.m_units[v]->name();
+          std::size_t next = v;
+          for (long e : fs.m_out[v])
+            if (e >= 0 && state[fs.m_edges[static_cast<std::size_t>(e)].to] == 0) next = fs.m_edges[static_cast<std::size_t>(e)].to;
+          if (next == v) break;
+          if (on[next]) loop += " -> " + fs.m_units[next]->name();
+          v = next;
+        }
+        items[u].child("feed").fail("a feed that a source's stream reaches (a sinter plant)",
+                                    fmt::format("a loop without a source: {}", loop));
+      }
     fs.m_order = fs.topological_order([](const Edge& e) { return !e.tear; });
     if (fs.m_order.size() != n) throw std::logic_error("flowsheet ordering failed");
   }
