@@ -154,6 +154,8 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   s.time_step = p.number("time_step");
   s.max_speed = p.number("max_speed");
   s.gravity = vec3(p, "gravity", Vec3(0, 0, -9.81));
+  if (!(s.gravity.allFinite() && s.gravity.norm() <= 1e4))
+    p.node("gravity").fail("an acceleration of at most 1e4 m/s2 (1000 g)", fmt::format("{:g} m/s2", s.gravity.norm()));
   s.seed = static_cast<std::uint32_t>(p.integer("seed"));
   s.max_overlap_fraction = p.number("max_overlap_fraction");
   s.threads = static_cast<int>(p.integer("threads"));

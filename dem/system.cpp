@@ -688,6 +688,24 @@ void System::check_guards() {
   // grow beyond the work the walls do (the dissipation ledger is not part of the check: its per-contact
   // estimate is exact only to O(dt))
   const double total = e.kinetic + e.rotational + e.potential + e.elastic - e.wall_work - e.inserted;
+  if (!std::isfinite(total)) {
+    // finite states whose energy overflows (a velocity near 1e154 m/s): name the particle that carries it
+    std::size_t worst = 0;
+    double kmax = -1.0;
+    for (std::size_t i = 0; i < m_id.size(); ++i) {
+      const double k = particle_energy(i);
+      if (!std::isfinite(k) || std::abs(k) > kmax) {
+        kmax = std::isfinite(k) ? std::abs(k) : std::numeric_limits<double>::infinity();
+        worst = i;
+        if (!std::isfinite(k)) break;
+      }
+    }
+    throw SimulationError(fmt::format("step {}: the energy is not finite (kinetic {:g}, potential {:g}, elastic {:g} J); particle {} ({}) "
+                                      "at speed {:g} m/s",
+                                      m_step, e.kinetic, e.potential, e.elastic, m_id.empty() ? 0 : m_id[worst],
+                                      m_id.empty() ? std::string("none") : m_templates[static_cast<std::size_t>(m_tmpl[worst])].name,
+                                      m_id.empty() ? 0.0 : m_v[worst].norm()));
+  }
   if (m_have_last && m_step > 1000) {
     // an explosion, not bookkeeping noise: the energy ledger is exact only to O(dt) within a contact
     // against the moving energy, or for a resting bed 5 % of lifting every particle by its own size

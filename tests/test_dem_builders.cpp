@@ -146,6 +146,26 @@ TEST(ScenarioBuilders, MotionKeysOfAnotherTypeAreRefused) {
   }
 }
 
+// a finite state whose energy overflows (it ran to the end with kinetic energy inf): stopped, the particle named
+TEST(Guards, NonFiniteEnergyStopsTheRunNamingTheParticle) {
+  MaterialTable mats;
+  const int steel = mats.add("steel", 7850.0, 10e6, 0.3);
+  mats.set_pair(steel, steel, 0.5, 0.5, 0.0);
+  System sys(mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("10_ball", steel, sphere_shape(0.01), 0.0, sys.materials()));
+  sys.set_time_step(1e-5);
+  sys.add_particle(t, Vec3(0, 0, 1));
+  sys.add_particle(t, Vec3(5, 0, 1), Vec3(1e200, 0, 0));
+  try {
+    for (int k = 0; k < 2000; ++k) sys.step();
+    FAIL() << "ran on with an infinite energy";
+  } catch (const SimulationError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not finite"), std::string::npos) << m;
+    EXPECT_NE(m.find("particle 2 (10_ball)"), std::string::npos) << m;
+  }
+}
+
 TEST(ScenarioBuilders, BadArgumentsAreRefused) {
   EXPECT_THROW(sphere_shape(0.0), std::invalid_argument);
   EXPECT_THROW(box_shape(0.01, -0.01, 0.01), std::invalid_argument);
