@@ -25,6 +25,8 @@
 #include "sintertwin_version.hpp"
 #include "coupling/dem_source.hpp"
 #include "calibration/generator.hpp"
+#include "core/hdf5.hpp"
+#include "calibration/impact_tests.hpp"
 #include "dem/scenario.hpp"
 #include "pbm/breakage_function.hpp"
 #include "pbm/material.hpp"
@@ -175,6 +177,59 @@ int cmd_compare(const std::vector<std::string>& files, const std::vector<std::st
   return 0;
 }
 
+/// `sintertwin validate FILE...`: recognises every file type the program reads by its extension and its
+/// top-level keys, checks it as the command that reads it would, or says which command checks it.
+void validate_file(const std::string& f) {
+  namespace fs = std::filesystem;
+  if (!fs::is_regular_file(f)) throw st::core::ConfigError(st::core::Location{f, 0, 0}, "", "a readable file", "none at this path");
+  const std::string ext = fs::path(f).extension().string();
+  if (ext == ".csv") {
+    const calibration::ImpactSeries series =
+        calibration::read_impact_csv(f, calibration::SorterBoxes({6.3e-3, 10e-3, 16e-3, 25e-3, 40e-3, 50e-3, 100e-3}));
+    std::cout << fmt::format("{}: ok (impact-test CSV, {} shots, read with the default sorter boxes 6.3-100 mm; "
+                             "fit-material --classes reads other boxes)\n", f, series.shots.size());
+    return;
+  }
+  if (ext == ".h5") {
+    st::core::Hdf5Reader h(f);
+    const std::string kind = h.exists("/format") ? h.strings("/format").at(0)
+                             : h.exists("/checkpoint") ? std::string("DEM results (sintertwin dem)")
+                                                       : std::string("an HDF5 file");
+    std::cout << fmt::format("{}: an HDF5 file ({}): a DEM matrix is checked against its key when `sintertwin run` or "
+                             "`matrices` reads it, DEM results by `sintertwin dem --restart`\n", f, kind);
+    return;
+  }
+  const st::core::ConfigNode root = st::core::load_yaml_file(f);
+  root.require_map("a YAML file of this program (a map of keys)");
+  auto has = [&](const char* k) { return root.child(k).defined(); };
+  if (has("units")) {
+    plant::Flowsheet fs = plant::Flowsheet::load(f);
+    std::cout << fmt::format("{}: ok (flowsheet: {} units, {} connections, {} size classes, {} material(s))\n", f, fs.units().size(),
+                             fs.edges().size(), fs.classes().size(), fs.materials().size());
+  } else if (has("templates")) {
+    const dem::Scenario sc = dem::Scenario::load(f);
+    std::cout << fmt::format("{}: ok (DEM scenario '{}': {} templates, {} walls, {} factories, {:g} s)\n", f, sc.name,
+                             sc.templates.size(), sc.walls.size(), sc.factories.size(), sc.duration);
+  } else if (has("breakage_function") || has("breakage_threshold")) {
+    const pbm::Material m = pbm::Material::load(f);
+    std::cout << fmt::format("{}: ok (material '{}')\n", f, m.name());
+  } else if (has("shots_per_level") || (has("seed") && has("fractions"))) {
+    calibration::GeneratorSpec::load(f);
+    std::cout << fmt::format("{}: ok (impact-test generator spec for sintertwin generate-impact-tests)\n", f);
+  } else if (has("materials") && has("interactions")) {
+    std::cout << fmt::format("{}: a DEM parameter file (materials and pairs): checked with the scenario that names it "
+                             "('parameters: FILE'), by sintertwin validate SCENARIO.yaml or sintertwin dem\n", f);
+  } else if (has("coefficient") && has("exponent")) {
+    std::cout << fmt::format("{}: a force calibration (sintertwin calibrate-force): checked with the scenario whose breakage "
+                             "section names it ('calibration: FILE')\n", f);
+  } else {
+    root.fail("a file type of this program: a flowsheet ('units'), a DEM scenario ('templates'), a material "
+              "('breakage_function'), an impact-test spec ('shots_per_level'), a DEM parameter file ('materials' and "
+              "'interactions') or a force calibration ('coefficient')",
+              "none of their keys");
+  }
+}
+
 /// `sintertwin --version`.
 std::string version_text() {
   return fmt::format("sintertwin {} (git {}, {} build)\n  Eigen {}.{}.{}, SUNDIALS {}, HDF5 {}.{}.{}, yaml-cpp {}, CLI11 {}, fmt {}.{}.{}, "
@@ -231,8 +286,9 @@ int main(int argc, char** argv) {
   run->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet)");
 
   std::vector<std::string> validate_files;
-  auto* validate = app.add_subcommand("validate", "check flowsheet files (and their materials) without running");
-  validate->add_option("files", validate_files, "flowsheet YAML files")->required();
+  auto* validate = app.add_subcommand("validate", "check files without running: flowsheets, DEM scenarios, materials, impact-test "
+                                                  "CSVs and specs (others: which command checks them)");
+  validate->add_option("files", validate_files, "files of any type the program reads")->required();
 
   std::string schema_name;
   auto* schema = app.add_subcommand("schema", "print every key of every file type, unit, device and model");
@@ -263,11 +319,7 @@ int main(int argc, char** argv) {
     if (action) return action();
     if (*run) return cmd_run(run_file, run_out, hours, sets, quiet, *dem);
     if (*validate) {
-      for (const auto& f : validate_files) {
-        plant::Flowsheet fs = plant::Flowsheet::load(f);
-        std::cout << fmt::format("{}: ok ({} units, {} connections, {} size classes, {} material(s))\n", f,
-                                 fs.units().size(), fs.edges().size(), fs.classes().size(), fs.materials().size());
-      }
+      for (const auto& f : validate_files) validate_file(f);
       return 0;
     }
     if (*schema) {

@@ -102,3 +102,10 @@ cli_exit(cli_set_unknown_section 2 "--set stedy.tolerance=1e-3: 'stedy.tolerance
          run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --set stedy.tolerance=1e-3)
 cli_exit(cli_set_absent_section 0 "" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_set_section
          --set transfer_matrix=analytic --set steady.tolerance=1e-3 --set economics.return_fines_cost=25)
+# validate recognises every file type the program reads, or says which command checks it
+add_test(NAME cli_validate_every_type
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;validate;${PROJECT_SOURCE_DIR}/configs/plant/default.yaml;${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml;${PROJECT_SOURCE_DIR}/configs/materials/sinter_A.yaml;${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.yaml;${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv;${PROJECT_SOURCE_DIR}/configs/dem/thesis_ch10.yaml"
+                 -DCODE=0 "-DSTDOUT=ok \\(flowsheet.*ok \\(DEM scenario.*ok \\(material.*ok \\(impact-test generator.*ok \\(impact-test CSV, 1238 shots.*a DEM parameter file"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+cli_exit(cli_validate_csv_error 2 "bad_impact_negative_mass.csv:4:25" validate ${PROJECT_SOURCE_DIR}/tests/data/bad_impact_negative_mass.csv)
+cli_exit(cli_validate_dem_error 2 "bad_gravity.yaml:5:10" validate ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_gravity.yaml)
