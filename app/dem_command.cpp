@@ -36,6 +36,16 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
                                  n, contacts, rate, eta)
                   << std::flush;
       };
+      if (!o->restart.empty()) {
+        // continuing into the directory of the first part would overwrite its series and snapshots
+        std::error_code ec;
+        const auto a = std::filesystem::weakly_canonical(std::filesystem::path(o->restart).parent_path(), ec);
+        const auto b = std::filesystem::weakly_canonical(out, ec);
+        if (a == b)
+          throw st::core::ConfigError(st::core::Location{"--restart " + o->restart, 0, 0}, "",
+                                      "a restart file outside the output directory (the run would overwrite its first part)",
+                                      "--out " + out + " (the default: results/<scenario>); give another --out");
+      }
       const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart);
       if (!o->quiet) {
         std::cerr << "\n";

@@ -123,6 +123,13 @@ double parse_quantity(std::string_view text, std::string_view dimension, std::st
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string::npos) throw UnitError("empty value where a number was expected");
   s = s.substr(first, s.find_last_not_of(" \t") - first + 1);
+  // a decimal number only: strtod also reads hexadecimal ("0x10 mm" would be 16 mm), "inf" and "nan"
+  {
+    std::size_t k = s[0] == '+' || s[0] == '-' ? 1 : 0;
+    if (k >= s.size() || !(std::isdigit(static_cast<unsigned char>(s[k])) || s[k] == '.') ||
+        (s.size() > k + 1 && s[k] == '0' && (s[k + 1] == 'x' || s[k + 1] == 'X')))
+      throw UnitError("'" + s + "' is not a number");
+  }
   errno = 0;
   char* end = nullptr;
   const double value = std::strtod(s.c_str(), &end);

@@ -109,3 +109,11 @@ add_test(NAME cli_validate_every_type
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 cli_exit(cli_validate_csv_error 2 "bad_impact_negative_mass.csv:4:25" validate ${PROJECT_SOURCE_DIR}/tests/data/bad_impact_negative_mass.csv)
 cli_exit(cli_validate_dem_error 2 "bad_gravity.yaml:5:10" validate ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_gravity.yaml)
+# --restart into the output directory of the first part would overwrite it: refused
+add_test(NAME cli_dem_first_part COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1)
+set_tests_properties(cli_dem_first_part PROPERTIES FIXTURES_SETUP dem_part1)
+cli_exit(cli_dem_restart_into_its_own_output 2 "expected a restart file outside the output directory"
+         dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1
+         --restart ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5)
+set_tests_properties(cli_dem_restart_into_its_own_output PROPERTIES FIXTURES_REQUIRED dem_part1)

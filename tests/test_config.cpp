@@ -49,6 +49,11 @@ TEST(Quantities, BadUnitNamesTheAcceptedOnes) {
   }
   EXPECT_THROW(parse_quantity("abc", "length", "m"), UnitError);
   EXPECT_THROW(parse_quantity("", "length", "m"), UnitError);
+  // decimal numbers only (strtod reads hexadecimal, inf and nan)
+  for (const char* t : {"0x10 mm", "-0X1p3", "inf", "nan m", "infinity", "+", "- 3 m"}) EXPECT_THROW(parse_quantity(t, "length", "m"), UnitError) << t;
+  EXPECT_DOUBLE_EQ(parse_quantity("-.5 m", "length", "m"), -0.5);
+  EXPECT_DOUBLE_EQ(parse_quantity("+1e-3 m", "length", "m"), 1e-3);
+  EXPECT_DOUBLE_EQ(parse_quantity("0.010 m", "length", "mm"), 0.01);
 }
 
 // yaml-cpp keeps both entries of a repeated key and returns the first: refused in every map of every file
