@@ -233,6 +233,9 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     for (const auto& w : wl.elements()) {
       Wall wall = wall_types().create(w, {"name", "material", "motion"}, s.file)->wall();
       wall.name = w.child("name").defined() ? w.child("name").scalar() : fmt::format("wall{}", s.walls.size());
+      for (const auto& other : s.walls)  // the results name each wall's series by it
+        if (other.name == wall.name)
+          (w.child("name").defined() ? w.child("name") : w).fail("a new wall name", "'" + wall.name + "' again");
       if (!w.child("material").defined()) w.fail("a 'material' key");
       wall.material = material(w.child("material"));
       wall.motion = read_motion(w.child("motion"));
@@ -272,6 +275,8 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
       const core::Params q = core::read_params(f, psd_schema(), {"type"});
       PsdBox b;
       b.name = q.text("name");
+      for (const auto& other : s.psd_boxes)
+        if (other.name == b.name) q.node("name").fail("a new sensor name", "'" + b.name + "' again");
       b.lo = vec3(q, "min");
       b.hi = vec3(q, "max");
       b.edges = q.number_list("sizes");
