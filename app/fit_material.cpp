@@ -94,7 +94,7 @@ void add_fit_material(CLI::App& app, std::function<int()>& action) {
   c->add_option("--sorter-shares", o->shares,
                 "same-class shares of the 1D sorter per box upper edge, e.g. '16=0.369,25=0.548,40=0.89' (Table 6.6)");
   c->add_option("--breakpoints", o->breakpoints, "breakpoints of the replacement tables, J/kg")->capture_default_str();
-  c->add_option("--min-shots", o->min_shots, "valid shots a level needs to enter the fits")->capture_default_str();
+  c->add_option("--min-shots", o->min_shots, "valid shots a level needs to enter the fits")->capture_default_str()->check(CLI::Range(1, 100000000));
   c->add_option("--level-gap", o->level_gap, "velocity gap between energy levels without pressure/level column, m/s")->capture_default_str();
   c->add_option("--probability", o->probability, "breakage probability model: auto, weibull or lognormal")->capture_default_str()
       ->check(CLI::IsMember({"auto", "weibull", "lognormal"}));
@@ -116,6 +116,8 @@ void add_fit_material(CLI::App& app, std::function<int()>& action) {
       opt.breakpoints = parse_list(o->breakpoints, "specific_energy", "J/kg", "--breakpoints");
       opt.probability = o->probability;
       opt.lognormal_e_max = core::parse_quantity(o->e_max, "specific_energy", "J/kg");
+      if (!(opt.lognormal_e_max > 0.0))
+        throw core::ConfigError(core::Location{"--e-max " + o->e_max, 0, 0}, "", "a positive energy (E_max of eq. 2.41)", o->e_max);
       opt.zero_anchor = o->anchor;
       opt.name = o->name;
       if (o->to_sieve && o->sorting == "2d") throw std::invalid_argument("--to-sieve converts 1D data; the series is 2d already");

@@ -86,8 +86,10 @@ ImpactSeries parse_impact_csv(const std::string& text, const std::string& name, 
   const std::size_t nb = boxes.size();
   auto mass_col = [](std::size_t b) { return fmt::format("m{}", b + 1); };
   std::size_t header_row = 0;
+  std::size_t header_fields = 0;
   while (std::getline(in, line)) {
     ++row;
+    if (row == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheet exports)
     std::string trimmed = line;
     trimmed.erase(0, trimmed.find_first_not_of(" \t\r"));
     if (trimmed.empty() || trimmed[0] == '#') continue;
@@ -95,6 +97,7 @@ ImpactSeries parse_impact_csv(const std::string& text, const std::string& name, 
     if (!have_header) {
       have_header = true;
       header_row = row;
+      header_fields = fields.size();
       for (std::size_t k = 0; k < fields.size(); ++k) {
         std::string key = fields[k].text, unit;
         const auto br = key.find('[');
@@ -139,6 +142,9 @@ ImpactSeries parse_impact_csv(const std::string& text, const std::string& name, 
       }
       continue;
     }
+    if (fields.size() > header_fields)
+      fail_at(name, row, fields[header_fields].column, "row",
+              fmt::format("{} fields as in the header (line {})", header_fields, header_row), fmt::format("{} fields", fields.size()));
     Shot s;
     s.row = row;
     auto field = [&](const std::string& key) -> const Field& {

@@ -117,3 +117,7 @@ cli_exit(cli_dem_restart_into_its_own_output 2 "expected a restart file outside 
          dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1
          --restart ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5)
 set_tests_properties(cli_dem_restart_into_its_own_output PROPERTIES FIXTURES_REQUIRED dem_part1)
+cli_exit(cli_fit_bad_e_max 2 "--e-max -5: expected a positive energy" fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_bad/m.yaml --e-max -5)
+cli_exit(cli_fit_bad_min_shots 2 "--min-shots: Value 0 not in range 1 to" fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_bad/m.yaml --min-shots 0)

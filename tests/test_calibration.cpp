@@ -173,6 +173,15 @@ TEST_P(ImpactCsvErrors, AreLocatedAndWriteNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// a spreadsheet's UTF-8 byte-order mark before the header is read as nothing
+TEST(ImpactCsv, ByteOrderMarkIsAccepted) {
+  const std::string body = "shot,fraction,m0,v,m1,m2,m3,m4,m5,m6,m7\n1,25-40,36.4,10,1,0,0,0,35.4,0,0\n";
+  const ImpactSeries plain = parse_impact_csv(body, "plain.csv", SorterBoxes::standard());
+  const ImpactSeries bom = parse_impact_csv("\xEF\xBB\xBF" + body, "bom.csv", SorterBoxes::standard());
+  ASSERT_EQ(bom.shots.size(), 1u);
+  EXPECT_EQ(bom.shots[0].m0, plain.shots[0].m0);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Malformed, ImpactCsvErrors,
     ::testing::Values(
@@ -183,6 +192,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCsv{"unknown_fraction", std::string(header) + "1,20-40,36.4,10,1,0,0,0,35,0,0\n", "2:3:", "sorter boxes"},
         BadCsv{"unknown_column", "shot,fraction,m0,v,m1,m2,m3,m4,m5,m6,m7,mass\n", "1:41:", "closest"},
         BadCsv{"short_row", std::string(header) + "1,25-40,36.4,10,1,0,0\n", "2:", "fields"},
+        BadCsv{"long_row", std::string(header) + "1,25-40,36.4,10,1,0,0,0,35,0,0,7\n", "2:32:", "11 fields as in the header"},
         BadCsv{"bad_unit", "shot,fraction,m0 [stone],v,m1,m2,m3,m4,m5,m6,m7\n", "1:15:", "stone"}),
     [](const auto& info) { return info.param.name; });
 
