@@ -14,6 +14,13 @@ namespace {
 void check(herr_t r, const char* call, const std::string& what) {
   if (r < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for '{}'", call, what));
 }
+/// HDF5 prints its own error stack (about 30 lines) for every failed call; every call here is checked and a
+/// failure becomes one exception naming the call and the file, so the automatic printing is turned off.
+void quiet_hdf5() {
+  static const bool quiet = [] { return H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0; }();
+  (void)quiet;
+}
+
 hid_t check_id(hid_t id, const char* call, const std::string& what) {
   if (id < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for '{}'", call, what));
   return id;
@@ -51,6 +58,7 @@ std::vector<T> read_any(hid_t file, const std::string& path, hid_t mem_type) {
 }  // namespace
 
 Hdf5Writer::Hdf5Writer(const std::string& path) : m_path(path), m_tmp(temporary_path_for(path)) {
+  quiet_hdf5();
   const auto parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   m_file = check_id(H5Fcreate(m_tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate", m_tmp);
@@ -127,6 +135,9 @@ void Hdf5Writer::commit() {
 }
 
 Hdf5Reader::Hdf5Reader(const std::string& path) : m_path(path) {
+  quiet_hdf5();
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("HDF5: '" + path + "' is not a readable file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error("HDF5: '" + path + "' is not an HDF5 file (H5Fis_hdf5)");
   m_file = check_id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "H5Fopen", path);
 }
 

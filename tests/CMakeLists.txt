@@ -121,3 +121,7 @@ cli_exit(cli_fit_bad_e_max 2 "--e-max -5: expected a positive energy" fit-materi
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_bad/m.yaml --e-max -5)
 cli_exit(cli_fit_bad_min_shots 2 "--min-shots: Value 0 not in range 1 to" fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_bad/m.yaml --min-shots 0)
+# a restart file that is not HDF5: one line, no HDF5 error stack
+cli_exit(cli_dem_restart_not_hdf5 1 "^error: HDF5: '[^']+' is not an HDF5 file \\(H5Fis_hdf5\\)\n$"
+         dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_not_hdf5
+         --restart ${PROJECT_SOURCE_DIR}/tests/data/bad_yaml.yaml)
