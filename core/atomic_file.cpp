@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -31,11 +33,14 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   const std::string tmp = temporary_path_for(path);
   try {
     {
+      errno = 0;
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing");
+      // the OS's reason (no such directory, permission denied, no space left on device)
+      auto reason = [] { return std::string(errno != 0 ? std::strerror(errno) : "unknown reason"); };
+      if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing: " + reason());
       write(out);
       out.flush();
-      if (!out) throw std::runtime_error("error while writing '" + tmp + "'");
+      if (!out) throw std::runtime_error("error while writing '" + tmp + "': " + reason());
     }
     rename_into_place(tmp, path);
   } catch (...) {

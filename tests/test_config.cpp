@@ -138,6 +138,18 @@ TEST(Config, ClosestAndEditDistance) {
   EXPECT_EQ(closest("belt_speed", {"speed", "length", "belt_sped"}), "belt_sped");
 }
 
+// a failed open names the OS's reason
+TEST(AtomicFile, OpenFailureNamesTheReason) {
+  const auto file = std::filesystem::temp_directory_path() / "sintertwin_atomic_plain_file";
+  { std::ofstream(file) << "x"; }
+  try {
+    write_file_atomically((file / "out.csv").string(), [](std::ostream& o) { o << "x"; });
+    FAIL() << "wrote below a plain file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("Not a directory"), std::string::npos) << e.what();
+  }
+}
+
 TEST(AtomicFile, FailedWriteLeavesNothing) {
   const auto dir = std::filesystem::temp_directory_path() / "sintertwin_atomic_test";
   std::filesystem::remove_all(dir);
