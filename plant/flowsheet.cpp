@@ -73,9 +73,10 @@ std::string apply_override(YAML::Node root, const std::string& text, const std::
       }
     }
   }
-  if (k == 0 && !root[path[0]] && top.find(path[0]) && path.size() > 1)
-    root[path[0]] = YAML::Node(YAML::NodeType::Map);  // a documented section the file leaves at its defaults
-  if (k == 0 && !root[path[0]]) {
+  // a documented top-level key the file leaves at its default: set (a section is created)
+  const bool documented = k == 0 && top.find(path[0]) != nullptr;
+  if (documented && path.size() > 1 && !root[path[0]]) root[path[0]] = YAML::Node(YAML::NodeType::Map);
+  if (k == 0 && !documented && !root[path[0]]) {
     std::vector<std::string> names;
     for (const auto& k : top.keys()) names.push_back(k);
     if (root["units"])

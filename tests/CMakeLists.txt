@@ -125,3 +125,5 @@ cli_exit(cli_fit_bad_min_shots 2 "--min-shots: Value 0 not in range 1 to" fit-ma
 cli_exit(cli_dem_restart_not_hdf5 1 "^error: HDF5: '[^']+' is not an HDF5 file \\(H5Fis_hdf5\\)\n$"
          dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_not_hdf5
          --restart ${PROJECT_SOURCE_DIR}/tests/data/bad_yaml.yaml)
+cli_exit(cli_set_absent_top_key 0 "" run ${PROJECT_SOURCE_DIR}/configs/plant/bunker_week.yaml --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_set_top_key --set transfer_matrix=analytic)
