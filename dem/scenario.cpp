@@ -3,14 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
 
-#include "core/atomic_file.hpp"
-#include "core/hdf5.hpp"
 #include "core/schema.hpp"
 #include "dem/shapes.hpp"
 #include "dem/walls.hpp"
