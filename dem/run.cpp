@@ -1,6 +1,6 @@
 /// Running a scenario: the in-memory step loop (Simulation) and `sintertwin dem`'s observer that writes
-/// series and snapshots, HDF5 results and ParaView VTK files (legacy format, one file per snapshot and a
-/// .pvd collection that ParaView animates).
+/// series and snapshots, HDF5 results and ParaView files (VTK XML PolyData, three .vtp files per snapshot
+/// and a .pvd collection that ParaView animates).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "core/hdf5.hpp"
 #include "dem/simulation.hpp"
+#include "dem/vtk_xml.hpp"
 
 namespace st::dem {
 
@@ -56,48 +57,45 @@ Snapshot take(const System& sys) {
   return s;
 }
 
-void write_particles_vtk(const std::string& path, const System& sys) {
-  core::write_file_atomically(path, [&](std::ostream& o) {
-    const std::size_t n = sys.size();
-    o << "# vtk DataFile Version 3.0\nsintertwin dem particles\nASCII\nDATASET POLYDATA\n";
-    o << "POINTS " << n << " double\n";
-    for (std::size_t i = 0; i < n; ++i) o << fmt::format("{:.9g} {:.9g} {:.9g}\n", sys.position(i).x(), sys.position(i).y(), sys.position(i).z());
-    o << "VERTICES " << n << " " << 2 * n << "\n";
-    for (std::size_t i = 0; i < n; ++i) o << "1 " << i << "\n";
-    o << "POINT_DATA " << n << "\nSCALARS id double 1\nLOOKUP_TABLE default\n";
-    for (std::size_t i = 0; i < n; ++i) o << sys.id(i) << "\n";
-    o << "SCALARS template int 1\nLOOKUP_TABLE default\n";
-    for (std::size_t i = 0; i < n; ++i) o << sys.template_of(i) << "\n";
-    o << "SCALARS radius double 1\nLOOKUP_TABLE default\n";
-    for (std::size_t i = 0; i < n; ++i) o << fmt::format("{:.6g}\n", sys.particle_template(sys.template_of(i)).shape.contact_radius());
-    o << "SCALARS compressive_force double 1\nLOOKUP_TABLE default\n";
-    for (std::size_t i = 0; i < n; ++i) o << fmt::format("{:.6g}\n", sys.compressive_force(i));
-    o << "VECTORS velocity double\n";
-    for (std::size_t i = 0; i < n; ++i) o << fmt::format("{:.6g} {:.6g} {:.6g}\n", sys.velocity(i).x(), sys.velocity(i).y(), sys.velocity(i).z());
-  });
+void write_particles_vtp(const std::string& path, const System& sys) {
+  VtpPiece p;
+  const std::size_t n = sys.size();
+  std::vector<double> id(n), tmpl(n), radius(n), cf(n), v(3 * n), w(3 * n);
+  p.points.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.points[i] = sys.position(i);
+    id[i] = static_cast<double>(sys.id(i));
+    tmpl[i] = sys.template_of(i);
+    radius[i] = sys.particle_template(sys.template_of(i)).shape.contact_radius();
+    cf[i] = sys.compressive_force(i);
+    for (int k = 0; k < 3; ++k) {
+      v[3 * i + static_cast<std::size_t>(k)] = sys.velocity(i)[k];
+      w[3 * i + static_cast<std::size_t>(k)] = sys.angular_velocity(i)[k];
+    }
+  }
+  p.add_point_array("id", 1, std::move(id));
+  p.add_point_array("template", 1, std::move(tmpl));
+  p.add_point_array("radius", 1, std::move(radius));
+  p.add_point_array("compressive_force", 1, std::move(cf));
+  p.add_point_array("velocity", 3, std::move(v));
+  p.add_point_array("angular_velocity", 3, std::move(w));
+  p.write(path);
 }
 
-void write_mesh_vtk(const std::string& path, const std::vector<TriMesh>& meshes, const std::vector<double>& value,
+void write_mesh_vtp(const std::string& path, const std::vector<TriMesh>& meshes, const std::vector<double>& value,
                     const std::string& value_name) {
-  core::write_file_atomically(path, [&](std::ostream& o) {
-    std::size_t nv = 0, nt = 0;
-    for (const auto& m : meshes) {
-      nv += m.vertices.size();
-      nt += m.triangles.size();
+  VtpPiece p;
+  std::vector<double> cell;
+  for (std::size_t k = 0; k < meshes.size(); ++k) {
+    const auto off = static_cast<std::int64_t>(p.points.size());
+    p.points.insert(p.points.end(), meshes[k].vertices.begin(), meshes[k].vertices.end());
+    for (const auto& t : meshes[k].triangles) {
+      p.triangles.push_back({off + t[0], off + t[1], off + t[2]});
+      cell.push_back(value[k]);
     }
-    o << "# vtk DataFile Version 3.0\nsintertwin dem surfaces\nASCII\nDATASET POLYDATA\nPOINTS " << nv << " double\n";
-    for (const auto& m : meshes)
-      for (const Vec3& v : m.vertices) o << fmt::format("{:.9g} {:.9g} {:.9g}\n", v.x(), v.y(), v.z());
-    o << "POLYGONS " << nt << " " << 4 * nt << "\n";
-    std::size_t off = 0;
-    for (const auto& m : meshes) {
-      for (const auto& t : m.triangles) o << "3 " << off + static_cast<std::size_t>(t[0]) << " " << off + static_cast<std::size_t>(t[1]) << " " << off + static_cast<std::size_t>(t[2]) << "\n";
-      off += m.vertices.size();
-    }
-    o << "CELL_DATA " << nt << "\nSCALARS " << value_name << " double 1\nLOOKUP_TABLE default\n";
-    for (std::size_t k = 0; k < meshes.size(); ++k)
-      for (std::size_t t = 0; t < meshes[k].triangles.size(); ++t) o << value[k] << "\n";
-  });
+  }
+  p.add_cell_array(value_name, 1, std::move(cell));
+  p.write(path);
 }
 
 std::vector<TriMesh> particle_surfaces(const System& sys, std::vector<double>& ids) {
@@ -305,14 +303,6 @@ class ResultsWriter final : public StepObserver {
     run.save(h5);
     h5.attribute("/", "scenario", sc.name);
     h5.commit();
-    if (sc.vtk)
-      core::write_file_atomically((std::filesystem::path(m_dir) / "run.pvd").string(), [&](std::ostream& o) {
-        o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-        int part = 0;
-        for (const auto& [t, f] : m_pvd)
-          o << fmt::format("  <DataSet timestep=\"{:.9g}\" part=\"{}\" file=\"{}\"/>\n", t, part++ % 3, f);
-        o << "</Collection>\n</VTKFile>\n";
-      });
   }
 
  private:
@@ -344,16 +334,18 @@ class ResultsWriter final : public StepObserver {
     for (const auto& b : sc.psd_boxes) ps.push_back(measure_psd(sys, b));
     m_psd.emplace_back(sys.time(), ps);
     if (sc.vtk) {
+      // the collection is rewritten after every snapshot, so it always lists exactly the files on disk
       const std::size_t k = m_snapshots - 1;
-      const std::string pf = fmt::format("particles_{:04d}.vtk", k), sf = fmt::format("shapes_{:04d}.vtk", k),
-                        wf = fmt::format("walls_{:04d}.vtk", k);
-      write_particles_vtk((fs::path(m_dir) / pf).string(), sys);
+      const std::string pf = fmt::format("particles_{:04d}.vtp", k), sf = fmt::format("shapes_{:04d}.vtp", k),
+                        wf = fmt::format("walls_{:04d}.vtp", k);
+      write_particles_vtp((fs::path(m_dir) / pf).string(), sys);
       std::vector<double> ids, widx;
-      write_mesh_vtk((fs::path(m_dir) / sf).string(), particle_surfaces(sys, ids), ids, "id");
-      write_mesh_vtk((fs::path(m_dir) / wf).string(), wall_surfaces(sys, widx), widx, "wall");
-      m_pvd.emplace_back(sys.time(), pf);
-      m_pvd.emplace_back(sys.time(), sf);
-      m_pvd.emplace_back(sys.time(), wf);
+      write_mesh_vtp((fs::path(m_dir) / sf).string(), particle_surfaces(sys, ids), ids, "id");
+      write_mesh_vtp((fs::path(m_dir) / wf).string(), wall_surfaces(sys, widx), widx, "wall");
+      m_pvd.push_back({sys.time(), 0, pf});
+      m_pvd.push_back({sys.time(), 1, sf});
+      m_pvd.push_back({sys.time(), 2, wf});
+      write_pvd((fs::path(m_dir) / "run.pvd").string(), m_pvd);
     }
   }
 
@@ -366,7 +358,7 @@ class ResultsWriter final : public StepObserver {
   std::vector<double> m_t, m_kin, m_rot, m_pot, m_el, m_diss, m_work, m_cf_max, m_contacts;
   std::vector<std::vector<double>> m_wall_f, m_wall_t, m_wall_p;
   std::vector<std::pair<double, std::vector<PsdResult>>> m_psd;
-  std::vector<std::pair<double, std::string>> m_pvd;
+  std::vector<PvdEntry> m_pvd;
 };
 }  // namespace
 

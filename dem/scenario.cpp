@@ -62,7 +62,7 @@ const core::Schema& contact_schema() {
 const core::Schema& output_schema() {
   static const core::Schema s = core::Schema("output", "results")
                                     .number("interval", "time", "s", 0.0, 0.0, 1e9, "snapshot interval (0: start and end only)")
-                                    .flag("vtk", true, "also write ParaView VTK files");
+                                    .flag("vtk", true, "also write ParaView files (VTK XML .vtp per snapshot and a run.pvd collection)");
   return s;
 }
 const core::Schema& psd_schema() {

@@ -92,7 +92,7 @@ struct DemRunSummary {
 };
 
 /// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, final
-/// checkpoint), and for ParaView particles_NNNN.vtk, shapes_NNNN.vtk, walls_NNNN.vtk and run.pvd.
+/// checkpoint), and for ParaView particles_NNNN.vtp, shapes_NNNN.vtp, walls_NNNN.vtp (VTK XML) and run.pvd.
 /// `restart`: an earlier results.h5 whose checkpoint the run continues from.
 DemRunSummary run_scenario(const Scenario& s, const std::string& out_dir, const DemProgress& progress,
                            const std::string& restart = "");

@@ -12,6 +12,8 @@ packages=(
   libbenchmark-dev    # bench/
   libcli11-dev        # command line of the sintertwin program (header-only)
   libfmt-dev          # number formatting of reports
+  paraview python3-paraview  # tests: run.pvd opened by ParaView's own reader (pvbatch)
+  python3-h5py        # tests: results.h5 read by h5py, as users read it
 )
 missing=()
 for p in "${packages[@]}"; do

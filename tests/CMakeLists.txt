@@ -49,6 +49,26 @@ set_tests_properties(cli_fit_material_bad_csv_writes_nothing PROPERTIES FIXTURES
 # the DEM from the command line: the Figure 10.4 example scenario and a malformed one
 add_test(NAME cli_dem_impact_example COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_impact)
+set_tests_properties(cli_dem_impact_example PROPERTIES FIXTURES_SETUP dem_impact_out)
+# ParaView's own collection reader opens run.pvd (and h5py results.h5): every time step, every part, the
+# same particles as results.h5. pvbatch comes with Debian's paraview + python3-paraview (scripts/install-deps.sh).
+find_program(SINTERTWIN_PVBATCH pvbatch)
+if(SINTERTWIN_PVBATCH)
+  add_test(NAME paraview_reads_dem_impact COMMAND ${SINTERTWIN_PVBATCH} --force-offscreen-rendering
+           ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_run.py ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_impact)
+  set_tests_properties(paraview_reads_dem_impact PROPERTIES FIXTURES_REQUIRED dem_impact_out
+                       PASS_REGULAR_EXPRESSION "each matches results.h5")
+  # fragments appear (2 bodies break into 10) and 2 bodies leave the domain between snapshots
+  add_test(NAME cli_dem_paraview_fragments COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/tests/data/dem/paraview_fragments.yaml
+           --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_fragments)
+  set_tests_properties(cli_dem_paraview_fragments PROPERTIES FIXTURES_SETUP dem_fragments_out)
+  add_test(NAME paraview_reads_dem_fragments COMMAND ${SINTERTWIN_PVBATCH} --force-offscreen-rendering
+           ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_run.py ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_fragments)
+  set_tests_properties(paraview_reads_dem_fragments PROPERTIES FIXTURES_REQUIRED dem_fragments_out
+                       PASS_REGULAR_EXPRESSION "each matches results.h5")
+else()
+  message(WARNING "pvbatch not found: the ParaView reader tests are skipped (scripts/install-deps.sh installs paraview)")
+endif()
 add_test(NAME cli_dem_bad_scenario COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_unknown_key.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_bad)
 set_tests_properties(cli_dem_bad_scenario PROPERTIES WILL_FAIL TRUE)
