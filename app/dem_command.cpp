@@ -1,6 +1,7 @@
 /// `sintertwin dem SCENARIO.yaml`: runs a DEM scenario with a progress line and writes its results.
 #include <fmt/format.h>
 
+#include <csignal>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +12,36 @@
 
 namespace st::app {
 
+namespace {
+volatile std::sig_atomic_t g_interrupt = 0;
+extern "C" void on_interrupt(int) { g_interrupt = 1; }
+
+/// SIGINT and SIGTERM set a flag the run polls after every step, for the life of the guard; each handler
+/// resets itself (SA_RESETHAND), so a second signal terminates the process as usual.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupt = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &m_int);
+    sigaction(SIGTERM, &sa, &m_term);
+  }
+  ~InterruptGuard() {
+    sigaction(SIGINT, &m_int, nullptr);
+    sigaction(SIGTERM, &m_term, nullptr);
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  static bool requested() { return g_interrupt != 0; }
+
+ private:
+  struct sigaction m_int {}, m_term {};
+};
+}  // namespace
+
 void add_dem(CLI::App& app, std::function<int()>& action) {
   struct Options {
     std::string file, out, restart;
@@ -20,7 +51,8 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
   auto* c = app.add_subcommand("dem", "run a DEM scenario (particles, walls, contact laws; HDF5 and ParaView output)");
   c->add_option("scenario", o->file, "scenario YAML (see examples/ and 'sintertwin schema dem')")->required();
   c->add_option("--out", o->out, "output directory (default results/<scenario stem>)");
-  c->add_option("--restart", o->restart, "continue from the checkpoint in an earlier results.h5");
+  c->add_option("--restart", o->restart,
+                "continue from the checkpoint in an earlier results.h5 (its history is carried into --out, which may be its own)");
   c->add_flag("--quiet", o->quiet, "print nothing on success");
   c->callback([&action, o]() {
     action = [o]() {
@@ -36,17 +68,17 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
                                  n, contacts, rate, eta)
                   << std::flush;
       };
-      if (!o->restart.empty()) {
-        // continuing into the directory of the first part would overwrite its series and snapshots
-        std::error_code ec;
-        const auto a = std::filesystem::weakly_canonical(std::filesystem::path(o->restart).parent_path(), ec);
-        const auto b = std::filesystem::weakly_canonical(out, ec);
-        if (a == b)
-          throw st::core::ConfigError(st::core::Location{"--restart " + o->restart, 0, 0}, "",
-                                      "a restart file outside the output directory (the run would overwrite its first part)",
-                                      "--out " + out + " (the default: results/<scenario>); give another --out");
+      // Ctrl-C or a TERM (a batch system's time limit) finishes the step, writes the checkpoint and closes the
+      // files; a second one kills at once (the handler resets itself)
+      const InterruptGuard guard;
+      const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart, [] { return InterruptGuard::requested(); });
+      if (r.interrupted) {
+        std::cerr << "\n";
+        std::cout << fmt::format("{}: interrupted at t = {:.6g} s after {} steps; the checkpoint is in {}/results.h5.\n"
+                                 "Continue with: sintertwin dem {} --restart {}/results.h5 --out {}\n",
+                                 s.name, r.end_time, r.steps, out, o->file, out, out);
+        return 1;
       }
-      const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart);
       if (!o->quiet) {
         std::cerr << "\n";
         for (const auto& w : r.notes) std::cout << w << "\n";

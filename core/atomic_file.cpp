@@ -1,7 +1,9 @@
 #include "core/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +20,25 @@ std::string temporary_path_for(const std::string& path) {
   std::string name(".");
   name.append(p.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
   return (p.parent_path() / name).string();
+}
+
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::string prefix(".");  // appended, not operator+ (GCC 12's -Wrestrict false positive)
+  prefix.append(p.filename().string()).append(".tmp.");
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    std::size_t end = prefix.size();
+    while (end < name.size() && std::isdigit(static_cast<unsigned char>(name[end]))) ++end;
+    if (end == prefix.size() || (end < name.size() && name[end] != '.')) continue;
+    const auto pid = static_cast<pid_t>(std::stol(name.substr(prefix.size(), end - prefix.size())));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // ours, or a live process's
+    fs::remove(e.path(), ec);
+  }
 }
 
 void rename_into_place(const std::string& tmp, const std::string& path) {

@@ -13,6 +13,9 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 
 /// A temporary path beside `path` for writers that need a file name (HDF5); commit with rename_into_place.
 std::string temporary_path_for(const std::string& path);
+/// Removes temporaries of `path` (".NAME.tmp.PID", ".NAME.tmp.PID.*") left by processes that no longer run
+/// (a killed run); those of running processes are kept.
+void remove_stale_temporaries(const std::string& path);
 /// Renames `tmp` to `path` (throws std::runtime_error naming both on failure).
 void rename_into_place(const std::string& tmp, const std::string& path);
 

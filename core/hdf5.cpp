@@ -64,6 +64,24 @@ Hdf5Writer::Hdf5Writer(const std::string& path) : m_path(path), m_tmp(temporary_
   m_file = check_id(H5Fcreate(m_tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate", m_tmp);
 }
 
+Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_of)
+    : Hdf5Writer(path, copy_of, temporary_path_for(path)) {}
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_of, const std::string& tmp) : m_path(path), m_tmp(tmp) {
+  quiet_hdf5();
+  if (!std::filesystem::is_regular_file(copy_of)) throw std::runtime_error("HDF5: '" + copy_of + "' is not a readable file");
+  if (H5Fis_hdf5(copy_of.c_str()) <= 0) throw std::runtime_error("HDF5: '" + copy_of + "' is not an HDF5 file (H5Fis_hdf5)");
+  std::error_code ec;
+  std::filesystem::copy_file(copy_of, m_tmp, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot copy '{}' to '{}': {}", copy_of, m_tmp, ec.message()));
+  const hid_t f = H5Fopen(m_tmp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f < 0) {
+    std::filesystem::remove(m_tmp, ec);
+    throw std::runtime_error("HDF5: H5Fopen failed for '" + m_tmp + "' (a copy of '" + copy_of + "')");
+  }
+  m_file = f;
+}
+
 Hdf5Writer::~Hdf5Writer() {
   if (m_file >= 0) {
     H5Fclose(m_file);
@@ -116,6 +134,10 @@ void Hdf5Writer::write_strings(const std::string& path, const std::vector<std::s
 
 void Hdf5Writer::attribute(const std::string& object, const std::string& name, const std::string& value) {
   const hid_t obj = check_id(H5Oopen(m_file, object.c_str(), H5P_DEFAULT), "H5Oopen", object);
+  if (H5Aexists(obj, name.c_str()) > 0 && H5Adelete(obj, name.c_str()) < 0) {
+    H5Oclose(obj);
+    throw std::runtime_error("HDF5: H5Adelete failed for '" + object + "@" + name + "'");
+  }
   const hid_t space = H5Screate(H5S_SCALAR);
   const hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, value.size() + 1);
@@ -126,6 +148,27 @@ void Hdf5Writer::attribute(const std::string& object, const std::string& name, c
   H5Sclose(space);
   H5Oclose(obj);
   check(w, "H5Acreate2/H5Awrite", object + "@" + name);
+}
+
+void Hdf5Writer::remove(const std::string& path) {
+  if (H5Lexists(m_file, path.c_str(), H5P_DEFAULT) <= 0) return;
+  check(H5Ldelete(m_file, path.c_str(), H5P_DEFAULT), "H5Ldelete", path);
+}
+
+void Hdf5Writer::commit_copy(const std::string& path, const std::function<void(Hdf5Writer&)>& add) {
+  // closed, the file is complete on disk and can be copied; reopened before anything can throw past here
+  check(H5Fclose(m_file), "H5Fclose", m_tmp);
+  m_file = -1;
+  std::exception_ptr failure;
+  try {
+    Hdf5Writer copy(path, m_tmp, temporary_path_for(path) + ".copy");
+    add(copy);
+    copy.commit();
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  m_file = check_id(H5Fopen(m_tmp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "H5Fopen", m_tmp);
+  if (failure) std::rethrow_exception(failure);
 }
 
 void Hdf5Writer::commit() {
@@ -146,6 +189,44 @@ Hdf5Reader::~Hdf5Reader() {
 }
 
 bool Hdf5Reader::exists(const std::string& path) const { return H5Lexists(m_file, path.c_str(), H5P_DEFAULT) > 0; }
+
+std::vector<std::string> Hdf5Reader::children(const std::string& group) const {
+  const hid_t g = check_id(H5Gopen2(m_file, group.c_str(), H5P_DEFAULT), "H5Gopen2", group);
+  H5G_info_t info;
+  const herr_t r = H5Gget_info(g, &info);
+  std::vector<std::string> out;
+  for (hsize_t i = 0; r >= 0 && i < info.nlinks; ++i) {
+    const ssize_t n = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) break;
+    std::string name(static_cast<std::size_t>(n) + 1, '\0');
+    H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(n));
+    out.push_back(name);
+  }
+  H5Gclose(g);
+  check(r, "H5Gget_info", group);
+  if (out.size() != info.nlinks) throw std::runtime_error("HDF5: H5Lget_name_by_idx failed for '" + group + "'");
+  return out;
+}
+
+std::string Hdf5Reader::attribute(const std::string& object, const std::string& name) const {
+  const hid_t obj = check_id(H5Oopen(m_file, object.c_str(), H5P_DEFAULT), "H5Oopen", object);
+  if (H5Aexists(obj, name.c_str()) <= 0) {
+    H5Oclose(obj);
+    return "";
+  }
+  const hid_t attr = H5Aopen(obj, name.c_str(), H5P_DEFAULT);
+  const hid_t type = attr < 0 ? -1 : H5Aget_type(attr);
+  const std::size_t size = type < 0 ? 0 : H5Tget_size(type);
+  std::string value(size, '\0');
+  const herr_t r = (type < 0 || H5Tis_variable_str(type) > 0) ? -1 : H5Aread(attr, type, value.data());
+  if (type >= 0) H5Tclose(type);
+  if (attr >= 0) H5Aclose(attr);
+  H5Oclose(obj);
+  check(r, "H5Aread", object + "@" + name);
+  value.resize(value.find('\0') == std::string::npos ? value.size() : value.find('\0'));
+  return value;
+}
 
 std::vector<double> Hdf5Reader::doubles(const std::string& p) const { return read_any<double>(m_file, p, H5T_NATIVE_DOUBLE); }
 std::vector<std::uint64_t> Hdf5Reader::u64(const std::string& p) const { return read_any<std::uint64_t>(m_file, p, H5T_NATIVE_UINT64); }

@@ -365,4 +365,40 @@ void BreakageModel::load_state(const core::Hdf5Reader& in, const std::string& g)
   m_events.clear();
 }
 
+void BreakageModel::load_events(const core::Hdf5Reader& in, const std::string& g) {
+  m_events.clear();
+  if (!in.exists(g + "/time")) return;
+  const auto time = in.doubles(g + "/time"), cf = in.doubles(g + "/max_compressive_force"), e = in.doubles(g + "/specific_energy"),
+             u = in.doubles(g + "/draw"), me = in.doubles(g + "/mass_error"), pe = in.doubles(g + "/momentum_error"),
+             le = in.doubles(g + "/angular_momentum_error"), er = in.doubles(g + "/energy_requested"),
+             ed = in.doubles(g + "/energy_removed"), dmg = in.doubles(g + "/damage");
+  const auto step = in.u64(g + "/step"), parent = in.u64(g + "/parent"), first = in.u64(g + "/first_fragment"),
+             count = in.u64(g + "/fragments");
+  const auto tmpl = in.i64(g + "/parent_template"), pattern = in.i64(g + "/pattern");
+  const std::size_t n = time.size();
+  for (const std::size_t m : {cf.size(), e.size(), u.size(), me.size(), pe.size(), le.size(), er.size(), ed.size(), dmg.size(),
+                              step.size(), parent.size(), first.size(), count.size(), tmpl.size(), pattern.size()})
+    if (m != n) throw std::runtime_error("results file: the breakage events under " + g + " differ in length");
+  for (std::size_t k = 0; k < n; ++k) {
+    BreakageEvent ev;
+    ev.time = time[k];
+    ev.step = step[k];
+    ev.parent = parent[k];
+    ev.parent_template = static_cast<int>(tmpl[k]);
+    ev.pattern = static_cast<int>(pattern[k]);
+    ev.max_cf = cf[k];
+    ev.e_cs = e[k];
+    ev.u = u[k];
+    ev.first_fragment = first[k];
+    ev.fragments = static_cast<std::uint32_t>(count[k]);
+    ev.mass_error = me[k];
+    ev.momentum_error = pe[k];
+    ev.angular_momentum_error = le[k];
+    ev.energy_requested = er[k];
+    ev.energy_removed = ed[k];
+    ev.damage = dmg[k];
+    m_events.push_back(ev);
+  }
+}
+
 }  // namespace st::dem

@@ -106,9 +106,12 @@ class BreakageModel {
 
   /// Events as datasets under `group` (time, parent, pattern names, E_cs, fragments, errors).
   void write_events(core::Hdf5Writer& out, const std::string& group) const;
-  /// Records, free slots, the draw stream and the events, for a bit-identical restart.
+  /// Records, free slots and the draw stream, for a bit-identical restart (the events: write_events).
   void save_state(core::Hdf5Writer& out, const std::string& group) const;
   void load_state(const core::Hdf5Reader& in, const std::string& group);
+  /// The decisions of an earlier part of the run (written by write_events under `group`), so a restarted
+  /// run's events hold the whole run.
+  void load_events(const core::Hdf5Reader& in, const std::string& group);
 
  private:
   struct Record {

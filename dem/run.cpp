@@ -155,15 +155,33 @@ Simulation::Simulation(const Scenario& sc) : m_scenario(sc), m_system(sc.build()
 void Simulation::restart(const std::string& file) {
   core::Hdf5Reader in(file);
   m_system.load_state(in, "/checkpoint");
-  if (m_breakage) m_breakage->load_state(in, "/checkpoint/breakage");
+  if (m_breakage) {
+    m_breakage->load_state(in, "/checkpoint/breakage");
+    m_breakage->load_events(in, "/breakage");
+  }
   if (in.exists("/checkpoint/feed_rng")) {
     std::istringstream ss(in.strings("/checkpoint/feed_rng").at(0));
     ss >> m_feed_rng;
     m_owed = in.doubles("/checkpoint/feed_owed");
     m_owed.resize(m_scenario.factories.size(), 0.0);
   }
+  if (in.exists("/outflow/mass_by_template")) {
+    m_summary.outflow_mass = in.doubles("/outflow/mass_by_template");
+    m_summary.fed_mass = in.doubles("/outflow/fed_by_template");
+    m_summary.outflow_mass.resize(m_system.template_count(), 0.0);
+    m_summary.fed_mass.resize(m_system.template_count(), 0.0);
+  }
   m_first = m_system.steps();
-  m_last = m_first + static_cast<std::uint64_t>(std::llround(m_scenario.duration / m_scenario.time_step));
+  // an unfinished run (a periodic or interrupted checkpoint) continues to the end it aimed at; a finished
+  // one is extended by the scenario's duration
+  const std::uint64_t end = in.exists("/checkpoint/end_step") ? in.u64("/checkpoint/end_step").at(0) : 0;
+  m_resumed_unfinished = end > m_first;
+  m_last = m_resumed_unfinished ? end : m_first + static_cast<std::uint64_t>(std::llround(m_scenario.duration / m_scenario.time_step));
+  m_summary.notes.push_back(m_resumed_unfinished
+                                ? fmt::format("restart: continues an unfinished run from t = {:.6g} s to its end, t = {:.6g} s",
+                                              m_system.time(), static_cast<double>(m_last) * m_scenario.time_step)
+                                : fmt::format("restart: extends a finished run from t = {:.6g} s by {:.6g} s", m_system.time(),
+                                              m_scenario.duration));
 }
 
 void Simulation::run(const DemProgress& progress, const std::function<bool(const Simulation&)>& stop) {
@@ -202,6 +220,7 @@ void Simulation::run(const DemProgress& progress, const std::function<bool(const
 void Simulation::finish_summary() {
   m_summary.steps = m_system.steps() - m_first;
   m_summary.particles = m_system.size();
+  m_summary.end_time = m_system.time();
   m_summary.energies = m_system.energies();
   if (m_breakage) {
     m_summary.breakage_events = m_breakage->events().size();
@@ -224,6 +243,7 @@ void Simulation::save(core::Hdf5Writer& h5) const {
   ss << m_feed_rng;
   h5.write_strings("/checkpoint/feed_rng", {ss.str()});
   h5.write("/checkpoint/feed_owed", m_owed, {m_owed.size()}, "kg");
+  h5.write("/checkpoint/end_step", std::vector<std::uint64_t>{m_last}, {1});
   h5.group("/outflow");
   h5.write("/outflow/mass_by_template", m_summary.outflow_mass, {m_summary.outflow_mass.size()}, "kg (deleted outside the domain)");
   h5.write("/outflow/fed_by_template", m_summary.fed_mass, {m_summary.fed_mass.size()}, "kg (inserted after t = 0)");
@@ -232,12 +252,20 @@ void Simulation::save(core::Hdf5Writer& h5) const {
 // ------------------------------------------------------------------------------------------ the files
 
 namespace {
-/// `sintertwin dem`'s output: series ten times per output interval, snapshots (HDF5, and for ParaView VTK
+/// `sintertwin dem`'s output: series ten times per output interval, snapshots (HDF5, and for ParaView .vtp
 /// files and a .pvd collection) every output interval, PSD sensors at the snapshots; written as the run goes.
+///
+/// Snapshots stream into a work file (results.h5's temporary). A checkpoint closes it, copies it and adds the
+/// tables (series, walls, PSDs, checkpoint) to the copy, which is renamed onto results.h5: whatever moment
+/// the process dies at, results.h5 is the last complete checkpoint. Output times are multiples of the
+/// interval in absolute steps, so a resumed run writes exactly the series and snapshots of an uninterrupted one.
 class ResultsWriter final : public StepObserver {
  public:
-  ResultsWriter(const Simulation& run, const std::string& out_dir)
-      : m_dir(out_dir), m_h5((std::filesystem::path(out_dir) / "results.h5").string()) {
+  /// A fresh results file, or (with `history`, a restart's results file) one that carries its history on.
+  ResultsWriter(const Simulation& run, const std::string& out_dir, const std::string& history)
+      : m_dir(out_dir),
+        m_path((std::filesystem::path(out_dir) / "results.h5").string()),
+        m_h5(history.empty() ? core::Hdf5Writer(m_path) : core::Hdf5Writer(m_path, history)) {
     const Scenario& sc = run.scenario();
     const std::uint64_t n_steps = run.last_step() - run.first_step();
     m_every = sc.output_interval > 0.0
@@ -247,20 +275,43 @@ class ResultsWriter final : public StepObserver {
     m_wall_f.resize(nw);
     m_wall_t.resize(nw);
     m_wall_p.resize(nw);
-    record(run, true);
+    m_last_checkpoint = std::chrono::steady_clock::now();
+    if (history.empty())
+      record(run, true);
+    else
+      carry_history(run, history);
   }
   void after_step(Simulation& run) override {
-    const std::uint64_t k = run.system().steps() - run.first_step();
-    const bool snap = k % m_every == 0 || run.system().steps() == run.last_step();
-    if (snap || k % std::max<std::uint64_t>(1, m_every / 10) == 0) record(run, snap);
+    const std::uint64_t s = run.system().steps();
+    const bool snap = s % m_every == 0 || s == run.last_step();
+    if (snap || s % std::max<std::uint64_t>(1, m_every / 10) == 0) record(run, snap);
+    const double every = run.scenario().checkpoint_interval;
+    if (every > 0.0 && s % 16 == 0 && s != run.last_step()) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - m_last_checkpoint).count() >= every) {
+        m_h5.commit_copy(m_path, [&](core::Hdf5Writer& h) { write_tables(h, run, "checkpoint"); });
+        ++m_checkpoints;
+        m_last_checkpoint = std::chrono::steady_clock::now();
+      }
+    }
   }
-  /// The series, wall forces, PSDs, checkpoint and breakage events; the file renamed into place.
-  void finish(const Simulation& run, DemRunSummary& sum) {
+  /// The tables and the checkpoint; the file renamed into place. `status`: "complete" or "interrupted".
+  void finish(const Simulation& run, DemRunSummary& sum, const std::string& status) {
+    const Scenario& sc = run.scenario();
+    sum.snapshots = m_snapshots;
+    sum.checkpoints = m_checkpoints;
+    if (!m_psd.empty())
+      for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) sum.psd.emplace_back(sc.psd_boxes[b].name, m_psd.back().second[b]);
+    write_tables(m_h5, run, status);
+    m_h5.commit();
+  }
+
+ private:
+  static constexpr const char* kTables[] = {"/series", "/walls", "/psd", "/checkpoint", "/outflow", "/breakage", "/template_names"};
+
+  void write_tables(core::Hdf5Writer& h5, const Simulation& run, const std::string& status) const {
     const Scenario& sc = run.scenario();
     const System& sys = run.system();
-    sum.snapshots = m_snapshots;
-    for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) sum.psd.emplace_back(sc.psd_boxes[b].name, m_psd.back().second[b]);
-    core::Hdf5Writer& h5 = m_h5;
     h5.group("/series");
     const std::uint64_t ns = m_t.size();
     h5.write("/series/time", m_t, {ns}, "s");
@@ -302,10 +353,77 @@ class ResultsWriter final : public StepObserver {
     }
     run.save(h5);
     h5.attribute("/", "scenario", sc.name);
-    h5.commit();
+    h5.attribute("/", "status", status);
   }
 
- private:
+  /// Restart: the earlier file's series, PSDs and ParaView collection become this run's first part; its
+  /// tables are dropped from the copy (they are rewritten with the continuation at every checkpoint).
+  void carry_history(const Simulation& run, const std::string& history) {
+    namespace fs = std::filesystem;
+    const Scenario& sc = run.scenario();
+    const System& sys = run.system();
+    const core::Hdf5Reader in(history);
+    const auto fail = [&](const std::string& what) {
+      throw std::invalid_argument("restart file '" + history + "' does not fit the scenario: " + what);
+    };
+    if (!in.exists("/series/time") || !in.exists("/snapshots")) fail("it has no /series or /snapshots (not a sintertwin dem results file)");
+    m_t = in.doubles("/series/time");
+    m_kin = in.doubles("/series/kinetic_energy");
+    m_rot = in.doubles("/series/rotational_energy");
+    m_pot = in.doubles("/series/potential_energy");
+    m_el = in.doubles("/series/elastic_energy");
+    m_diss = in.doubles("/series/dissipated_energy");
+    m_work = in.doubles("/series/wall_work");
+    m_cf_max = in.doubles("/series/max_compressive_force");
+    m_contacts = in.doubles("/series/contacts");
+    for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+      const std::string g = "/walls/" + sys.wall(static_cast<int>(w)).name;
+      if (!in.exists(g + "/force")) fail("it has no wall '" + sys.wall(static_cast<int>(w)).name + "'");
+      m_wall_f[w] = in.doubles(g + "/force");
+      m_wall_t[w] = in.doubles(g + "/torque");
+      m_wall_p[w] = in.doubles(g + "/power");
+    }
+    for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) {
+      const std::string g = "/psd/" + sc.psd_boxes[b].name;
+      if (!in.exists(g + "/time")) fail("it has no psd_box '" + sc.psd_boxes[b].name + "'");
+      const std::vector<double> t = in.doubles(g + "/time"), byn = in.doubles(g + "/by_name"), b1 = in.doubles(g + "/by_1d_passing"),
+                                b2 = in.doubles(g + "/by_2d_passing");
+      const std::size_t nc = sc.psd_boxes[b].edges.size() + 1;
+      if (byn.size() != t.size() * nc) fail("psd_box '" + sc.psd_boxes[b].name + "' has other classes");
+      if (m_psd.empty()) m_psd.resize(t.size());
+      if (m_psd.size() != t.size()) fail("its psd_box series differ in length");
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        PsdResult r;
+        r.by_name.assign(byn.begin() + static_cast<std::ptrdiff_t>(k * nc), byn.begin() + static_cast<std::ptrdiff_t>((k + 1) * nc));
+        r.by_1d.assign(b1.begin() + static_cast<std::ptrdiff_t>(k * nc), b1.begin() + static_cast<std::ptrdiff_t>((k + 1) * nc));
+        r.by_2d.assign(b2.begin() + static_cast<std::ptrdiff_t>(k * nc), b2.begin() + static_cast<std::ptrdiff_t>((k + 1) * nc));
+        for (double m : r.by_name) r.mass += m;
+        m_psd[k].first = t[k];
+        m_psd[k].second.push_back(std::move(r));
+      }
+    }
+    const std::vector<std::string> snaps = in.children("/snapshots");
+    m_snapshots = snaps.size();
+    for (std::size_t k = 0; k < m_snapshots; ++k)
+      if (snaps[k] != fmt::format("{:06d}", k)) fail("its snapshots are not numbered 000000.." + fmt::format("{:06d}", m_snapshots - 1));
+    for (const char* t : kTables) m_h5.remove(t);
+    if (!sc.vtk) return;
+    // the collection's first part: the earlier run's files (copied when it ran in another directory)
+    const fs::path from = fs::path(history).parent_path();
+    std::error_code ec;
+    const bool elsewhere = !fs::equivalent(from.empty() ? fs::path(".") : from, m_dir, ec);
+    for (std::size_t k = 0; k < m_snapshots; ++k) {
+      const double t = in.doubles(fmt::format("/snapshots/{:06d}/time", k)).at(0);
+      int part = 0;
+      for (const char* kind : {"particles", "shapes", "walls"}) {
+        const std::string f = fmt::format("{}_{:04d}.vtp", kind, k);
+        if (elsewhere && fs::exists(from / f)) fs::copy_file(from / f, fs::path(m_dir) / f, fs::copy_options::overwrite_existing);
+        if (fs::exists(fs::path(m_dir) / f)) m_pvd.push_back({t, part, f});
+        ++part;
+      }
+    }
+  }
+
   void record(const Simulation& run, bool snapshot) {
     namespace fs = std::filesystem;
     const System& sys = run.system();
@@ -349,12 +467,13 @@ class ResultsWriter final : public StepObserver {
     }
   }
 
-  std::string m_dir;
-  // results.h5 is open (under a temporary name) for the whole run: snapshots go to disk as they are taken,
-  // so memory does not grow with the run's length; renamed into place at the end, removed if the run fails
+  std::string m_dir, m_path;
+  // results.h5's work file is open for the whole run: snapshots go to disk as they are taken, so memory does
+  // not grow with the run's length; renamed into place at the end, removed if the run fails
   core::Hdf5Writer m_h5;
   std::uint64_t m_every = 1;
-  std::size_t m_snapshots = 0;
+  std::size_t m_snapshots = 0, m_checkpoints = 0;
+  std::chrono::steady_clock::time_point m_last_checkpoint;
   std::vector<double> m_t, m_kin, m_rot, m_pot, m_el, m_diss, m_work, m_cf_max, m_contacts;
   std::vector<std::vector<double>> m_wall_f, m_wall_t, m_wall_p;
   std::vector<std::pair<double, std::vector<PsdResult>>> m_psd;
@@ -362,15 +481,18 @@ class ResultsWriter final : public StepObserver {
 };
 }  // namespace
 
-DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart) {
+DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart,
+                           const std::function<bool()>& interrupted) {
   std::filesystem::create_directories(out_dir);
+  core::remove_stale_temporaries((std::filesystem::path(out_dir) / "results.h5").string());
   Simulation run(sc);
   if (!restart.empty()) run.restart(restart);
-  ResultsWriter writer(run, out_dir);
+  ResultsWriter writer(run, out_dir, restart);
   run.add_observer(writer);
-  run.run(progress);
+  run.run(progress, [&](const Simulation&) { return interrupted && interrupted(); });
   DemRunSummary sum = run.summary();
-  writer.finish(run, sum);
+  sum.interrupted = run.system().steps() < run.last_step();
+  writer.finish(run, sum, sum.interrupted ? "interrupted" : "complete");
   return sum;
 }
 

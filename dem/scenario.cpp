@@ -62,6 +62,8 @@ const core::Schema& contact_schema() {
 const core::Schema& output_schema() {
   static const core::Schema s = core::Schema("output", "results")
                                     .number("interval", "time", "s", 0.0, 0.0, 1e9, "snapshot interval (0: start and end only)")
+                                    .number("checkpoint", "time", "s", 300.0, 0.0, 1e7,
+                                            "wall-clock time between checkpoints (results.h5 rewritten; 0: at the end only)")
                                     .flag("vtk", true, "also write ParaView files (VTK XML .vtp per snapshot and a run.pvd collection)");
   return s;
 }
@@ -295,6 +297,7 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   if (p.given("breakage")) s.breakage = BreakageSetup::from_node(p.node("breakage"), s.file, s.templates);
   const core::Params o = core::read_params(p.node("output"), output_schema());
   s.output_interval = o.number("interval");
+  s.checkpoint_interval = o.number("checkpoint");
   s.vtk = o.flag("vtk");
   // the time step against the contacts, with the location of the key
   try {

@@ -47,6 +47,7 @@ struct Scenario {
   Vec3 gravity = Vec3(0, 0, -9.81);
   std::uint32_t seed = 1;
   double output_interval = 0.0;   ///< [s]
+  double checkpoint_interval = 300.0;  ///< wall-clock time between checkpoints of `sintertwin dem` (0: at the end only) [s]
   bool vtk = true;
   double max_overlap_fraction = 0.5;
   int threads = 0;                ///< OpenMP threads of the narrow phase (0: all available)
@@ -89,12 +90,24 @@ struct DemRunSummary {
   std::size_t breakages = 0;        ///< of which replaced or relabelled [-]
   double worst_mass_error = 0.0;    ///< over the events, relative [-]
   double worst_momentum_error = 0.0;///< linear and angular, over the events, relative [-]
+  double end_time = 0.0;            ///< simulated time when the run stopped [s]
+  bool interrupted = false;         ///< stopped by a request (SIGINT/SIGTERM) before the end; the checkpoint resumes it
+  std::size_t checkpoints = 0;      ///< periodic checkpoints written during the run [-]
 };
 
-/// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, final
+/// Runs a scenario and writes `out_dir`/results.h5 (series, wall forces, snapshots, PSDs, breakage events,
 /// checkpoint), and for ParaView particles_NNNN.vtp, shapes_NNNN.vtp, walls_NNNN.vtp (VTK XML) and run.pvd.
-/// `restart`: an earlier results.h5 whose checkpoint the run continues from.
+///
+/// results.h5 is rewritten atomically every `checkpoint_interval` of wall time: a run killed at any moment
+/// leaves the last checkpoint and everything up to it readable (root attribute `status`: "checkpoint",
+/// "interrupted" or "complete"). `interrupted` is polled after every step; when it returns true the run
+/// stops after that step and writes its checkpoint (status "interrupted").
+///
+/// `restart`: an earlier results.h5 (possibly `out_dir`'s own) whose checkpoint the run continues from. Its
+/// history (series, snapshots, PSDs, ParaView files) is carried into the new results, so they hold the whole
+/// run. A checkpoint of an unfinished run is continued to the end that run aimed at, bit for bit as if it had
+/// not stopped; a finished run is extended by the scenario's duration.
 DemRunSummary run_scenario(const Scenario& s, const std::string& out_dir, const DemProgress& progress,
-                           const std::string& restart = "");
+                           const std::string& restart = "", const std::function<bool()>& interrupted = {});
 
 }  // namespace st::dem

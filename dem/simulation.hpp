@@ -32,7 +32,9 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  /// Continues from the checkpoint of an earlier results file (system, breakage model, feed streams).
+  /// Continues from the checkpoint of an earlier results file (system, breakage model, feed streams, fed and
+  /// outflowing masses). An unfinished run's checkpoint (end_step beyond its step) runs on to that end; a
+  /// finished run's is extended by the scenario's duration.
   void restart(const std::string& results_h5);
   /// Watches every step (not owned; must outlive the run).
   void add_observer(StepObserver& observer) { m_observers.push_back(&observer); }
@@ -50,6 +52,8 @@ class Simulation {
   const DemRunSummary& summary() const { return m_summary; }
   std::uint64_t first_step() const { return m_first; }  ///< step count at the start (a restart's) [-]
   std::uint64_t last_step() const { return m_last; }    ///< step count the duration ends at [-]
+  /// True after a restart from the checkpoint of an unfinished run (which continues to that run's end).
+  bool resumed_unfinished() const { return m_resumed_unfinished; }
 
   /// Writes the checkpoint (system, breakage model, feed streams) under /checkpoint, the outflow under
   /// /outflow and, with a breakage model, its events under /breakage.
@@ -65,6 +69,7 @@ class Simulation {
   std::mt19937 m_feed_rng;
   std::vector<double> m_owed;
   std::uint64_t m_first = 0, m_last = 0;
+  bool m_resumed_unfinished = false;
   std::vector<StepObserver*> m_observers;
 };
 

@@ -1,5 +1,8 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_breakage.cpp test_coupling.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_breakage.cpp test_coupling.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling GTest::gtest GTest::gtest_main)
+# the interruption tests run the program itself (killed, interrupted) and resume it in process
+add_dependencies(sintertwin_tests sintertwin)
+target_compile_definitions(sintertwin_tests PRIVATE SINTERTWIN_EXE="$<TARGET_FILE:sintertwin>")
 target_include_directories(sintertwin_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sintertwin_tests PRIVATE ${HDF5_C_LIBRARIES})
 target_compile_definitions(sintertwin_tests PRIVATE SINTERTWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -133,9 +136,11 @@ cli_exit(cli_validate_dem_error 2 "bad_gravity.yaml:5:10" validate ${PROJECT_SOU
 add_test(NAME cli_dem_first_part COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1)
 set_tests_properties(cli_dem_first_part PROPERTIES FIXTURES_SETUP dem_part1)
-cli_exit(cli_dem_restart_into_its_own_output 2 "expected a restart file outside the output directory"
-         dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1
-         --restart ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5)
+# a restart into its own output directory appends: the results hold both parts (Interrupt.* checks the contents)
+add_test(NAME cli_dem_restart_into_its_own_output COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:sintertwin>;dem;${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1;--restart;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5"
+         -DCODE=0 "-DSTDOUT=restart: extends a finished run from t = 0.006 s by 0.006 s.*13 snapshots"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 set_tests_properties(cli_dem_restart_into_its_own_output PROPERTIES FIXTURES_REQUIRED dem_part1)
 cli_exit(cli_fit_bad_e_max 2 "--e-max -5: expected a positive energy" fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_bad/m.yaml --e-max -5)

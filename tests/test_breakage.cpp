@@ -604,8 +604,11 @@ TEST(BreakageModel, ScenarioCasesConserveRepeatAndRestart) {
     EXPECT_EQ(r2.doubles("/breakage/draw"), r.doubles("/breakage/draw")) << name;
     EXPECT_EQ(r2.doubles("/checkpoint/position"), r.doubles("/checkpoint/position")) << name;
     // restart: two halves
+    // restart: two halves; the second part's events hold the first part's too (the whole run), draw for draw
     const auto [a, b] = st::test::expect_restart_matches(s, dir, r, name);
-    EXPECT_EQ(a.breakage_events + b.breakage_events, full.breakage_events) << name;
+    EXPECT_LE(a.breakage_events, b.breakage_events) << name;
+    EXPECT_EQ(b.breakage_events, full.breakage_events) << name;
+    EXPECT_EQ(st::core::Hdf5Reader(dir + "/b/results.h5").doubles("/breakage/draw"), r.doubles("/breakage/draw")) << name;
   }
   EXPECT_GE(cases, 3u);
 }
