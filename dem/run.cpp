@@ -483,10 +483,10 @@ class ResultsWriter final : public StepObserver {
 
 DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart,
                            const std::function<bool()>& interrupted) {
+  Simulation run(sc);  // every set-up check (overlaps, time step, breakage library) before anything is written
+  if (!restart.empty()) run.restart(restart);
   std::filesystem::create_directories(out_dir);
   core::remove_stale_temporaries((std::filesystem::path(out_dir) / "results.h5").string());
-  Simulation run(sc);
-  if (!restart.empty()) run.restart(restart);
   ResultsWriter writer(run, out_dir, restart);
   run.add_observer(writer);
   run.run(progress, [&](const Simulation&) { return interrupted && interrupted(); });

@@ -263,7 +263,10 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   if (p.given("factories")) {
     const core::ConfigNode fl = p.node("factories");
     fl.require_list("a list of factories");
-    for (const auto& f : fl.elements()) s.factories.push_back(factory_types().create(f, {}, s));
+    for (const auto& f : fl.elements()) {
+      s.factories.push_back(factory_types().create(f, {}, s));
+      s.factory_nodes.emplace_back(f);
+    }
   }
   if (p.given("sensors")) {
     const core::ConfigNode sl = p.node("sensors");
@@ -317,8 +320,35 @@ System Scenario::build() const {
   sys.set_threads(threads > 0 ? threads : omp_get_max_threads());
   sys.set_time_step(time_step, max_speed);
   std::mt19937 rng(seed);
-  for (const auto& f : factories) f->place(sys, rng);
-  return sys;
+  std::vector<std::size_t> first;  // the first particle index of each factory
+  for (const auto& f : factories) {
+    first.push_back(sys.size());
+    f->place(sys, rng);
+  }
+  if (sys.size() == 0) return sys;
+  const std::vector<System::Overlap> ov = sys.overlaps(max_initial_overlap);
+  if (ov.empty()) return sys;
+  // the deepest overlap, located at the factory that placed the particle
+  const System::Overlap& o = ov.front();
+  const auto factory_of = [&](std::size_t i) {
+    return static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), i) - first.begin()) - 1;
+  };
+  const std::size_t fi = factory_of(o.i);
+  const auto describe = [&](std::size_t i) {
+    return fmt::format("particle {} ('{}' at [{:.4g}, {:.4g}, {:.4g}] m)", sys.id(i), sys.particle_template(sys.template_of(i)).name,
+                       sys.position(i).x(), sys.position(i).y(), sys.position(i).z());
+  };
+  const std::string other = o.j >= 0 ? describe(static_cast<std::size_t>(o.j)) : "wall '" + sys.wall(o.wall).name + "'";
+  const double d = 2.0 * sys.particle_template(sys.template_of(o.i)).shape.bounding_radius();
+  const std::string expected =
+      fmt::format("particles that do not overlap at the start (deeper than {:g} % of the contact radius; for a lattice, a spacing "
+                  "of at least the bounding diameter {:.4g} mm, and clear of the walls)",
+                  100.0 * max_initial_overlap, 1e3 * d);
+  const std::string found = fmt::format("{} and {} {:.3g} mm into each other ({:.0f} % of the contact radius); {} overlapping "
+                                        "contact{} in all",
+                                        describe(o.i), other, 1e3 * o.depth, 100.0 * o.fraction, ov.size(), ov.size() == 1 ? "" : "s");
+  if (fi < factory_nodes.size() && factory_nodes[fi]) factory_nodes[fi]->fail(expected, found);
+  throw std::invalid_argument("scenario '" + this->name + "': expected " + expected + ", found " + found);
 }
 
 Vec3 principal_dimensions(const System& sys, std::size_t i) {

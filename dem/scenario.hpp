@@ -7,6 +7,7 @@
 /// file:line:column, the key path, what was expected and what was found (the flowsheet's readers).
 #include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -56,6 +57,12 @@ struct Scenario {
   std::vector<ParticleTemplate> templates;
   std::vector<Wall> walls;
   std::vector<std::shared_ptr<const Factory>> factories;
+  /// Where each factory was read (set-up errors such as overlapping particles are located there); shorter
+  /// than `factories` or without a value for factories built in code.
+  std::vector<std::optional<core::ConfigNode>> factory_nodes;
+  /// Particles placed deeper into each other or a wall than this fraction of the smaller contact radius stop
+  /// the set-up (build) with the pair named [-].
+  double max_initial_overlap = 0.02;
   std::vector<PsdBox> psd_boxes;
   std::shared_ptr<const BreakageSetup> breakage;  ///< the `breakage:` section (null: nothing breaks)
   bool has_domain = false;        ///< particles leaving the domain box are deleted (and counted)
@@ -63,7 +70,8 @@ struct Scenario {
 
   static Scenario load(const std::string& path);
   static Scenario from_node(const core::ConfigNode& root);
-  /// The system at t = 0: walls, templates, and the factories' particles (seeded).
+  /// The system at t = 0: walls, templates, and the factories' particles (seeded). Throws (a ConfigError at
+  /// the factory's YAML when known) if particles are placed overlapping each other or a wall.
   System build() const;
   int template_index(const std::string& name) const;  ///< -1 if unknown
 

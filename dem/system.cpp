@@ -598,6 +598,28 @@ void System::compute_forces() {
   for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
 }
 
+std::vector<System::Overlap> System::overlaps(double fraction) const {
+  System probe(*this);  // the narrow phase of a force evaluation on a copy: nothing here moves or is booked
+  probe.m_pairs_valid = false;
+  probe.m_max_overlap = std::numeric_limits<double>::infinity();  // the guard would stop at the first one
+  probe.compute_forces();
+  std::vector<Overlap> out;
+  const auto radius = [&](std::size_t i) { return m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.contact_radius(); };
+  for (std::size_t k = 0; k < probe.m_pairs.size(); ++k) {
+    if (!probe.m_pair_hit[k]) continue;
+    const auto [a, b] = probe.m_pairs[k];
+    const double f = probe.m_pair_cp[k].overlap / std::min(radius(a), radius(b));
+    if (f > fraction) out.push_back({a, static_cast<long>(b), -1, probe.m_pair_cp[k].overlap, f});
+  }
+  const std::size_t nw = m_walls.size();
+  for (std::size_t i = 0; i < m_id.size() && nw > 0; ++i)
+    for (std::size_t w = 0; w < nw; ++w)
+      for (const ContactPoint& cp : probe.m_wall_cp[i * nw + w])
+        if (cp.overlap / radius(i) > fraction) out.push_back({i, -1, static_cast<int>(w), cp.overlap, cp.overlap / radius(i)});
+  std::stable_sort(out.begin(), out.end(), [](const Overlap& a, const Overlap& b) { return a.fraction > b.fraction; });
+  return out;
+}
+
 namespace {
 /// Free-rotor splitting: rotations about the principal axes x (h/2), y (h/2), z (h), y (h/2), x (h/2).
 /// Each sub-rotation by phi about body axis k turns the body-frame angular momentum by -phi and the

@@ -246,6 +246,18 @@ class System {
   /// World vertices of a polyhedral particle.
   std::vector<Vec3> world_vertices(std::size_t i) const;
 
+  /// A contact present at the current poses, deeper than a given fraction of the smaller contact radius.
+  struct Overlap {
+    std::size_t i = 0;     ///< particle index [-]
+    long j = -1;           ///< the other particle's index, -1 for a wall [-]
+    int wall = -1;         ///< wall index when j = -1 [-]
+    double depth = 0.0;    ///< overlap [m]
+    double fraction = 0.0; ///< depth / the smaller contact radius [-]
+  };
+  /// The narrow phase at the current poses, without integrating (a set-up check: particles placed into each
+  /// other or into a wall); contacts deeper than `fraction` of the smaller contact radius, deepest first.
+  std::vector<Overlap> overlaps(double fraction) const;
+
   /// Checkpoint: the complete dynamic state (particles with their ids, forces of the last step,
   /// contact histories, neighbour list, walls' poses, clock and energy ledger) under `group`.
   void save_state(core::Hdf5Writer& out, const std::string& group) const;

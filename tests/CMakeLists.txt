@@ -136,6 +136,13 @@ cli_exit(cli_validate_dem_error 2 "bad_gravity.yaml:5:10" validate ${PROJECT_SOU
 add_test(NAME cli_dem_first_part COMMAND sintertwin dem ${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1)
 set_tests_properties(cli_dem_first_part PROPERTIES FIXTURES_SETUP dem_part1)
+# particles placed into each other or into a wall: located at the factory, before anything runs or is written
+cli_exit(cli_dem_initial_overlap 2 "bad_initial_overlap.yaml:14:5: 'factories\\[0\\]': expected particles that do not overlap at the start.*found particle 1 .* and particle 3"
+         dem ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_initial_overlap.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_overlap)
+cli_exit(cli_dem_initial_wall_overlap 2 "bad_initial_wall_overlap.yaml:14:5: .*and wall 'plate'"
+         dem ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_initial_wall_overlap.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_overlap)
+add_test(NAME cli_dem_initial_overlap_writes_nothing COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_overlap")
+set_tests_properties(cli_dem_initial_overlap_writes_nothing PROPERTIES DEPENDS "cli_dem_initial_overlap;cli_dem_initial_wall_overlap")
 # a restart into its own output directory appends: the results hold both parts (Interrupt.* checks the contents)
 add_test(NAME cli_dem_restart_into_its_own_output COMMAND ${CMAKE_COMMAND}
          "-DCMD=$<TARGET_FILE:sintertwin>;dem;${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1;--restart;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5"

@@ -503,8 +503,10 @@ std::string source(const std::string& rel) { return std::string(SINTERTWIN_SOURC
 
 // One driver over tests/data/dem/bad_*.yaml: the first line says "# expect: LINE:COL substring".
 TEST(Scenario, MalformedFilesGiveLocatedErrors) {
-  const std::size_t cases = st::test::check_malformed_files(source("tests/data/dem"), [](const std::string& f) { Scenario::load(f); });
-  EXPECT_GE(cases, 9u);
+  // loaded and built: set-up errors found when the factories place their particles are located too
+  const std::size_t cases =
+      st::test::check_malformed_files(source("tests/data/dem"), [](const std::string& f) { (void)Scenario::load(f).build(); });
+  EXPECT_GE(cases, 11u);
 }
 
 TEST(Scenario, ParameterFilesOfTheThesisTablesLoad) {
