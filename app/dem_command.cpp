@@ -70,6 +70,7 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
       };
       // Ctrl-C or a TERM (a batch system's time limit) finishes the step, writes the checkpoint and closes the
       // files; a second one kills at once (the handler resets itself)
+      if (!o->quiet) std::cerr << "  estimate: " << s.estimate().str() << "\n";
       const InterruptGuard guard;
       const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart, [] { return InterruptGuard::requested(); });
       if (r.interrupted) {

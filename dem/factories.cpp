@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
 #include <stdexcept>
 
 #include "core/schema.hpp"
@@ -40,15 +43,42 @@ void BoxFillFactory::place(System& sys, std::mt19937& rng) const {
   }
   std::uniform_real_distribution<double> ux(m_o.lo.x() + r, m_o.hi.x() - r), uy(m_o.lo.y() + r, m_o.hi.y() - r),
       uz(m_o.lo.z() + r, m_o.hi.z() - r);
+  // a hash grid of every particle present (of any factory): a candidate can only meet particles in its own
+  // and the 26 neighbouring cells when a cell is as wide as r plus the largest bounding radius
+  double r_max = r;
+  for (std::size_t i = 0; i < sys.size(); ++i) r_max = std::max(r_max, sys.particle_template(sys.template_of(i)).shape.bounding_radius());
+  const double cell = r + r_max;
+  struct Hash {
+    std::size_t operator()(const std::array<long, 3>& c) const {
+      return static_cast<std::size_t>(c[0] * 73856093L ^ c[1] * 19349663L ^ c[2] * 83492791L);
+    }
+  };
+  std::unordered_map<std::array<long, 3>, std::vector<std::size_t>, Hash> grid;
+  const auto cell_of = [&](const Vec3& x) {
+    return std::array<long, 3>{static_cast<long>(std::floor(x.x() / cell)), static_cast<long>(std::floor(x.y() / cell)),
+                               static_cast<long>(std::floor(x.z() / cell))};
+  };
+  for (std::size_t i = 0; i < sys.size(); ++i) grid[cell_of(sys.position(i))].push_back(i);
   for (long k = 0; k < m_o.count; ++k) {
     bool placed = false;
     for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
       const Vec3 x(ux(rng), uy(rng), uz(rng));
+      const auto c = cell_of(x);
       bool free = true;
-      for (std::size_t i = 0; i < sys.size() && free; ++i)
-        free = (sys.position(i) - x).norm() >= r + sys.particle_template(sys.template_of(i)).shape.bounding_radius();
+      for (long dx = -1; dx <= 1 && free; ++dx)
+        for (long dy = -1; dy <= 1 && free; ++dy)
+          for (long dz = -1; dz <= 1 && free; ++dz) {
+            const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+            if (it == grid.end()) continue;
+            for (const std::size_t i : it->second)
+              if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) {
+                free = false;
+                break;
+              }
+          }
       if (free) {
         sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity());
+        grid[c].push_back(sys.size() - 1);
         placed = true;
       }
     }

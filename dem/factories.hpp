@@ -31,6 +31,13 @@ class Factory {
   /// Every step of length `dt` [s]; `owed` is this factory's running mass balance [kg] (kept by the run
   /// and the checkpoint).
   virtual void feed(System&, std::mt19937&, double /*dt*/, double& /*owed*/) const {}
+  /// What the factory will insert, for the size estimate before a run: particles at t = 0 per template
+  /// index, and the mass flow fed during the run per template index [-, kg/s].
+  struct Size {
+    std::vector<std::pair<int, long>> placed;
+    std::vector<std::pair<int, double>> fed;
+  };
+  virtual Size size() const = 0;
 };
 
 /// Particles on a simple cubic lattice, filled along x, then y, then z.
@@ -48,6 +55,7 @@ class LatticeFactory final : public Factory {
   };
   explicit LatticeFactory(Options o);
   void place(System& sys, std::mt19937& rng) const override;
+  Size size() const override { return {{{m_o.tmpl, m_o.count}}, {}}; }
 
  private:
   Options m_o;
@@ -66,7 +74,9 @@ class BoxFillFactory final : public Factory {
   };
   /// `where`: the YAML node a "no room" error is located at (none: std::runtime_error).
   explicit BoxFillFactory(Options o, std::optional<core::ConfigNode> where = std::nullopt);
+  /// Rejection sampling against a hash grid of the particles already present: O(1) per attempt.
   void place(System& sys, std::mt19937& rng) const override;
+  Size size() const override { return {{{m_o.tmpl, m_o.count}}, {}}; }
 
  private:
   Options m_o;
@@ -90,6 +100,11 @@ class MassFlowFactory final : public Factory {
   /// std::invalid_argument for mismatched lists, negative fractions or no positive one.
   explicit MassFlowFactory(Options o);
   void feed(System& sys, std::mt19937& rng, double dt, double& owed) const override;
+  Size size() const override {
+    Size s;
+    for (std::size_t k = 0; k < m_o.templates.size(); ++k) s.fed.emplace_back(m_o.templates[k], m_o.rate * m_o.fractions[k]);
+    return s;
+  }
 
  private:
   Options m_o;

@@ -485,8 +485,19 @@ DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const
                            const std::function<bool()>& interrupted) {
   Simulation run(sc);  // every set-up check (overlaps, time step, breakage library) before anything is written
   if (!restart.empty()) run.restart(restart);
-  std::filesystem::create_directories(out_dir);
-  core::remove_stale_temporaries((std::filesystem::path(out_dir) / "results.h5").string());
+  // the output must fit on the disk it goes to (estimated before the first step)
+  namespace fs = std::filesystem;
+  fs::path existing = fs::absolute(out_dir);
+  while (!existing.empty() && !fs::exists(existing) && existing != existing.parent_path()) existing = existing.parent_path();
+  std::error_code ec;
+  const fs::space_info disk = fs::space(existing, ec);
+  const Scenario::SizeEstimate size = sc.estimate();
+  if (!ec && size.output > static_cast<double>(disk.available))
+    throw std::runtime_error(fmt::format("scenario '{}': the output would not fit: {}, and {:.3g} MB are free on the disk of '{}' "
+                                         "(a longer output 'interval', 'vtk: false' or another --out)",
+                                         sc.name, size.str(), static_cast<double>(disk.available) / 1e6, existing.string()));
+  fs::create_directories(out_dir);
+  core::remove_stale_temporaries((fs::path(out_dir) / "results.h5").string());
   ResultsWriter writer(run, out_dir, restart);
   run.add_observer(writer);
   run.run(progress, [&](const Simulation&) { return interrupted && interrupted(); });

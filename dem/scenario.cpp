@@ -1,5 +1,7 @@
 #include "dem/scenario.hpp"
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -17,6 +19,11 @@
 #include <omp.h>
 
 namespace st::dem {
+
+namespace {
+/// More snapshots than this are refused (a file per snapshot and part for ParaView) [-].
+constexpr double kMaxSnapshots = 1e5;
+}  // namespace
 
 namespace {
 
@@ -302,6 +309,18 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   s.output_interval = o.number("interval");
   s.checkpoint_interval = o.number("checkpoint");
   s.vtk = o.flag("vtk");
+  // the size before anything is placed: what cannot fit in memory is refused with the estimate
+  const SizeEstimate size = s.estimate();
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+  if (physical > 0.0 && size.memory > kMemoryShare * physical) {
+    const std::string expected = fmt::format("a scenario that fits in {:.0f} % of this machine's {:.3g} GB of memory",
+                                             100.0 * kMemoryShare, physical / 1e9);
+    if (size.largest_factory < s.factory_nodes.size() && s.factory_nodes[size.largest_factory])
+      s.factory_nodes[size.largest_factory]->fail(expected, size.str());
+    p.node("factories").fail(expected, size.str());
+  }
+  if (size.snapshots > kMaxSnapshots)
+    p.node("output").child("interval").fail(fmt::format("at most {:g} snapshots (a longer 'interval')", kMaxSnapshots), size.str());
   // the time step against the contacts, with the location of the key
   try {
     System probe = s.build();
@@ -309,6 +328,55 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     p.node("time_step").fail(e.what(), fmt::format("{:g} s", s.time_step));
   }
   return s;
+}
+
+std::string Scenario::SizeEstimate::str() const {
+  return fmt::format("up to {:.3g} particles, {:.3g} MB of memory, {:.3g} MB of output in {:.3g} snapshots", particles, memory / 1e6,
+                     output / 1e6, snapshots);
+}
+
+Scenario::SizeEstimate Scenario::estimate() const {
+  // per particle: its state, neighbour-list entries and about six contacts with their histories (measured:
+  // about 0.7 kB for a free particle), and for a polyhedron in contact its cached world vertices and normals
+  const auto memory_of = [&](int t) {
+    const Shape& sh = templates.at(static_cast<std::size_t>(t)).shape;
+    return 1024.0 + (sh.polyhedron ? 48.0 * static_cast<double>(sh.polyhedron->vertices().size() + sh.polyhedron->face_normals().size()) : 0.0);
+  };
+  // per particle and snapshot: the HDF5 snapshot (16 numbers), and the ParaView point and its surface
+  const auto output_of = [&](int t) {
+    const Shape& sh = templates.at(static_cast<std::size_t>(t)).shape;
+    double b = 16.0 * 8.0;
+    if (vtk) b += 15.0 * 8.0 + (sh.polyhedron ? 24.0 * static_cast<double>(sh.polyhedron->vertices().size()) +
+                                                     40.0 * static_cast<double>(sh.polyhedron->mesh().triangles.size())
+                                               : 0.0);
+    return b;
+  };
+  SizeEstimate e;
+  e.snapshots = output_interval > 0.0 ? std::floor(duration / output_interval) + 2.0 : 2.0;
+  double per_snapshot = 0.0, most = -1.0;
+  for (std::size_t f = 0; f < factories.size(); ++f) {
+    const Factory::Size sz = factories[f]->size();
+    double n = 0.0;
+    for (const auto& [t, count] : sz.placed) {
+      n += static_cast<double>(count);
+      e.memory += static_cast<double>(count) * memory_of(t);
+      per_snapshot += static_cast<double>(count) * output_of(t);
+    }
+    for (const auto& [t, rate] : sz.fed) {
+      const double count = rate * duration / templates.at(static_cast<std::size_t>(t)).mass;
+      n += count;
+      e.memory += count * memory_of(t);
+      per_snapshot += count * output_of(t);
+    }
+    e.particles += n;
+    if (n > most) {
+      most = n;
+      e.largest_factory = f;
+    }
+  }
+  // snapshots with their particles, and the series (ten samples per interval: nine numbers and seven per wall)
+  e.output = e.snapshots * per_snapshot + 10.0 * e.snapshots * 8.0 * (9.0 + 7.0 * static_cast<double>(walls.size()));
+  return e;
 }
 
 System Scenario::build() const {

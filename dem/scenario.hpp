@@ -68,6 +68,20 @@ struct Scenario {
   bool has_domain = false;        ///< particles leaving the domain box are deleted (and counted)
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();  ///< [m]
 
+  /// What a run of this scenario will need at most, estimated before anything is placed (fed particles
+  /// counted as if none left the domain, fragments not counted).
+  struct SizeEstimate {
+    double particles = 0.0;  ///< at t = 0 plus all fed during the run [-]
+    double memory = 0.0;     ///< peak memory of the particles, their contacts and cached geometry [bytes]
+    double snapshots = 0.0;  ///< [-]
+    double output = 0.0;     ///< results.h5 and the ParaView files [bytes]
+    std::size_t largest_factory = 0;  ///< the factory that contributes most particles [-]
+    std::string str() const;          ///< "up to N particles, X MB of memory, Y MB of output in Z snapshots"
+  };
+  SizeEstimate estimate() const;
+  /// Memory a run may use: this fraction of the machine's physical memory [-].
+  static constexpr double kMemoryShare = 0.8;
+
   static Scenario load(const std::string& path);
   static Scenario from_node(const core::ConfigNode& root);
   /// The system at t = 0: walls, templates, and the factories' particles (seeded). Throws (a ConfigError at

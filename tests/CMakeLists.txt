@@ -143,6 +143,11 @@ cli_exit(cli_dem_initial_wall_overlap 2 "bad_initial_wall_overlap.yaml:14:5: .*a
          dem ${PROJECT_SOURCE_DIR}/tests/data/dem/bad_initial_wall_overlap.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_overlap)
 add_test(NAME cli_dem_initial_overlap_writes_nothing COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_overlap")
 set_tests_properties(cli_dem_initial_overlap_writes_nothing PROPERTIES DEPENDS "cli_dem_initial_overlap;cli_dem_initial_wall_overlap")
+# an output that cannot fit on the disk is refused before the first step, with the estimate, and nothing is written
+cli_exit(cli_dem_output_too_large 1 "the output would not fit: up to 1e\\+04 particles.*MB are free on the disk"
+         dem ${PROJECT_SOURCE_DIR}/tests/data/dem/huge_output.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_huge)
+add_test(NAME cli_dem_output_too_large_writes_nothing COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_huge")
+set_tests_properties(cli_dem_output_too_large_writes_nothing PROPERTIES DEPENDS cli_dem_output_too_large)
 # a restart into its own output directory appends: the results hold both parts (Interrupt.* checks the contents)
 add_test(NAME cli_dem_restart_into_its_own_output COMMAND ${CMAKE_COMMAND}
          "-DCMD=$<TARGET_FILE:sintertwin>;dem;${PROJECT_SOURCE_DIR}/examples/impact_test/impact_test.yaml;--out;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1;--restart;${CMAKE_CURRENT_BINARY_DIR}/cli_dem_part1/results.h5"
