@@ -72,7 +72,17 @@ void add_dem(CLI::App& app, std::function<int()>& action) {
       // files; a second one kills at once (the handler resets itself)
       if (!o->quiet) std::cerr << "  estimate: " << s.estimate().str() << "\n";
       const InterruptGuard guard;
-      const dem::DemRunSummary r = dem::run_scenario(s, out, progress, o->restart, [] { return InterruptGuard::requested(); });
+      auto last_placing = std::chrono::steady_clock::now();
+      const auto placing = [&](long placed, long total) {
+        const auto now = std::chrono::steady_clock::now();
+        if (o->quiet || (placed < total && now - last_placing < std::chrono::milliseconds(500))) return;
+        last_placing = now;
+        std::cerr << fmt::format("\r  placing particles: {} of {} ({:.1f} s)   ", placed, total,
+                                 std::chrono::duration<double>(now - t0).count())
+                  << (placed == total ? "\n" : "") << std::flush;
+      };
+      const dem::DemRunSummary r =
+          dem::run_scenario(s, out, progress, o->restart, [] { return InterruptGuard::requested(); }, placing);
       if (r.interrupted) {
         std::cerr << "\n";
         std::cout << fmt::format("{}: interrupted at t = {:.6g} s after {} steps; the checkpoint is in {}/results.h5.\n"

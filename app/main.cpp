@@ -208,8 +208,9 @@ void validate_file(const std::string& f) {
                              fs.edges().size(), fs.classes().size(), fs.materials().size());
   } else if (has("templates")) {
     const dem::Scenario sc = dem::Scenario::load(f);
-    std::cout << fmt::format("{}: ok (DEM scenario '{}': {} templates, {} walls, {} factories, {:g} s)\n", f, sc.name,
-                             sc.templates.size(), sc.walls.size(), sc.factories.size(), sc.duration);
+    const std::size_t placed = sc.build().size();  // placement errors too (overlaps, a box too small)
+    std::cout << fmt::format("{}: ok (DEM scenario '{}': {} templates, {} walls, {} factories placing {} particles, {:g} s)\n", f,
+                             sc.name, sc.templates.size(), sc.walls.size(), sc.factories.size(), placed, sc.duration);
   } else if (has("breakage_function") || has("breakage_threshold")) {
     const pbm::Material m = pbm::Material::load(f);
     std::cout << fmt::format("{}: ok (material '{}')\n", f, m.name());

@@ -17,13 +17,18 @@ namespace st::dem {
 using yaml::inf;
 using yaml::vec3;
 
+namespace {
+constexpr long kProgressEvery = 20000;  ///< particles between two progress calls of a placement [-]
+}  // namespace
+
 LatticeFactory::LatticeFactory(Options o) : m_o(std::move(o)) {
   if (m_o.count < 0 || m_o.per_row < 1 || m_o.per_layer < 1 || !(m_o.spacing > 0.0))
     throw std::invalid_argument("lattice: count >= 0, per_row and per_layer >= 1, a positive spacing");
 }
 
-void LatticeFactory::place(System& sys, std::mt19937& rng) const {
+void LatticeFactory::place(System& sys, std::mt19937& rng, const PlacingProgress& progress) const {
   for (long k = 0; k < m_o.count; ++k) {
+    if (progress && k % kProgressEvery == 0) progress(k, m_o.count);
     const long ix = k % m_o.per_row, iy = (k / m_o.per_row) % m_o.per_layer, iz = k / (m_o.per_row * m_o.per_layer);
     const Vec3 x = m_o.origin + m_o.spacing * Vec3(static_cast<double>(ix), static_cast<double>(iy), static_cast<double>(iz));
     sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity());
@@ -34,7 +39,7 @@ BoxFillFactory::BoxFillFactory(Options o, std::optional<core::ConfigNode> where)
   if (m_o.count < 0 || !((m_o.hi - m_o.lo).minCoeff() > 0.0)) throw std::invalid_argument("box_fill: count >= 0, max above min");
 }
 
-void BoxFillFactory::place(System& sys, std::mt19937& rng) const {
+void BoxFillFactory::place(System& sys, std::mt19937& rng, const PlacingProgress& progress) const {
   const double r = sys.particle_template(m_o.tmpl).shape.bounding_radius();
   if (m_o.count > 0 && (m_o.hi - m_o.lo).minCoeff() < 2.0 * r) {
     const std::string expected = fmt::format("a box wider than the particle's bounding diameter {:g} m in x, y and z", 2.0 * r);
@@ -60,6 +65,7 @@ void BoxFillFactory::place(System& sys, std::mt19937& rng) const {
   };
   for (std::size_t i = 0; i < sys.size(); ++i) grid[cell_of(sys.position(i))].push_back(i);
   for (long k = 0; k < m_o.count; ++k) {
+    if (progress && k % kProgressEvery == 0) progress(k, m_o.count);
     bool placed = false;
     for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
       const Vec3 x(ux(rng), uy(rng), uz(rng));

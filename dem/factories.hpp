@@ -13,6 +13,7 @@
 ///     scenario.factories.push_back(std::make_shared<dem::MassFlowFactory>(feed));
 #include <memory>
 #include <optional>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -23,11 +24,14 @@ namespace st::dem {
 
 /// Places particles into a system: once at the start (lattice, random box fill) and/or continuously
 /// during the run (feeding a belt at a mass flow), drawing from seeded streams.
+/// Progress of the placement at t = 0: particles placed so far and in all [-].
+using PlacingProgress = std::function<void(long placed, long total)>;
+
 class Factory {
  public:
   virtual ~Factory() = default;
-  /// At t = 0.
-  virtual void place(System&, std::mt19937&) const {}
+  /// At t = 0; `progress` (may be empty) is told every few thousand particles.
+  virtual void place(System&, std::mt19937&, const PlacingProgress& /*progress*/) const {}
   /// Every step of length `dt` [s]; `owed` is this factory's running mass balance [kg] (kept by the run
   /// and the checkpoint).
   virtual void feed(System&, std::mt19937&, double /*dt*/, double& /*owed*/) const {}
@@ -54,7 +58,7 @@ class LatticeFactory final : public Factory {
     bool random_orientation = true;    ///< seeded random orientations (section 10.4)
   };
   explicit LatticeFactory(Options o);
-  void place(System& sys, std::mt19937& rng) const override;
+  void place(System& sys, std::mt19937& rng, const PlacingProgress& progress) const override;
   Size size() const override { return {{{m_o.tmpl, m_o.count}}, {}}; }
 
  private:
@@ -75,7 +79,7 @@ class BoxFillFactory final : public Factory {
   /// `where`: the YAML node a "no room" error is located at (none: std::runtime_error).
   explicit BoxFillFactory(Options o, std::optional<core::ConfigNode> where = std::nullopt);
   /// Rejection sampling against a hash grid of the particles already present: O(1) per attempt.
-  void place(System& sys, std::mt19937& rng) const override;
+  void place(System& sys, std::mt19937& rng, const PlacingProgress& progress) const override;
   Size size() const override { return {{{m_o.tmpl, m_o.count}}, {}}; }
 
  private:

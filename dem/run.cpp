@@ -135,7 +135,8 @@ std::vector<TriMesh> wall_surfaces(const System& sys, std::vector<double>& index
 
 // ------------------------------------------------------------------------------------------ the loop
 
-Simulation::Simulation(const Scenario& sc) : m_scenario(sc), m_system(sc.build()), m_feed_rng(sc.seed + 1) {
+Simulation::Simulation(const Scenario& sc, const PlacingProgress& placing)
+    : m_scenario(sc), m_system(sc.build(placing)), m_feed_rng(sc.seed + 1) {
   // the breakage model's fragment templates join before the time-step check and the checkpoint
   if (sc.breakage) m_breakage.emplace(sc.breakage->build(m_system, &m_summary.notes));
   try {
@@ -482,8 +483,8 @@ class ResultsWriter final : public StepObserver {
 }  // namespace
 
 DemRunSummary run_scenario(const Scenario& sc, const std::string& out_dir, const DemProgress& progress, const std::string& restart,
-                           const std::function<bool()>& interrupted) {
-  Simulation run(sc);  // every set-up check (overlaps, time step, breakage library) before anything is written
+                           const std::function<bool()>& interrupted, const PlacingProgress& placing) {
+  Simulation run(sc, placing);  // every set-up check (overlaps, time step, breakage library) before anything is written
   if (!restart.empty()) run.restart(restart);
   // the output must fit on the disk it goes to (estimated before the first step)
   namespace fs = std::filesystem;

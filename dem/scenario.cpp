@@ -321,9 +321,10 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   }
   if (size.snapshots > kMaxSnapshots)
     p.node("output").child("interval").fail(fmt::format("at most {:g} snapshots (a longer 'interval')", kMaxSnapshots), size.str());
-  // the time step against the contacts, with the location of the key
+  // the time step against the contacts, with the location of the key (particles are placed by build(): a
+  // large scenario is not set up twice)
   try {
-    System probe = s.build();
+    System probe = s.build_empty();
   } catch (const std::invalid_argument& e) {
     p.node("time_step").fail(e.what(), fmt::format("{:g} s", s.time_step));
   }
@@ -379,7 +380,7 @@ Scenario::SizeEstimate Scenario::estimate() const {
   return e;
 }
 
-System Scenario::build() const {
+System Scenario::build_empty() const {
   System sys(materials, model);
   for (const auto& t : templates) sys.add_template(t);
   for (const auto& w : walls) sys.add_wall(w);
@@ -387,12 +388,22 @@ System Scenario::build() const {
   sys.set_max_overlap_fraction(max_overlap_fraction);
   sys.set_threads(threads > 0 ? threads : omp_get_max_threads());
   sys.set_time_step(time_step, max_speed);
+  return sys;
+}
+
+System Scenario::build(const PlacingProgress& placing) const {
+  System sys = build_empty();
   std::mt19937 rng(seed);
   std::vector<std::size_t> first;  // the first particle index of each factory
+  long total = 0;
+  for (const auto& f : factories)
+    for (const auto& [t, count] : f->size().placed) total += count;
   for (const auto& f : factories) {
     first.push_back(sys.size());
-    f->place(sys, rng);
+    const long before = static_cast<long>(sys.size());
+    f->place(sys, rng, placing ? PlacingProgress([&](long k, long) { placing(before + k, total); }) : PlacingProgress());
   }
+  if (placing) placing(static_cast<long>(sys.size()), total);
   if (sys.size() == 0) return sys;
   const std::vector<System::Overlap> ov = sys.overlaps(max_initial_overlap);
   if (ov.empty()) return sys;

@@ -82,11 +82,16 @@ struct Scenario {
   /// Memory a run may use: this fraction of the machine's physical memory [-].
   static constexpr double kMemoryShare = 0.8;
 
+  /// Reads and checks a scenario: every key, the size estimate and the time step. Placement errors
+  /// (overlaps, a box too small) are found by build(), which `sintertwin validate` and every run call.
   static Scenario load(const std::string& path);
   static Scenario from_node(const core::ConfigNode& root);
   /// The system at t = 0: walls, templates, and the factories' particles (seeded). Throws (a ConfigError at
   /// the factory's YAML when known) if particles are placed overlapping each other or a wall.
-  System build() const;
+  /// `placing`: told of the particles placed so far (all factories together) and in all.
+  System build(const PlacingProgress& placing = {}) const;
+  /// The system without particles: walls, templates, gravity and the checked time step.
+  System build_empty() const;
   int template_index(const std::string& name) const;  ///< -1 if unknown
 
   static const core::Schema& schema();
@@ -130,6 +135,7 @@ struct DemRunSummary {
 /// run. A checkpoint of an unfinished run is continued to the end that run aimed at, bit for bit as if it had
 /// not stopped; a finished run is extended by the scenario's duration.
 DemRunSummary run_scenario(const Scenario& s, const std::string& out_dir, const DemProgress& progress,
-                           const std::string& restart = "", const std::function<bool()>& interrupted = {});
+                           const std::string& restart = "", const std::function<bool()>& interrupted = {},
+                           const PlacingProgress& placing = {});
 
 }  // namespace st::dem

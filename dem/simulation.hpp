@@ -28,7 +28,7 @@ class Simulation {
  public:
   /// Builds the system at t = 0, the breakage library and model, and checks the time step (with the
   /// fragments); throws std::invalid_argument with the numbers when the step cannot resolve a contact.
-  explicit Simulation(const Scenario& scenario);
+  explicit Simulation(const Scenario& scenario, const PlacingProgress& placing = {});
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 

@@ -346,24 +346,48 @@ std::vector<std::string> System::set_time_step(double dt, double max_speed) {
 }
 
 void System::rebuild_pairs() {
-  // sweep and prune on x over the bounding spheres inflated by half the skin
-  double rmin = std::numeric_limits<double>::infinity();
-  for (double r : m_rb) rmin = std::min(rmin, r);
+  // a cell list over the bounding spheres inflated by half the skin: a cell is as wide as the largest
+  // inflated diameter, so every pair that can meet lies in the same or a neighbouring cell; O(N) for any
+  // packing (a sweep along one axis costs O(N^2 / slabs) in a wide 3D domain)
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (double r : m_rb) {
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
   m_skin = std::isfinite(rmin) ? 0.4 * rmin : 0.0;
   const std::size_t n = m_id.size();
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  auto lo = [&](std::size_t i) { return m_x[i].x() - m_rb[i] - 0.5 * m_skin; };
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lo(a) < lo(b); });
   m_pairs.clear();
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::size_t i = order[a];
-    const double ri = m_rb[i] + 0.5 * m_skin;
-    const double hi = m_x[i].x() + ri;
-    for (std::size_t b = a + 1; b < n && lo(order[b]) <= hi; ++b) {
-      const std::size_t j = order[b];
-      const double rj = m_rb[j] + 0.5 * m_skin;
-      if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
+  if (n > 1) {
+    const double cell = 2.0 * (rmax + 0.5 * m_skin);
+    struct Cell {
+      std::int64_t x, y, z;
+      std::size_t i;
+    };
+    std::vector<Cell> cells(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cells[i] = {static_cast<std::int64_t>(std::floor(m_x[i].x() / cell)), static_cast<std::int64_t>(std::floor(m_x[i].y() / cell)),
+                  static_cast<std::int64_t>(std::floor(m_x[i].z() / cell)), i};
+    const auto key_less = [](const Cell& a, const Cell& b) {
+      return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z != b.z ? a.z < b.z : a.i < b.i;
+    };
+    std::sort(cells.begin(), cells.end(), key_less);
+    for (std::size_t a = 0; a < n; ++a) {
+      const Cell& c = cells[a];
+      const std::size_t i = c.i;
+      const double ri = m_rb[i] + 0.5 * m_skin;
+      // the 13 neighbour cells "after" this one and this cell itself (from the next entry on): each pair once
+      for (int dx = 0; dx <= 1; ++dx)
+        for (int dy = dx == 0 ? 0 : -1; dy <= 1; ++dy)
+          for (int dz = (dx == 0 && dy == 0) ? 0 : -1; dz <= 1; ++dz) {
+            const bool own = dx == 0 && dy == 0 && dz == 0;
+            const Cell probe{c.x + dx, c.y + dy, c.z + dz, own ? i + 1 : 0};
+            auto it = own ? cells.begin() + static_cast<std::ptrdiff_t>(a + 1) : std::lower_bound(cells.begin(), cells.end(), probe, key_less);
+            for (; it != cells.end() && it->x == probe.x && it->y == probe.y && it->z == probe.z; ++it) {
+              const std::size_t j = it->i;
+              const double rj = m_rb[j] + 0.5 * m_skin;
+              if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
+            }
+          }
     }
   }
   std::sort(m_pairs.begin(), m_pairs.end());  // a fixed order: repeatable sums
