@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "sintertwin_version.hpp"
 #include "coupling/dem_source.hpp"
@@ -112,11 +113,12 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
     plant::print_forecast(std::cout, f);
     std::cout << fmt::format("  steady state solved in     {:10.1f} ms{}\n", ms, dem.reports.empty() ? "" : " (DEM matrices included)");
   }
-  namespace fsys = std::filesystem;
-  plant::write_forecast_csv((fsys::path(out_dir) / "forecast.csv").string(), f);
-  plant::write_streams_csv((fsys::path(out_dir) / "streams.csv").string(), fs, s);
-  plant::write_forecast_json((fsys::path(out_dir) / "forecast.json").string(), f);
-  plant::write_forecast_html((fsys::path(out_dir) / "report.html").string(), f);
+  // the forecast's files and the dynamic run's as one output: a failure anywhere leaves none of them behind
+  core::StagedOutput staged(out_dir);
+  plant::write_forecast_csv(staged.path("forecast.csv"), f);
+  plant::write_streams_csv(staged.path("streams.csv"), fs, s);
+  plant::write_forecast_json(staged.path("forecast.json"), f);
+  plant::write_forecast_html(staged.path("report.html"), f);
   if (hours > 0.0) {
     const auto w0 = std::chrono::steady_clock::now();
     auto last = w0;
@@ -132,8 +134,8 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
     };
     const plant::DynamicResult r = plant::run_dynamic(fs, hours * 3600.0, progress);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    plant::write_dynamic_csv((fsys::path(out_dir) / "timeseries.csv").string(), r);
-    plant::write_dynamic_hdf5((fsys::path(out_dir) / "timeseries.h5").string(), r, fs.name());
+    plant::write_dynamic_csv(staged.path("timeseries.csv"), r);
+    plant::write_dynamic_hdf5(staged.path("timeseries.h5"), r, fs.name());
     if (!quiet) {
       std::cerr << "\n";
       std::cout << fmt::format("\nDynamic run: {:.1f} h simulated in {:.2f} s ({} states, {} CVODE steps, {} RHS evaluations)\n",
@@ -149,6 +151,7 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
       for (const auto& e : r.events) std::cout << fmt::format("  {:8.2f} h  {}\n", e.time / 3600.0, e.text);
     }
   }
+  staged.commit();
   if (!quiet) std::cout << "\nResults written to " << out_dir << "/\n";
   return 0;
 }

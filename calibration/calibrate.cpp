@@ -529,10 +529,12 @@ void write_calibration(const Calibration& c, const core::ConfigNode& base_root, 
   pbm::Material::from_node(core::load_yaml_string(text, material_path));
   const std::string html = report_path.empty() ? "" : calibration_report_html(c);
   const Evaluation& ev = c.evaluation;
-  core::write_file_atomically(material_path, [&](std::ostream& o) { o << text; });
-  if (!report_path.empty()) core::write_file_atomically(report_path, [&](std::ostream& o) { o << html; });
+  // the material, its report and its table as one: a failure writing any of them leaves none behind
+  std::vector<std::pair<std::string, std::function<void(std::ostream&)>>> files;
+  files.emplace_back(material_path, [&](std::ostream& o) { o << text; });
+  if (!report_path.empty()) files.emplace_back(report_path, [&](std::ostream& o) { o << html; });
   if (!levels_csv_path.empty())
-    core::write_file_atomically(levels_csv_path, [&](std::ostream& o) {
+    files.emplace_back(levels_csv_path, [&](std::ostream& o) {
       o << "batch,fraction,level,used,valid_shots,invalid_shots,v_mean_m_per_s,v_std_m_per_s,E_cs_J_per_kg,m0_mean_g,"
            "fines_mean_g,rel_fines_mean,rel_fines_std,rel_fines_min,rel_fines_q1,rel_fines_median,rel_fines_q3,"
            "rel_fines_max,p_broken";
@@ -548,6 +550,7 @@ void write_calibration(const Calibration& c, const core::ConfigNode& base_root, 
         o << "\n";
       }
     });
+  core::write_files_atomically(files);
 }
 
 }  // namespace st::calibration

@@ -50,25 +50,75 @@ void rename_into_place(const std::string& tmp, const std::string& path) {
   }
 }
 
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+namespace {
+/// Writes a temporary beside `path` and returns its name; removes it and rethrows on any failure.
+std::string write_temporary(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = temporary_path_for(path);
   try {
-    {
-      errno = 0;
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      // the OS's reason (no such directory, permission denied, no space left on device)
-      auto reason = [] { return std::string(errno != 0 ? std::strerror(errno) : "unknown reason"); };
-      if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing: " + reason());
-      write(out);
-      out.flush();
-      if (!out) throw std::runtime_error("error while writing '" + tmp + "': " + reason());
-    }
-    rename_into_place(tmp, path);
+    errno = 0;
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    // the OS's reason (no such directory, permission denied, no space left on device)
+    auto reason = [] { return std::string(errno != 0 ? std::strerror(errno) : "unknown reason"); };
+    if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing: " + reason());
+    write(out);
+    out.flush();
+    if (!out) throw std::runtime_error("error while writing '" + tmp + "': " + reason());
   } catch (...) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
     throw;
   }
+  return tmp;
+}
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  rename_into_place(write_temporary(path, write), path);
+}
+
+void write_files_atomically(const std::vector<std::pair<std::string, std::function<void(std::ostream&)>>>& files) {
+  std::vector<std::string> tmps;
+  try {
+    for (const auto& [path, write] : files) tmps.push_back(write_temporary(path, write));
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& t : tmps) std::filesystem::remove(t, ec);
+    throw;
+  }
+  for (std::size_t k = 0; k < files.size(); ++k) rename_into_place(tmps[k], files[k].first);
+}
+
+StagedOutput::StagedOutput(std::string out_dir) : m_out(std::move(out_dir)) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::absolute(m_out).lexically_normal();
+  const fs::path leaf = out.has_filename() ? out.filename() : out.parent_path().filename();
+  std::string name(".");  // appended, not operator+ (GCC 12's -Wrestrict false positive)
+  name.append(leaf.string()).append(".staging.").append(std::to_string(::getpid()));
+  m_stage = ((out.has_filename() ? out.parent_path() : out.parent_path().parent_path()) / name).string();
+  std::error_code ec;
+  fs::remove_all(m_stage, ec);
+}
+
+StagedOutput::~StagedOutput() {
+  std::error_code ec;
+  std::filesystem::remove_all(m_stage, ec);
+}
+
+std::string StagedOutput::path(const std::string& name) {
+  m_names.push_back(name);
+  return (std::filesystem::path(m_stage) / name).string();
+}
+
+void StagedOutput::commit() {
+  namespace fs = std::filesystem;
+  fs::create_directories(m_out);
+  for (const std::string& n : m_names) {
+    const fs::path from = fs::path(m_stage) / n;
+    if (!fs::exists(from)) continue;  // a writer that chose not to write
+    fs::create_directories((fs::path(m_out) / n).parent_path());
+    rename_into_place(from.string(), (fs::path(m_out) / n).string());
+  }
+  m_names.clear();
 }
 
 }  // namespace st::core

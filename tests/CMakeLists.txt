@@ -9,6 +9,13 @@ target_compile_definitions(sintertwin_tests PRIVATE SINTERTWIN_SOURCE_DIR="${PRO
 include(GoogleTest)
 gtest_discover_tests(sintertwin_tests DISCOVERY_TIMEOUT 60)
 
+# the command-line contract (README): usage errors exit with 2, one line saying what is wrong and the
+# subcommand's usage; --version names the commit and the dependencies
+function(cli_exit name code stderr)
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;${ARGN}" -DCODE=${code} "-DSTDERR=${stderr}"
+                                -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endfunction()
+
 # the program end to end: the default forecast, validation of every shipped flowsheet, schema, bad input
 # (the default plant's transfer points are DEM nodes: here with test-sized matrices, in a cache of the build)
 add_test(NAME cli_run_default COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --quiet
@@ -45,6 +52,12 @@ add_test(NAME cli_fit_material_bad_csv_message
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml)
 set_tests_properties(cli_fit_material_bad_csv_message PROPERTIES
                      PASS_REGULAR_EXPRESSION "bad_impact_negative_mass.csv:4:25: 'column 'm4'': expected a non-negative")
+# an output that cannot be written (its report into /proc) fails the command and leaves none of its files behind
+cli_exit(cli_fit_material_unwritable_report 1 "cannot open '/proc/.*x.html.tmp.*No such file or directory"
+         fit-material ${PROJECT_SOURCE_DIR}/configs/impact_tests/sinter_A_synthetic.csv --out ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_unwritable/m.yaml
+         --report /proc/x.html)
+add_test(NAME cli_fit_material_unwritable_report_writes_nothing COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_unwritable/m.yaml && ! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_unwritable/m_levels.csv")
+set_tests_properties(cli_fit_material_unwritable_report_writes_nothing PROPERTIES DEPENDS cli_fit_material_unwritable_report)
 add_test(NAME cli_fit_material_bad_csv_writes_nothing
          COMMAND sh -c "! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.yaml && ! test -e ${CMAKE_CURRENT_BINARY_DIR}/cli_fit/bad.html")
 set_tests_properties(cli_fit_material_bad_csv_writes_nothing PROPERTIES FIXTURES_REQUIRED bad_csv)
@@ -103,12 +116,6 @@ set_tests_properties(cli_compare_variant_dem PROPERTIES PASS_REGULAR_EXPRESSION 
 add_test(NAME cli_schema_lists_dem_source COMMAND sintertwin schema units)
 set_tests_properties(cli_schema_lists_dem_source PROPERTIES PASS_REGULAR_EXPRESSION "smallest_breakable")
 
-# the command-line contract (README): usage errors exit with 2, one line saying what is wrong and the
-# subcommand's usage; --version names the commit and the dependencies
-function(cli_exit name code stderr)
-  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:sintertwin>;${ARGN}" -DCODE=${code} "-DSTDERR=${stderr}"
-                                -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-endfunction()
 cli_exit(cli_usage_missing_argument 2 "error: file is required\nUsage: sintertwin run" run)
 cli_exit(cli_usage_unknown_option 2 "not expected: --bogus" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --bogus)
 cli_exit(cli_usage_bad_number 2 "--hours: 'abc' is not a number" run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --hours abc)

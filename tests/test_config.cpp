@@ -150,6 +150,40 @@ TEST(AtomicFile, OpenFailureNamesTheReason) {
   }
 }
 
+TEST(AtomicFile, FilesWrittenAsOneLeaveNoneBehindOnFailure) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "sintertwin_atomic_group";
+  fs::remove_all(dir);
+  // the second of three files fails: neither the first nor the third appears
+  using Files = std::vector<std::pair<std::string, std::function<void(std::ostream&)>>>;
+  Files files = {{(dir / "a.yaml").string(), [](std::ostream& o) { o << "a\n"; }},
+                 {(dir / "b.html").string(), [](std::ostream&) { throw std::runtime_error("boom"); }},
+                 {(dir / "c.csv").string(), [](std::ostream& o) { o << "c\n"; }}};
+  EXPECT_THROW(st::core::write_files_atomically(files), std::runtime_error);
+  EXPECT_TRUE(fs::is_empty(dir));
+  files[1].second = [](std::ostream& o) { o << "b\n"; };
+  st::core::write_files_atomically(files);
+  for (const char* f : {"a.yaml", "b.html", "c.csv"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // a staged output: nothing in the output directory until commit, nothing anywhere without it
+  const fs::path out = dir / "run";
+  {
+    st::core::StagedOutput staged(out.string());
+    write_file_atomically(staged.path("forecast.csv"), [](std::ostream& o) { o << "x\n"; });
+    EXPECT_FALSE(fs::exists(out));
+  }  // a failure before the commit: the destructor drops the stage
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find("staging"), std::string::npos);
+  {
+    st::core::StagedOutput staged(out.string());
+    write_file_atomically(staged.path("forecast.csv"), [](std::ostream& o) { o << "x\n"; });
+    write_file_atomically(staged.path("report.html"), [](std::ostream& o) { o << "y\n"; });
+    staged.commit();
+  }
+  EXPECT_TRUE(fs::exists(out / "forecast.csv"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  fs::remove_all(dir);
+}
+
 TEST(AtomicFile, FailedWriteLeavesNothing) {
   const auto dir = std::filesystem::temp_directory_path() / "sintertwin_atomic_test";
   std::filesystem::remove_all(dir);
