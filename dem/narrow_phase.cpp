@@ -81,35 +81,61 @@ void sphere_mesh(const Vec3& x, double r, const TriMesh& mesh, const std::vector
   // one contact per touched point: triangles sharing the closest point (edges, vertices) count once
   std::sort(out.begin() + static_cast<long>(first), out.end(),
             [](const ContactPoint& p, const ContactPoint& q) { return p.overlap > q.overlap; });
+  // and coplanar triangles are one plane (a flat plate of two triangles): the deepest of their contacts
+  // stands for all, an edge between them is an edge of the mesh, not of the wall
+  const auto coplanar = [&](int s, int t) {
+    const Vec3 &ns = normals[static_cast<std::size_t>(s)], &nt = normals[static_cast<std::size_t>(t)];
+    const Vec3& as = mesh.vertices[static_cast<std::size_t>(mesh.triangles[static_cast<std::size_t>(s)][0])];
+    const Vec3& at = mesh.vertices[static_cast<std::size_t>(mesh.triangles[static_cast<std::size_t>(t)][0])];
+    return ns.dot(nt) > 1.0 - 1e-9 && std::abs(ns.dot(as) - nt.dot(at)) <= 1e-9 * r;
+  };
   std::vector<ContactPoint> kept;
   for (std::size_t k = first; k < out.size(); ++k) {
     bool dup = false;
     for (const auto& c : kept)
-      if ((c.point - out[k].point).norm() <= 1e-9 * r + 1e-12 || (c.normal - out[k].normal).norm() < 1e-9) dup = true;
+      if ((c.point - out[k].point).norm() <= 1e-9 * r + 1e-12 || (c.normal - out[k].normal).norm() < 1e-9 ||
+          coplanar(c.feature, out[k].feature))
+        dup = true;
     if (!dup) kept.push_back(out[k]);
   }
   out.resize(first);
   out.insert(out.end(), kept.begin(), kept.end());
 }
 
-bool combine_vertex_depths(const std::vector<std::pair<Vec3, double>>& hits, const Vec3& n, ContactPoint& c) {
+double SmoothMaxDepth::of(const std::vector<double>& d, std::vector<double>& w) {
+  w.assign(d.size(), 0.0);
   double deepest = 0.0;
-  for (const auto& h : hits) deepest = std::max(deepest, h.second);
-  if (deepest <= 0.0) return false;
-  // p-norm with the deepest factored out (no overflow), weights w = (d / D)^(p-1)
-  const double p = support_norm;
-  double sum = 0.0;
-  for (const auto& h : hits)
-    if (h.second > 0.0) sum += std::pow(h.second / deepest, p);
-  const double depth = deepest * std::pow(sum, 1.0 / p);
+  for (double x : d) deepest = std::max(deepest, x);
+  if (!(deepest > 0.0)) return 0.0;
+  // with x = d / d_max (no overflow): A = sum x^(p+q), B = sum x^q, D = d_max (A / B)^(1/p),
+  // dD/dd_v = D / (p d_max) ((p + q) x_v^(p+q-1) / A - q x_v^(q-1) / B)
+  double A = 0.0, B = 0.0;
+  for (double x : d)
+    if (x > 0.0) {
+      const double r = x / deepest, rq = std::pow(r, q);
+      A += rq * std::pow(r, p);
+      B += rq;
+    }
+  const double D = deepest * std::pow(A / B, 1.0 / p);
+  for (std::size_t k = 0; k < d.size(); ++k)
+    if (d[k] > 0.0) {
+      const double r = d[k] / deepest, rq1 = std::pow(r, q - 1.0);
+      w[k] = D / (p * deepest) * ((p + q) * rq1 * std::pow(r, p) / A - q * rq1 / B);
+    }
+  return D;
+}
+
+bool combine_vertex_depths(const std::vector<std::pair<Vec3, double>>& hits, const Vec3& n, ContactPoint& c) {
+  std::vector<double> d, w;
+  for (const auto& h : hits) d.push_back(h.second);
+  const double depth = SmoothMaxDepth::of(d, w);
+  if (!(depth > 0.0)) return false;
   double lambda = 0.0;
   Vec3 point = Vec3::Zero();
-  for (const auto& h : hits)
-    if (h.second > 0.0) {
-      const double w = std::pow(h.second / depth, p - 1.0);
-      lambda += w;
-      point += w * h.first;
-    }
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    lambda += w[k];
+    point += w[k] * hits[k].first;
+  }
   c.overlap = depth;
   c.normal = n;
   c.point = point / lambda;
@@ -197,6 +223,15 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
   // the triangle, once per distinct normal
   for (std::size_t t : no_vertex) {
     const auto& tri = mesh.triangles[t];
+    // a triangle coplanar with a plane that already carries vertex hits: its edges inside that plane are
+    // edges of the mesh, not of the wall (a flat plate of two triangles), and the plane's contact holds the
+    // whole patch; an EPA contact against the triangle alone would add a second, slanted one (measured: a
+    // 36 x 36 body over the diagonal of a plate 68 % stiffer, or softer where it replaced the patch)
+    bool coplanar = false;
+    for (const auto& g : groups)
+      coplanar |= g.n.dot(normals[t]) > 1.0 - 1e-9 &&
+                  std::abs(g.d - normals[t].dot(mesh.vertices[static_cast<std::size_t>(tri[0])])) <= 1e-9 * radius;
+    if (coplanar) continue;
     const std::vector<Vec3> tv = {mesh.vertices[static_cast<std::size_t>(tri[0])], mesh.vertices[static_cast<std::size_t>(tri[1])],
                                   mesh.vertices[static_cast<std::size_t>(tri[2])]};
     ContactPoint cp;
@@ -457,13 +492,12 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   if (ni.empty() || nj.empty()) return true;  // bare point sets (a mesh triangle): EPA's point
   // The patch. EPA's witness points sit on one feature of a face-face contact and jump between its
   // corners as the bodies rock: the torque flips sign and a resting stack jitters (measured: a box on
-  // a box kept 1.9e-2 rad/s of rocking that never decayed). Instead, as in the plane contact, a smooth
-  // support depth over the vertices of each body inside the other (d_v: the depth along the normal,
-  // see depth_along) together with EPA's depth D:
-  //   D_s^p = D^p + sum_v d_v^p - d_max^p           (p = 4; the deepest vertex is carried by D)
-  // Each term's translational gradient is the normal, so the force lambda F(D_s) n with
-  // lambda = (D/D_s)^(p-1) + sum_{v != max} (d_v/D_s)^(p-1) is the exact gradient of the law's energy
-  // U(D_s) for every translation (tested). Each vertex term acts at its vertex; D's term at EPA's point
+  // a box kept 1.9e-2 rad/s of rocking that never decayed). Instead, as in the plane contact, the smooth
+  // maximum depth (SmoothMaxDepth) over EPA's depth D and the depths d_v of the vertices of each body
+  // inside the other (along the normal, see depth_along; the deepest vertex is carried by D):
+  //   D_s = G(D, d_v for v != deepest), G the Gini mean, weights w = dG/d(each depth)
+  // Each term's translational gradient is the normal, so the force lambda F(D_s) n with lambda = sum w
+  // is the exact gradient of the law's energy U(D_s) for every translation (tested). Each vertex term acts at its vertex; D's term at EPA's point
   // when an edge crossing is the deepest feature, and at a soft maximum of the deepest vertices
   // (weights (d_v/d_max)^32) as d_max reaches D: at a vertex-face contact that is the vertex itself
   // (the exact torque), at a face-face contact a smooth average of the tied corners instead of EPA's
@@ -489,34 +523,34 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   patch(vi, false, vj, mj, nj);  // vertices of i below j's top
   patch(vj, true, vi, mi, ni);   // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
-  const double p_norm = support_norm, d_max = hits[deepest].second;
+  const double d_max = hits[deepest].second;
   // no vertex of one convex body lies deeper in the other along n than the bodies' penetration along
   // n, which is D; a deeper vertex means EPA stopped short (its tolerance is absolute, so it happens
   // between bodies that barely touch, as the fragments of a breakage pattern): D is at least d_max,
   // which also keeps the point's blend below a convex combination (unclamped it threw the point
   // metres away: 8e11 rad/s on a fragment, measured)
   depth = std::max(depth, d_max);
-  double sum = 1.0;  // D's own term; the deepest vertex is carried by it
+  // the smooth maximum over D (first) and the other vertices' depths (the deepest vertex is carried by D)
+  std::vector<double> d = {depth}, w;
   for (std::size_t k = 0; k < hits.size(); ++k)
-    if (k != deepest) sum += std::pow(hits[k].second / depth, p_norm);
-  const double ds = depth * std::pow(sum, 1.0 / p_norm);
+    if (k != deepest) d.push_back(hits[k].second);
+  const double ds = SmoothMaxDepth::of(d, w);
   constexpr double sharp = 32.0;
-  double lambda = 0.0;
+  double lambda = 0.0, wc = 0.0;
   Vec3 point = Vec3::Zero(), centroid = Vec3::Zero();
-  double wc = 0.0;
-  for (std::size_t k = 0; k < hits.size(); ++k) {
-    const double w = std::pow(hits[k].second / ds, p_norm - 1.0), ws = std::pow(hits[k].second / d_max, sharp);
+  for (std::size_t k = 0, m = 1; k < hits.size(); ++k) {
+    const double ws = std::pow(hits[k].second / d_max, sharp);
     wc += ws;
     centroid += ws * hits[k].first;
     if (k == deepest) continue;
-    lambda += w;
-    point += w * hits[k].first;
+    lambda += w[m];
+    point += w[m] * hits[k].first;
+    ++m;
   }
   centroid /= wc;
   const double beta = std::pow(d_max / depth, sharp);
-  const double w_d = std::pow(depth / ds, p_norm - 1.0);
-  lambda += w_d;
-  point += w_d * (beta * centroid + (1.0 - beta) * c.point);
+  lambda += w[0];
+  point += w[0] * (beta * centroid + (1.0 - beta) * c.point);
   c.overlap = ds;
   c.point = point / lambda;
   c.stiffness_scale = lambda;

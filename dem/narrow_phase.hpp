@@ -4,16 +4,19 @@
 ///   sphere-triangle    closest point on the triangle; a particle touching several triangles of one mesh
 ///                      keeps one contact per touched point (an edge or vertex shared by triangles that
 ///                      all reach it counts once, the deepest), so flat and convex meshes never count twice;
-///   polyhedron-plane   a smooth support depth: with the depths d_v of the penetrating vertices, the
-///                      overlap is their p-norm D = (sum d_v^p)^(1/p) (p = 4), the law's elastic energy
-///                      U(D) is the contact potential, so the normal force is exactly -grad U: F(D) times
-///                      lambda = sum (d_v / D)^(p-1), applied at the point sum w_v x_v / sum w_v with
-///                      w_v = d_v^(p-1). One vertex gives the law itself (lambda = 1); a face of N vertices
-///                      lying flat gives its centroid and N^(1/p) times the stiffness. Every vertex force
-///                      starts from zero (no jumps when vertices enter or leave), a tilted face feels a
-///                      restoring torque (no rocking, no jitter), and an elastic impact conserves energy.
-///                      The depth-max alternative (p = infinity) makes the contact point jump between
-///                      corners of a resting face and pumps energy into it; tested and rejected.
+///   polyhedron-plane   a smooth maximum depth (SmoothMaxDepth): with the depths d_v of the penetrating
+///                      vertices, the overlap is their Gini mean D = (sum d^(p+q) / sum d^q)^(1/p)
+///                      (p = 2, q = 32), the law's elastic energy U(D) is the contact potential, so the
+///                      normal force is exactly -grad U: F(D) times lambda = sum w_v, w_v = dD/dd_v,
+///                      applied at sum w_v x_v / lambda. One vertex gives the law itself; a face of any
+///                      number of vertices lying flat gives its depth (lambda = 1) and its centroid, so the
+///                      stiffness is the law's, whatever the mesh. Every vertex force starts from zero (no
+///                      jumps when vertices enter or leave), a tilted face feels a restoring torque (no
+///                      rocking), an elastic impact conserves energy. Rejected on measurement: the
+///                      depth-max (the point jumps between the corners of a resting face and pumps energy
+///                      into it) and the p-norm (sum d^4)^(1/4) (n vertices at depth d gave n^(1/4) d: a
+///                      36 x 36 UV sphere 76 % stiffer than the sphere and 51 % drift of eq. 10.3's slope
+///                      over 3-24 m/s; now 2 % and 3 %, examples/contact_convergence).
 ///   polyhedron-polyhedron  GJK decides exactly whether the two convex bodies overlap; EPA gives the
 ///                      exact penetration depth D and normal (all face-vertex, vertex-face and edge-edge
 ///                      axes). A first version used the separating-axis test over face normals only: at
@@ -21,7 +24,7 @@
 ///                      injected energy; measured and rejected. A second took EPA's witness point as the
 ///                      contact point: it jumps between the corners of a face-face contact, and a box
 ///                      resting on a box rocked for ever (1.9e-2 rad/s); rejected. The contact is now the
-///                      smooth support depth of EPA's depth and the vertices inside the other body (see
+///                      smooth maximum depth of EPA's depth and the vertices inside the other body (see
 ///                      polyhedron_polyhedron): exact translational gradient, a continuous point, no
 ///                      rocking (1.0e-6 rad/s), and an elastic stack of three boxes keeps its energy to
 ///                      3.8e-4 over 0.5 s (EPA's point: 1.3e-2).
@@ -44,11 +47,21 @@ struct ContactPoint {
   double stiffness_scale = 1.0;  ///< lambda: the normal force is lambda F(overlap) (polyhedra; 1 otherwise)
 };
 
-/// The p of the smooth support depth of polyhedron contacts.
-constexpr double support_norm = 4.0;
+/// The depth of a polyhedron contact: a smooth maximum of the depths d_v of its penetrating vertices, the
+/// Gini mean D = (sum d^(p+q) / sum d^q)^(1/p). It is the depth itself when the vertices tie (a face on a
+/// face gives the face's depth, however many vertices it has), tends to the deepest vertex as q grows, and
+/// is continuous with a continuous gradient as vertices enter (q > 1). Its weights w_v = dD/dd_v (sum 1 at
+/// a tie) distribute the force over the vertices: the force is the exact gradient of the law's energy.
+/// Over a fine mesh of a sphere of overlap delta, D tends to ((q + 1) / (p + q + 1))^(1/p) delta.
+struct SmoothMaxDepth {
+  static constexpr double p = 2.0;   ///< [-]
+  static constexpr double q = 32.0;  ///< [-]
+  /// D for the depths `d` (those <= 0 ignored), and each one's weight dD/dd_v in `w`; 0 if none is positive.
+  static double of(const std::vector<double>& d, std::vector<double>& w);
+};
 
-/// Combines penetration depths `depth` at projected points `points` (all along one normal) into one
-/// contact by the smooth support depth; false if none penetrates.
+/// Combines penetration depths at projected points (all along one normal) into one contact by the smooth
+/// maximum depth; false if none penetrates.
 bool combine_vertex_depths(const std::vector<std::pair<Vec3, double>>& hits, const Vec3& normal, ContactPoint& c);
 
 /// Sphere i at `xi`, radius `ri` against sphere j; false if apart.

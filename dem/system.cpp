@@ -438,7 +438,7 @@ void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp,
   c.history.max_overlap = std::max(c.history.max_overlap, g.overlap);
   Stiffness s = m_model.elastic->stiffness(g, p);
   if (cp.stiffness_scale != 1.0) {
-    // smooth support depth of a polyhedron: the force is lambda F(D), the potential stays U(D)
+    // smooth maximum depth of a polyhedron: the force is lambda F(D), the potential stays U(D)
     s.normal_force *= cp.stiffness_scale;
     s.k_n *= cp.stiffness_scale;
     s.k_t *= cp.stiffness_scale;

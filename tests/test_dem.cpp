@@ -4,6 +4,7 @@
 // measured quantity against the analytic one.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -195,8 +196,9 @@ TEST(NormalRestitution, ReportedForUvSpherePolyhedra) {
   std::cout << "UV sphere 18x18, Hooke, e = 0.43 configured: rebound speed ratio mean " << sum / n << " (" << lo << " - " << hi
             << "), peak force mean " << fsum / n << " N vs sphere " << sphere_force << " N\n";
   RecordProperty("uv_sphere_restitution_mean", std::to_string(sum / n));
-  // a face or an edge contact is N^(1/4) stiffer than a vertex contact (smooth support depth): the
-  // rebound stays near the configured value and never reaches the thesis's 0.77
+  // the depth is a smooth maximum of the vertex depths, as stiff at a face or an edge as at a vertex: the
+  // rebound stays near the configured value (below it: eccentric contacts spin the body) and never
+  // reaches the thesis's 0.77
   EXPECT_NEAR(sum / n, 0.43, 0.06);
   EXPECT_LT(hi, 0.6);
 }
@@ -217,6 +219,100 @@ TEST(PeakForce, LinearInVelocityForHookePowerLawForHertz) {
   const double m = 1455.0 * M_PI / 6 * std::pow(0.04, 3), k = 4.0 / 3.0 * p.youngs_modulus * std::sqrt(0.02);
   const double elastic = impact("hooke", "exact", 1.0, 5.0, sphere(0.04)).second;
   EXPECT_NEAR(elastic / (5.0 * std::sqrt(k * m)), 1.0, 2e-3);
+}
+
+/// What a body hits in the mesh-convergence cases: a plane wall, the same plane as a two-triangle mesh wall,
+/// or a free polyhedral steel block of 212 kg (the polyhedron-polyhedron contact).
+enum class Target { plane, mesh, block };
+
+/// Median over `orientations` seeded random orientations of the peak compressive force over the impact
+/// speed (eq. 10.3's slope a) of a 47 g sinter C body dropped onto `target` at `speed`, Hooke, e = 0.43.
+double median_slope(const Shape& shape, double speed, Target target, int orientations, const Quat* fixed = nullptr) {
+  SinterSteel s = sinter_steel(0.43);
+  std::mt19937 rng(20261215);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> slopes;
+  for (int k = 0; k < orientations; ++k) {
+    System sys(s.mats, make_contact_model("hooke", "exact", "cdt"));
+    const int t = sys.add_template(
+        ParticleTemplate::make("body", s.sinter, shape, ParticleTemplate::density_for_mass(shape, 0.047), sys.materials()));
+    if (target == Target::plane) {
+      sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+    } else if (target == Target::mesh) {
+      TriMesh plate;
+      plate.vertices = {Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)};
+      plate.triangles = {{0, 1, 2}, {0, 2, 3}};
+      sys.add_wall(System::mesh_wall("plate", s.steel, plate));
+    } else {
+      sys.add_particle(sys.add_template(ParticleTemplate::make("block", s.steel, poly(box(0.3, 0.3, 0.3)), 7850.0, sys.materials())),
+                       Vec3(0, 0, -0.15));
+    }
+    sys.set_gravity(Vec3::Zero());
+    sys.set_time_step(5e-6, 24.0);
+    const Quat q = fixed ? *fixed : Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
+    sys.add_particle(t, Vec3(0.003, 0.002, shape.bounding_radius() + 1e-4), Vec3(0, 0, -speed), q);
+    const std::size_t body = sys.size() - 1;
+    double peak = 0.0;
+    for (int step = 0; step < 4000; ++step) {
+      sys.step();
+      peak = std::max(peak, sys.compressive_force(body));
+      if (sys.velocity(body).z() > 0.0 && sys.contact_count() == 0 && peak > 0.0) break;
+    }
+    slopes.push_back(peak / speed);
+  }
+  std::nth_element(slopes.begin(), slopes.begin() + orientations / 2, slopes.end());
+  return slopes[static_cast<std::size_t>(orientations / 2)];
+}
+
+struct MeshCase {
+  Target target;
+  int n;  ///< UV-sphere facets n x n
+};
+void PrintTo(const MeshCase& c, std::ostream* os) { *os << static_cast<int>(c.target) << " UV " << c.n; }
+class MeshConvergence : public ::testing::TestWithParam<MeshCase> {};
+std::string mesh_case_name(const ::testing::TestParamInfo<MeshCase>& info) {
+  static const std::array<const char*, 3> targets = {"plane", "mesh_wall", "polyhedron"};
+  return std::string(targets.at(static_cast<std::size_t>(info.param.target))) + "_uv" + std::to_string(info.param.n);
+}
+
+// Issue 12: the slope of eq. 10.3 is a property of the body, not of its mesh, and constant over speed.
+// With the former p-norm depth (n vertices at depth d gave n^(1/4) d) the 36 x 36 body was 76 % stiffer
+// than the sphere at 24 m/s and its slope drifted 51 % from 3 to 24 m/s. Full table:
+// ./build/examples/contact_convergence.
+TEST_P(MeshConvergence, SlopeWithinFivePercentOfTheSphereAtEverySpeedAndConstant) {
+  const MeshCase c = GetParam();
+  const Shape body = poly(uv_sphere(0.040, c.n, c.n));
+  std::vector<double> slopes;
+  for (const double v : {3.0, 10.0, 24.0}) {
+    const double a = median_slope(body, v, c.target, 9), ref = median_slope(sphere(0.04), v, c.target, 1);
+    EXPECT_NEAR(a / ref, 1.0, 0.05) << v << " m/s: a = " << a << " N s/m, sphere " << ref;
+    slopes.push_back(a);
+  }
+  const auto [lo, hi] = std::minmax_element(slopes.begin(), slopes.end());
+  EXPECT_LT(*hi / *lo - 1.0, 0.05) << "slope over 3-24 m/s from " << *lo << " to " << *hi << " N s/m";
+}
+
+INSTANTIATE_TEST_SUITE_P(Contact, MeshConvergence,
+                         ::testing::Values(MeshCase{Target::plane, 12}, MeshCase{Target::plane, 18}, MeshCase{Target::plane, 36},
+                                           MeshCase{Target::mesh, 12}, MeshCase{Target::mesh, 18}, MeshCase{Target::mesh, 36},
+                                           MeshCase{Target::block, 12}, MeshCase{Target::block, 18}, MeshCase{Target::block, 36}),
+                         mesh_case_name);
+
+TEST(MeshConvergence, ThesisBodyAndFaceOnAgainstEdgeOn) {
+  // the thesis's 18 x 18 body: 367.29 N s/m (Figure 10.8); ours within 15 % (measured 401)
+  const double a = median_slope(poly(uv_sphere(0.040, 18, 18)), 10.0, Target::plane, 25);
+  EXPECT_NEAR(a / 367.29, 1.0, 0.15) << a;
+  // A face-on and an edge-on cube of the same mass: the Hooke law of the thesis is a spring on the depth
+  // (k from G and the equivalent radius), so at the same depth a face and an edge carry the same force and
+  // the slopes agree. A contact whose stiffness grew with the contact area would need a law that reads
+  // the patch (a Hertz-type law on the local curvature); the former p-norm depth made the face 2^(1/4)
+  // stiffer than the edge for a reason that was not physical (the count of its vertices).
+  const Shape cube = poly(box(0.0323, 0.0323, 0.0323));
+  const Quat face = Quat::Identity(), edge(Eigen::AngleAxisd(M_PI / 4, Vec3::UnitX()));
+  for (const double v : {3.0, 24.0}) {
+    const double f = median_slope(cube, v, Target::plane, 1, &face), e = median_slope(cube, v, Target::plane, 1, &edge);
+    EXPECT_NEAR(f / e, 1.0, 0.03) << v << " m/s: face-on " << f << ", edge-on " << e;
+  }
 }
 
 TEST(FreeFall, MatchesTheAnalyticSolution) {
@@ -925,9 +1021,10 @@ TEST(NarrowPhase, PolyhedronContactForceIsTheGradientOfItsDepth) {
   EXPECT_GT(checked, 250);
   EXPECT_LT(worst_force, 1e-3);  // translation: exact (measured 1e-4, the difference step)
   // rotation: exact except where corners tie within a few per cent of the depth (the smoothed
-  // face-face case; measured 7 of 300 configurations, the worst 0.22)
-  EXPECT_GT(exact_torque, checked * 95 / 100);
-  EXPECT_LT(worst_torque, 0.3);
+  // face-face case, where EPA's point is blended with the tied corners; measured 7 of 300
+  // configurations, the worst 0.22 with the p-norm depth and 0.40 with the smooth maximum depth)
+  EXPECT_GT(exact_torque, checked * 95 / 100) << exact_torque << " of " << checked << " exact";
+  EXPECT_LT(worst_torque, 0.5) << exact_torque << " of " << checked << " exact";
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <random>
 
 #include "dem/system.hpp"
+#include "examples/progress.hpp"
 
 using namespace st::dem;
 
@@ -72,7 +73,11 @@ int main(int argc, char** argv) {
   const auto w0 = std::chrono::steady_clock::now();
   auto phase = [&](const char* name, double seconds) {
     const auto steps = static_cast<long>(seconds / sys.time_step());
-    for (long k = 0; k < steps; ++k) sys.step();
+    st::examples::StepProgress progress(name, steps);
+    for (long k = 0; k < steps; ++k) {
+      sys.step();
+      progress(k + 1, sys);
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     std::cout << fmt::format("{:8s} t = {:5.2f} s   kinetic {:.3g} J   contacts {}   ({:.0f} s wall)\n", name, sys.time(),
                              sys.energies().kinetic, sys.contact_count(), wall);

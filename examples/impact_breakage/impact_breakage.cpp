@@ -28,6 +28,7 @@
 #include "calibration/impact_tests.hpp"
 #include "dem/force_calibration.hpp"
 #include "dem/scenario.hpp"
+#include "examples/progress.hpp"
 
 using namespace st::dem;
 
@@ -50,9 +51,11 @@ int run(int argc, char** argv) {
     for (int k = 0; k < count; ++k)
       sys.add_particle(t, Vec3(3.0 * r * (k % per_row), 3.0 * r * (k / per_row), 1.02 * r), Vec3(0, 0, -speed), random_orientation(rng));
     const auto steps = static_cast<int>(std::llround(sc.duration / sc.time_step));
+    st::examples::StepProgress progress(fmt::format("{:.0f} m/s", speed), steps);
     for (int k = 0; k < steps; ++k) {
       sys.step();
       model.after_step(sys);
+      progress(k + 1, sys);
     }
     // what the decisions expect: the table at each judged energy, averaged
     const BodyLaw& law = model.laws()[0];

@@ -23,6 +23,7 @@
 
 #include "dem/force_calibration.hpp"
 #include "dem/scenario.hpp"
+#include "examples/progress.hpp"
 
 using namespace st::dem;
 
@@ -59,9 +60,11 @@ std::pair<std::vector<double>, std::size_t> drop(const Scenario& sc, std::uint32
   // until the last layer has landed and every judgement is made
   const double duration = (top + 2.2 * r) / speed + 0.03;
   const auto steps = static_cast<int>(std::ceil(duration / sc.time_step));
+  st::examples::StepProgress progress("drop", steps);
   for (int k = 0; k < steps; ++k) {
     sys.step();
     model.after_step(sys);
+    progress(k + 1, sys);
   }
   const auto& classes = sc.breakage->library.classes.uppers();
   PsdBox all{"all", Vec3::Constant(-100), Vec3::Constant(100), {}};

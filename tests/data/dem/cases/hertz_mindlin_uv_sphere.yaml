@@ -1,8 +1,10 @@
-# expect_restitution: 0.43 0.03
+# expect_restitution: 0.40 0.03
 # A regression case of the data-driven driver (tests/test_dem.cpp, Regression.*): 25 particles hit a steel
 # plate at 5 m/s without gravity; the rebound speed ratio must match the configured sinter-steel e, and a
 # run cut in half and restarted must end exactly where the full run ends. For UV-sphere polyhedra
-# the translational rebound of random orientations is 0.43 here (25 orientations: 0.428).
+# the translational rebound of random orientations is below e: an eccentric contact point spins the body
+# (25 orientations: 0.397, the Hooke case 0.357). With the former p-norm depth it was 0.428, because that
+# depth stiffened the contact as vertices entered (issue 12).
 name: hertz_mindlin_uv_sphere
 duration: 2 ms
 time_step: 2e-6 s

@@ -3,7 +3,8 @@
 # plate at 5 m/s without gravity; the rebound speed ratio must match the configured sinter-steel e, and a
 # run cut in half and restarted must end exactly where the full run ends. For UV-sphere polyhedra
 # the translational rebound of random orientations is 0.37, below e = 0.43:
-# part of the impact turns into spin (100 orientations, seeds 1-3: 0.368, 0.377, 0.380).
+# part of the impact turns into spin (100 orientations, seeds 1-3: 0.368, 0.377, 0.380 with the former
+# p-norm depth; 25 orientations with the smooth maximum depth: 0.357).
 name: hooke_uv_sphere
 duration: 2 ms
 time_step: 2e-6 s
