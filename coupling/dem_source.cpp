@@ -25,7 +25,8 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 2 (p-norm polyhedron support depth, velocity Verlet + free-rotor splitting, pattern library 1, "
+    "sintertwin-dem 3 (smooth maximum polyhedron depth, coplanar mesh triangles once, velocity Verlet + free-rotor splitting, "
+    "pattern library 1, "
     "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";
 
 namespace {
