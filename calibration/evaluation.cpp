@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <vector>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -51,6 +52,80 @@ Eigen::VectorXd SorterConversion::to_sieve(const Eigen::VectorXd& sorter) const 
   }
   out(0) = rest(0);
   return out;
+}
+
+Eigen::MatrixXd SorterConversion::matrix(Eigen::Index n) const {
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index b = 0; b < n; ++b) m.col(b) = to_sorter(Eigen::VectorXd::Unit(n, b));
+  return m;
+}
+
+namespace {
+/// Lawson and Hanson's active-set algorithm for min |A x - y| subject to x >= 0 (Solving Least Squares
+/// Problems, 1974, chapter 23); small dense problems.
+Eigen::VectorXd nonnegative_least_squares(const Eigen::MatrixXd& a, const Eigen::VectorXd& y) {
+  const Eigen::Index n = a.cols();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  std::vector<bool> passive(static_cast<std::size_t>(n), false);
+  const double tol = 1e-13 * std::max(1.0, a.cwiseAbs().maxCoeff() * y.cwiseAbs().sum());
+  const auto solve_passive = [&] {
+    std::vector<Eigen::Index> idx;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (passive[static_cast<std::size_t>(j)]) idx.push_back(j);
+    Eigen::MatrixXd ap(a.rows(), static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t k = 0; k < idx.size(); ++k) ap.col(static_cast<Eigen::Index>(k)) = a.col(idx[k]);
+    const Eigen::VectorXd zp = ap.colPivHouseholderQr().solve(y);
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+    for (std::size_t k = 0; k < idx.size(); ++k) z(idx[k]) = zp(static_cast<Eigen::Index>(k));
+    return z;
+  };
+  for (int outer = 0; outer < 3 * n + 3; ++outer) {
+    const Eigen::VectorXd w = a.transpose() * (y - a * x);
+    Eigen::Index best = -1;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!passive[static_cast<std::size_t>(j)] && w(j) > tol && (best < 0 || w(j) > w(best))) best = j;
+    if (best < 0) break;  // Kuhn-Tucker conditions hold
+    passive[static_cast<std::size_t>(best)] = true;
+    for (int inner = 0; inner < 3 * n + 3; ++inner) {
+      const Eigen::VectorXd z = solve_passive();
+      double alpha = 1.0;
+      bool feasible = true;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (passive[static_cast<std::size_t>(j)] && z(j) <= 0.0) {
+          feasible = false;
+          alpha = std::min(alpha, x(j) / (x(j) - z(j)));
+        }
+      if (feasible) {
+        x = z;
+        break;
+      }
+      x += alpha * (z - x);
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (passive[static_cast<std::size_t>(j)] && x(j) <= tol) {
+          passive[static_cast<std::size_t>(j)] = false;
+          x(j) = 0.0;
+        }
+    }
+  }
+  return x;
+}
+}  // namespace
+
+Eigen::VectorXd SorterConversion::to_sieve_nonnegative(const Eigen::VectorXd& sorter) const {
+  const Eigen::VectorXd exact = to_sieve(sorter);
+  if (exact.minCoeff() >= 0.0) return exact;
+  // the total as one more, heavily weighted, equation: the fit is the nearest among nonnegative sieve PSDs of
+  // the same mass (the scaling below only removes the last round-off)
+  const Eigen::Index n = sorter.size();
+  const double weight = 1e4;
+  Eigen::MatrixXd a(n + 1, n);
+  a << matrix(n), Eigen::RowVectorXd::Constant(n, weight);
+  Eigen::VectorXd y(n + 1);
+  y << sorter, weight * sorter.sum();
+  Eigen::VectorXd x = nonnegative_least_squares(a, y);
+  const double total = sorter.sum(), sum = x.sum();
+  if (sum > 0.0) x *= total / sum;
+  return x;
 }
 
 double passing(const Eigen::VectorXd& psd, std::size_t mesh_box) {

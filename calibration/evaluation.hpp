@@ -32,6 +32,14 @@ class SorterConversion {
   /// negative in a box (a whole particle lands in one box of the sorter); means over shots are what
   /// the conversion is for, and linearity makes them exact.
   Eigen::VectorXd to_sieve(const Eigen::VectorXd& sorter) const;
+  /// Sorter (1D) masses -> sieve (2D) masses for one PSD to be shown or used on its own: the sieve masses
+  /// x >= 0 of the same total whose sorter masses are nearest (least squares, Lawson-Hanson, the total as a
+  /// weighted equation) to `sorter`; mass is conserved to round-off. Where the exact
+  /// inverse is nonnegative it is returned unchanged; never a negative share. Not for means over shots
+  /// (not linear): to_sieve is.
+  Eigen::VectorXd to_sieve_nonnegative(const Eigen::VectorXd& sorter) const;
+  /// The conversion as a matrix: sorter masses = matrix() * sieve masses (n x n, lower bidiagonal).
+  Eigen::MatrixXd matrix(Eigen::Index n) const;
 
  private:
   std::vector<double> m_share;

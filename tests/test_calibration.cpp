@@ -273,6 +273,43 @@ TEST(SorterConversion, Table66AndExactInverse) {
   sorter = c.to_sorter(sieve);
   EXPECT_NEAR(sorter.sum(), 1.0, 1e-15);
   EXPECT_LT((c.to_sieve(sorter) - sieve).cwiseAbs().maxCoeff(), 1e-15);
+  // a consistent PSD: the nonnegative inverse is the exact one
+  EXPECT_LT((c.to_sieve_nonnegative(sorter) - sieve).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(SorterConversion, NonnegativeInverseNeverGivesANegativeShareAndConservesMass) {
+  // examples/impact_breakage at 5 m/s (fine to coarse, kg): 92 % 25-40 mm, 8 % 16-25 mm by the sorter;
+  // the exact inverse puts -6.15 % into 16-25 mm (it needs 1D mass in the class below to come from)
+  const SorterBoxes b(std::vector<double>{6.3e-3, 10e-3, 16e-3, 25e-3, 40e-3});
+  const SorterConversion c = SorterConversion::table_6_6(b);
+  Eigen::VectorXd sorter(5);  // boxes < 6.3, 6.3-10, 10-16, 16-25, 25-40 mm
+  sorter << 0.0, 0.0, 0.0, 0.08, 0.92;
+  EXPECT_LT(c.to_sieve(sorter).minCoeff(), -0.05);
+  const Eigen::VectorXd x = c.to_sieve_nonnegative(sorter);
+  EXPECT_GE(x.minCoeff(), 0.0);
+  EXPECT_NEAR(x.sum(), sorter.sum(), 1e-15);
+  // the least-squares optimum among nonnegative sieve PSDs (before the scaling, which is 1 + O(residual)):
+  // no nonnegative perturbation along any coordinate lowers the residual
+  const Eigen::MatrixXd a = c.matrix(5);
+  const double r0 = (a * x - sorter).squaredNorm();
+  for (Eigen::Index j = 0; j < 5; ++j)
+    for (const double d : {1e-3, -1e-3})
+      if (x(j) + d >= 0.0) {
+        Eigen::VectorXd y = x;
+        y(j) += d;
+        y *= sorter.sum() / y.sum();
+        EXPECT_GE((a * y - sorter).squaredNorm(), r0 - 1e-12) << j << " " << d;
+      }
+  // random sorter PSDs: never negative, mass to round-off
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    Eigen::VectorXd s(5);
+    for (Eigen::Index j = 0; j < 5; ++j) s(j) = u(rng) < 0.3 ? 0.0 : u(rng);
+    const Eigen::VectorXd y = c.to_sieve_nonnegative(s);
+    EXPECT_GE(y.minCoeff(), 0.0) << k;
+    EXPECT_NEAR(y.sum(), s.sum(), 1e-14) << k;
+  }
 }
 
 // ---------------------------------------------------------------- replacement table

@@ -81,7 +81,8 @@ int run(int argc, char** argv) {
     const st::calibration::SorterBoxes boxes(all.edges);
     Eigen::VectorXd sorter(static_cast<Eigen::Index>(boxes.size()));
     for (std::size_t b = 0; b < boxes.size(); ++b) sorter(static_cast<Eigen::Index>(b)) = psd.by_1d[b];
-    const Eigen::VectorXd sieve = st::calibration::SorterConversion::table_6_6(boxes).to_sieve(sorter);
+    // one PSD on its own: the nonnegative, mass-conserving inverse (the exact one gave -6.15 % at 5 m/s)
+    const Eigen::VectorXd sieve = st::calibration::SorterConversion::table_6_6(boxes).to_sieve_nonnegative(sorter);
     std::cout << fmt::format("\n{:.0f} m/s: nominal E_cs {:.1f} J/kg, judged {} parents at mean E_cs {:.1f} J/kg; {} decisions, "
                              "{} broke, {} particles now; worst conservation error at an event {:.1e}\n",
                              speed, 0.5 * speed * speed, judged, e_mean, model.events().size(), model.breakages(), sys.size(), worst);
