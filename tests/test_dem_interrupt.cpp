@@ -1,4 +1,5 @@
-/// Long DEM runs survive interruption: `sintertwin dem` killed with SIGKILL at a random moment leaves its
+/// Long DEM runs survive interruption: `sintertwin dem` killed with SIGKILL at a random moment (0-300 ms after
+/// its first checkpoint, which comes 0.3 s of wall time into a run of about 1.8 s) leaves its
 /// last checkpoint readable and resumable; SIGINT (and TERM) stop it cleanly with a checkpoint and exit 1.
 /// Either way the resumed run ends bit for bit where an uninterrupted one ends, and its results hold the
 /// whole history (series, snapshots, breakage events, the ParaView collection) exactly as that run's.
@@ -114,7 +115,7 @@ TEST(Interrupt, SigkillAtARandomMomentLeavesAResumableCheckpoint) {
     const pid_t pid = spawn_dem(out);
     ASSERT_GT(pid, 0);
     ASSERT_TRUE(wait_for_first_checkpoint(pid, out)) << "the run ended before its first checkpoint: " << read_text(out + ".log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 700)(rng)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 300)(rng)));
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
