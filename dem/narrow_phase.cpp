@@ -103,30 +103,35 @@ void sphere_mesh(const Vec3& x, double r, const TriMesh& mesh, const std::vector
 }
 
 double SmoothMaxDepth::of(const std::vector<double>& d, std::vector<double>& w) {
+  static_assert(p == 2.0, "x^p is computed as x * x");
   w.assign(d.size(), 0.0);
   double deepest = 0.0;
   for (double x : d) deepest = std::max(deepest, x);
   if (!(deepest > 0.0)) return 0.0;
-  // with x = d / d_max (no overflow): A = sum x^(p+q), B = sum x^q, D = d_max (A / B)^(1/p),
-  // dD/dd_v = D / (p d_max) ((p + q) x_v^(p+q-1) / A - q x_v^(q-1) / B)
+  // with r = d / d_max (no overflow): A = sum r^(p+q), B = sum r^q, D = d_max (A / B)^(1/p),
+  // dD/dd_v = D / (p d_max) ((p + q) r_v^(p+q-1) / A - q r_v^(q-1) / B); one pow per vertex (r^(q-1),
+  // kept in w until the weights are known), the rest by products
   double A = 0.0, B = 0.0;
-  for (double x : d)
-    if (x > 0.0) {
-      const double r = x / deepest, rq = std::pow(r, q);
-      A += rq * std::pow(r, p);
-      B += rq;
-    }
-  const double D = deepest * std::pow(A / B, 1.0 / p);
   for (std::size_t k = 0; k < d.size(); ++k)
     if (d[k] > 0.0) {
-      const double r = d[k] / deepest, rq1 = std::pow(r, q - 1.0);
-      w[k] = D / (p * deepest) * ((p + q) * rq1 * std::pow(r, p) / A - q * rq1 / B);
+      const double r = d[k] / deepest, rq1 = std::pow(r, q - 1.0), rq = rq1 * r;
+      w[k] = rq1;
+      A += rq * r * r;
+      B += rq;
+    }
+  const double D = deepest * std::sqrt(A / B);
+  const double scale = D / (p * deepest);
+  for (std::size_t k = 0; k < d.size(); ++k)
+    if (d[k] > 0.0) {
+      const double r = d[k] / deepest, rq1 = w[k];
+      w[k] = scale * ((p + q) * rq1 * r * r / A - q * rq1 / B);
     }
   return D;
 }
 
 bool combine_vertex_depths(const std::vector<std::pair<Vec3, double>>& hits, const Vec3& n, ContactPoint& c) {
-  std::vector<double> d, w;
+  thread_local std::vector<double> d, w;  // the contact kernel: no allocation per contact and step
+  d.clear();
   for (const auto& h : hits) d.push_back(h.second);
   const double depth = SmoothMaxDepth::of(d, w);
   if (!(depth > 0.0)) return false;
@@ -531,7 +536,8 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   // metres away: 8e11 rad/s on a fragment, measured)
   depth = std::max(depth, d_max);
   // the smooth maximum over D (first) and the other vertices' depths (the deepest vertex is carried by D)
-  std::vector<double> d = {depth}, w;
+  thread_local std::vector<double> d, w;  // the contact kernel: no allocation per contact and step
+  d.assign(1, depth);
   for (std::size_t k = 0; k < hits.size(); ++k)
     if (k != deepest) d.push_back(hits[k].second);
   const double ds = SmoothMaxDepth::of(d, w);
