@@ -20,6 +20,8 @@ void add_fit_material(CLI::App& app, std::function<int()>& action);
 void add_dem(CLI::App& app, std::function<int()>& action);
 /// calibrate-force and calibrate-restitution.
 void add_calibrate(CLI::App& app, std::function<int()>& action);
+/// shape and check-mesh (geometry preparation with CGAL).
+void add_shape(CLI::App& app, std::function<int()>& action);
 /// bench-drop (the peers' drop scenario).
 void add_bench_drop(CLI::App& app, std::function<int()>& action);
 /// Registers the coupling's `dem` matrix source with progress on stderr (silenced while *quiet).

@@ -7,6 +7,8 @@
 ///   sintertwin generate-impact-tests SPEC.yaml --out TESTS.csv
 ///   sintertwin dem SCENARIO.yaml [--out DIR] [--restart results.h5]
 ///   sintertwin matrices FLOWSHEET.yaml [--cache DIR]
+///   sintertwin shape SCAN --out SHAPE.stl [--faces N]
+///   sintertwin check-mesh WALL.stl [--closed] [--repair OUT.stl]
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <H5public.h>
@@ -310,6 +312,7 @@ int main(int argc, char** argv) {
   app::add_dem(app, action);
   app::add_calibrate(app, action);
   app::add_bench_drop(app, action);
+  app::add_shape(app, action);
   app::add_matrices(app, action, dem, &quiet);
 
   try {

@@ -146,109 +146,13 @@ TriMesh box(double a, double b, double c) {
   return m;
 }
 
-TriMesh convex_hull(const std::vector<Vec3>& pts) {
-  const std::size_t n = pts.size();
-  if (n < 4) throw std::invalid_argument("convex hull: at least 4 points");
-  double scale = 0.0;
-  for (const Vec3& p : pts) scale = std::max(scale, (p - pts[0]).norm());
-  const double eps = 1e-10 * std::max(scale, 1e-300);
-  // initial tetrahedron from extreme points
-  std::size_t i0 = 0, i1 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (pts[i].x() < pts[i0].x()) i0 = i;
-    if (pts[i].x() > pts[i1].x()) i1 = i;
-  }
-  if ((pts[i1] - pts[i0]).norm() <= eps)
-    for (std::size_t i = 0; i < n; ++i)
-      if ((pts[i] - pts[i0]).norm() > (pts[i1] - pts[i0]).norm()) i1 = i;
-  std::size_t i2 = i0;
-  double best = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = (pts[i1] - pts[i0]).cross(pts[i] - pts[i0]).norm();
-    if (a > best) {
-      best = a;
-      i2 = i;
-    }
-  }
-  if (best <= eps * scale) throw std::invalid_argument("convex hull: points are collinear");
-  const Vec3 nrm = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]);
-  std::size_t i3 = i0;
-  best = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = std::abs(nrm.dot(pts[i] - pts[i0]));
-    if (v > best) {
-      best = v;
-      i3 = i;
-    }
-  }
-  if (best <= eps * scale * scale) throw std::invalid_argument("convex hull: points are coplanar");
-  struct Face {
-    std::array<int, 3> v;
-    Vec3 n;
-    double d;
-    bool alive = true;
-  };
-  std::vector<Face> faces;
-  auto make = [&](int a, int b, int c) {
-    Face f;
-    f.v = {a, b, c};
-    f.n = (pts[static_cast<std::size_t>(b)] - pts[static_cast<std::size_t>(a)])
-              .cross(pts[static_cast<std::size_t>(c)] - pts[static_cast<std::size_t>(a)])
-              .normalized();
-    f.d = f.n.dot(pts[static_cast<std::size_t>(a)]);
-    faces.push_back(f);
-  };
-  const Vec3 inside = 0.25 * (pts[i0] + pts[i1] + pts[i2] + pts[i3]);
-  const int t[4] = {static_cast<int>(i0), static_cast<int>(i1), static_cast<int>(i2), static_cast<int>(i3)};
-  const int tf[4][3] = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
-  for (const auto& f : tf) {
-    make(t[f[0]], t[f[1]], t[f[2]]);
-    if (faces.back().n.dot(inside) > faces.back().d) {  // flip to point outward
-      faces.back() = Face{};
-      faces.pop_back();
-      make(t[f[0]], t[f[2]], t[f[1]]);
-    }
-  }
-  for (std::size_t p = 0; p < n; ++p) {
-    if (p == i0 || p == i1 || p == i2 || p == i3) continue;
-    std::vector<std::size_t> visible;
-    for (std::size_t f = 0; f < faces.size(); ++f)
-      if (faces[f].alive && faces[f].n.dot(pts[p]) - faces[f].d > eps) visible.push_back(f);
-    if (visible.empty()) continue;
-    // horizon: edges of visible faces not shared with another visible face
-    std::map<std::pair<int, int>, int> count;
-    for (std::size_t f : visible)
-      for (int k = 0; k < 3; ++k) {
-        const int a = faces[f].v[static_cast<std::size_t>(k)], b = faces[f].v[static_cast<std::size_t>((k + 1) % 3)];
-        count[{a, b}] += 1;
-      }
-    std::vector<std::pair<int, int>> horizon;
-    for (const auto& [e, c] : count)
-      if (!count.count({e.second, e.first})) horizon.push_back(e);
-    for (std::size_t f : visible) faces[f].alive = false;
-    for (const auto& [a, b] : horizon) make(a, b, static_cast<int>(p));
-  }
-  // compact: used vertices only
-  TriMesh m;
-  std::map<int, int> remap;
-  for (const Face& f : faces) {
-    if (!f.alive) continue;
-    std::array<int, 3> tri{};
-    for (int k = 0; k < 3; ++k) {
-      const int v = f.v[static_cast<std::size_t>(k)];
-      auto it = remap.find(v);
-      if (it == remap.end()) {
-        it = remap.emplace(v, static_cast<int>(m.vertices.size())).first;
-        m.vertices.push_back(pts[static_cast<std::size_t>(v)]);
-      }
-      tri[static_cast<std::size_t>(k)] = it->second;
-    }
-    m.triangles.push_back(tri);
-  }
+TriMesh read_stl(const std::string& path, double scale) {
+  TriMesh m = read_stl_soup(path, scale);
+  std::erase_if(m.triangles, [](const std::array<int, 3>& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; });
   return m;
 }
 
-TriMesh read_stl(const std::string& path, double scale) {
+TriMesh read_stl_soup(const std::string& path, double scale) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open STL file '" + path + "'");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -300,7 +204,7 @@ TriMesh read_stl(const std::string& path, double scale) {
       if (fresh) m.vertices.push_back(v);
       tri[static_cast<std::size_t>(k)] = it->second;
     }
-    if (tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2]) m.triangles.push_back(tri);
+    m.triangles.push_back(tri);
   }
   return m;
 }

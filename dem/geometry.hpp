@@ -75,13 +75,17 @@ TriMesh uv_sphere(double d, int n_phi = 18, int n_theta = 18);
 TriMesh ellipsoid(double d_min, double d_med, double d_max, int n_phi = 18, int n_theta = 18);
 /// A box with edge lengths a, b, c centred at the origin.
 TriMesh box(double a, double b, double c);
-/// Convex hull of a point set (incremental; points within 1e-12 of the scale of a face are dropped).
-/// Throws if the points are (nearly) coplanar.
+/// Exact convex hull of a point set (CGAL convex_hull_3, in dem/shape_prep.cpp): only extreme points are
+/// vertices, coplanar facets are triangulated without interior points. Throws std::invalid_argument if
+/// fewer than 4 points are not coplanar.
 TriMesh convex_hull(const std::vector<Vec3>& points);
 
 /// Reads an ASCII or binary STL file; `scale` converts its unit to m (e.g. 1e-3 for mm). Vertices
 /// shared by triangles are merged (relative tolerance 1e-9 of the bounding box).
 TriMesh read_stl(const std::string& path, double scale = 1.0);
+/// An STL file as it is: every triangle in file order, also those with a repeated vertex that read_stl
+/// drops (dem/mesh_check.hpp tells what is wrong with them); vertices merged as read_stl merges them.
+TriMesh read_stl_soup(const std::string& path, double scale = 1.0);
 /// Writes a binary STL in m.
 void write_stl(const std::string& path, const TriMesh& mesh);
 

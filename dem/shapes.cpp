@@ -4,6 +4,7 @@
 
 #include "core/schema.hpp"
 #include "dem/geometry.hpp"
+#include "dem/shape_prep.hpp"
 
 namespace st::dem {
 
@@ -110,6 +111,30 @@ const ShapeRegistry& shape_types() {
                 p.node("file").fail(std::string("a readable STL file (") + e.what() + ")");
               }
               return located(n, [&] { return polyhedron_shape(m); });
+            });
+    reg.add("scan",
+            core::Schema("scan", "a convex polyhedron prepared from a scan (.stl .ply .off .obj .xyz) at load, as 'sintertwin shape' "
+                                 "does: exact hull (CGAL), simplified to at most 'faces' triangles")
+                .text("file", std::nullopt, "scan file (path relative to the scenario)")
+                .number("scale", "dimensionless", "", 1e-3, 1e-9, 1e9, "file unit in m (1e-3: the file is in mm)")
+                .integer("faces", 200, 0, 100000, "largest number of triangles (0: the hull's own)")
+                .number("volume_tolerance", "dimensionless", "", 0.03, 0.0, 1.0, "largest relative volume change the simplification may make"),
+            [](const core::Params& p, const core::ConfigNode&, const std::string& base) {
+              std::vector<Vec3> pts;
+              try {
+                pts = read_scan_points(core::resolve_path(base, p.text("file")), p.number("scale"));
+              } catch (const std::exception& e) {
+                p.node("file").fail(std::string("a readable scan (") + e.what() + ")");
+              }
+              ConvexShapeOptions opt;
+              opt.max_faces = static_cast<int>(p.integer("faces"));
+              opt.volume_tolerance = p.number("volume_tolerance");
+              if (opt.max_faces > 0 && opt.max_faces < 4) p.node("faces").fail("0 or at least 4 triangles");
+              try {
+                return std::unique_ptr<ShapeGenerator>(std::make_unique<FixedShape>(polyhedron_shape(make_convex_shape(pts, opt).mesh)));
+              } catch (const std::invalid_argument& e) {
+                p.node("file").fail("a scan whose points enclose a solid", e.what());
+              }
             });
     return reg;
   }();

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 
 #include "core/schema.hpp"
+#include "dem/mesh_check.hpp"
 #include "dem/yaml_read.hpp"
 
 namespace st::dem {
@@ -274,16 +276,40 @@ const WallRegistry& wall_types() {
               return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
             });
     reg.add("stl",
-            core::Schema("stl", "a triangle mesh from an STL file; triangles face the particles")
+            core::Schema("stl", "a triangle mesh from an STL file; triangles face the particles. Checked on load (CGAL): "
+                                "degenerate, duplicate, non-manifold, misoriented and intersecting triangles, holes if closed")
                 .text("file", std::nullopt, "STL file (path relative to the scenario)")
                 .number("scale", "dimensionless", "", 1e-3, 1e-9, 1e9, "file unit in m (1e-3: the file is in mm)")
-                .flag("flip_normals", false, "turn every triangle around"),
+                .flag("flip_normals", false, "turn every triangle around")
+                .choice("defects", {"stop", "repair"}, "stop",
+                        "a defective mesh stops the run, or is repaired (degenerate and duplicate triangles removed, "
+                        "orientation made consistent); intersections and non-manifold edges always stop")
+                .flag("closed", false, "the mesh encloses a volume: holes are defects too"),
             [](const core::Params& p, const core::ConfigNode&, const std::string& base) {
+              const std::string path = core::resolve_path(base, p.text("file"));
               TriMesh m;
               try {
-                m = read_stl(core::resolve_path(base, p.text("file")), p.number("scale"));
+                m = read_stl_soup(path, p.number("scale"));
               } catch (const std::exception& e) {
                 p.node("file").fail(std::string("a readable STL file (") + e.what() + ")");
+              }
+              const bool closed = p.flag("closed");
+              const MeshCheck check = check_mesh(m);
+              if (!check.ok(closed)) {
+                std::string d = check.describe(closed);
+                if (!d.empty() && d.back() == '\n') d.pop_back();
+                for (std::size_t at = d.find('\n'); at != std::string::npos; at = d.find('\n', at)) d.replace(at, 1, "; ");
+                if (p.text("defects") == "stop")
+                  p.node("file").fail("a wall mesh without defects (or 'defects: repair')", "'" + path + "': " + d);
+                try {
+                  MeshRepair r = repair_mesh(m);
+                  if (closed && check.holes > 0) throw std::invalid_argument(d);
+                  const core::Location at = p.node("file").location();
+                  for (const auto& a : r.actions) std::cerr << fmt::format("{}: note: wall mesh '{}': {}\n", at.str(), path, a);
+                  m = std::move(r.mesh);
+                } catch (const std::invalid_argument& e) {
+                  p.node("file").fail("a wall mesh the repair can fix", "'" + path + "': " + e.what());
+                }
               }
               if (p.flag("flip_normals"))
                 for (auto& t : m.triangles) std::swap(t[1], t[2]);

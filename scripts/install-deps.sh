@@ -12,6 +12,7 @@ packages=(
   libbenchmark-dev    # bench/
   libcli11-dev        # command line of the sintertwin program (header-only)
   libfmt-dev          # number formatting of reports
+  libcgal-dev         # geometry preparation: hulls of scans, simplification, wall-mesh checks (header-only)
   paraview python3-paraview  # tests: run.pvd opened by ParaView's own reader (pvbatch)
   python3-h5py        # tests: results.h5 read by h5py, as users read it
 )

@@ -1,4 +1,4 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_breakage.cpp test_coupling.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling GTest::gtest GTest::gtest_main)
 # the interruption tests run the program itself (killed, interrupted) and resume it in process
 add_dependencies(sintertwin_tests sintertwin)
@@ -171,3 +171,15 @@ cli_exit(cli_dem_restart_not_hdf5 1 "^error: HDF5: '[^']+' is not an HDF5 file \
          --restart ${PROJECT_SOURCE_DIR}/tests/data/bad_yaml.yaml)
 cli_exit(cli_set_absent_top_key 0 "" run ${PROJECT_SOURCE_DIR}/configs/plant/bunker_week.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_set_top_key --set transfer_matrix=analytic)
+
+# geometry preparation with CGAL: a template from a scan, degenerate scans refused, wall meshes checked
+add_test(NAME cli_shape_from_scan COMMAND sintertwin shape ${PROJECT_SOURCE_DIR}/tests/data/shape/rock_scan.ply --faces 100
+         --density 3300 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_shape/rock.stl)
+set_tests_properties(cli_shape_from_scan PROPERTIES PASS_REGULAR_EXPRESSION "simplified to (9[0-9]|100) triangles.*d_min 2[45]\\.")
+cli_exit(cli_shape_flat_scan 2 "flat_scan.xyz: expected points that enclose a solid, found the 300 points are flat"
+         shape ${PROJECT_SOURCE_DIR}/tests/data/shape/flat_scan.xyz --out ${CMAKE_CURRENT_BINARY_DIR}/cli_shape/flat.stl)
+cli_exit(cli_check_mesh_defects 2 "wall_defects.stl: expected a wall mesh without defects.*cut each other: 6 and 11, 7 and 11"
+         check-mesh ${PROJECT_SOURCE_DIR}/tests/data/shape/wall_defects.stl)
+add_test(NAME cli_check_mesh_repair COMMAND sintertwin check-mesh ${PROJECT_SOURCE_DIR}/tests/data/shape/wall_repairable.stl
+         --repair ${CMAKE_CURRENT_BINARY_DIR}/cli_shape/repaired.stl)
+set_tests_properties(cli_check_mesh_repair PROPERTIES PASS_REGULAR_EXPRESSION "turned 1 triangle.*Written .*repaired.stl \\(8 triangles\\)")

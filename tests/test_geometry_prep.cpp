@@ -1,0 +1,303 @@
+// Geometry preparation with CGAL (issue 12, part 3): hulls of scans, their simplification, degenerate
+// point sets, and wall meshes whose defects are located by triangle index and repaired on request.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "core/config.hpp"
+#include "dem/geometry.hpp"
+#include "dem/mesh_check.hpp"
+#include "dem/scenario.hpp"
+#include "dem/shape_prep.hpp"
+#include "test_util.hpp"
+
+using namespace st::dem;
+
+namespace {
+
+std::vector<Vec3> cube_grid(int n, double edge) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) p.emplace_back(Vec3(i, j, k) * edge / (n - 1));
+  return p;
+}
+
+std::vector<Vec3> sphere_points(int n, double radius, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> p;
+  for (int k = 0; k < n; ++k) p.push_back(radius * Vec3(g(rng), g(rng), g(rng)).normalized());
+  return p;
+}
+
+/// Largest n . p - d over the faces of a convex mesh: <= 0 when p is inside or on it [m].
+double outside_by(const TriMesh& m, const Vec3& p) {
+  double s = -1e300;
+  for (const auto& t : m.triangles) {
+    const Vec3& a = m.vertices[static_cast<std::size_t>(t[0])];
+    const Vec3 n = (m.vertices[static_cast<std::size_t>(t[1])] - a).cross(m.vertices[static_cast<std::size_t>(t[2])] - a).normalized();
+    s = std::max(s, n.dot(p - a));
+  }
+  return s;
+}
+
+std::string what_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+}  // namespace
+
+TEST(ConvexShape, HullOfAGridOnACubeHasTwelveTriangles) {
+  // main's own hull kept every coplanar grid point: 698 triangles for 11 x 11 x 11 points
+  const TriMesh h = convex_hull(cube_grid(11, 0.04));
+  EXPECT_EQ(h.vertices.size(), 8u);
+  EXPECT_EQ(h.triangles.size(), 12u);
+  EXPECT_NEAR(mass_properties(h).volume, 0.04 * 0.04 * 0.04, 1e-18);
+  EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(h));
+}
+
+TEST(ConvexShape, HullOfManyPointsOnASphereContainsThemAll) {
+  const std::vector<Vec3> p = sphere_points(20000, 0.02, 3);
+  const TriMesh h = convex_hull(p);
+  EXPECT_EQ(h.vertices.size(), 20000u);          // every point is extreme
+  EXPECT_EQ(h.triangles.size(), 2u * 20000 - 4);  // Euler for a triangulated sphere
+  for (std::size_t i = 0; i < p.size(); i += 97) EXPECT_LE(outside_by(h, p[i]), 1e-15);
+  EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(h));
+}
+
+TEST(ConvexShape, DegeneratePointSetsAreRefusedWithTheReason) {
+  // a slab 1e-9 thick (main's hull did not return in 200 s), collinear, coplanar, too few, not finite
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> slab;
+  for (int k = 0; k < 2000; ++k) slab.emplace_back(u(rng), u(rng), 1e-9 * u(rng));
+  EXPECT_NE(what_of([&] { make_convex_shape(slab); }).find("flat"), std::string::npos);
+  std::vector<Vec3> line;
+  for (int k = 0; k < 10; ++k) line.emplace_back(1e-3 * k, 2e-3 * k, 3e-3 * k);  // rounded: not exactly collinear
+  EXPECT_NE(what_of([&] { make_convex_shape(line); }).find("collinear"), std::string::npos);
+  std::vector<Vec3> plane;
+  for (int k = 0; k < 50; ++k) plane.emplace_back(u(rng), u(rng), 0.005);
+  EXPECT_NE(what_of([&] { make_convex_shape(plane); }).find("flat"), std::string::npos);
+  EXPECT_NE(what_of([&] { make_convex_shape({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 1, 0)}); }).find("too few"),
+            std::string::npos);
+  EXPECT_NE(what_of([&] { make_convex_shape({}); }).find("too few"), std::string::npos);
+  EXPECT_NE(what_of([&] { make_convex_shape({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, NAN)}); }).find("not finite"),
+            std::string::npos);
+  EXPECT_THROW(convex_hull(plane), std::invalid_argument);
+  // exactly coplanar points pass the tolerance test only if the bound is 0: then CGAL's exact test says it
+  ConvexShapeOptions exact;
+  exact.min_thickness_ratio = 0.0;
+  EXPECT_NE(what_of([&] { make_convex_shape(plane, exact); }).find("coplanar"), std::string::npos);
+}
+
+TEST(ConvexShape, SimplifiedToTheBudgetConvexAndVolumeKept) {
+  const std::vector<Vec3> p = sphere_points(5000, 0.02, 5);
+  const double hull_volume = mass_properties(convex_hull(p)).volume;
+  double last_deviation = 0.0;
+  for (int faces : {400, 200, 100, 40}) {
+    ConvexShapeOptions o;
+    o.max_faces = faces;
+    const ConvexShape s = make_convex_shape(p, o);
+    EXPECT_TRUE(s.report.simplified);
+    EXPECT_LE(static_cast<int>(s.mesh.triangles.size()), faces);
+    EXPECT_GE(static_cast<int>(s.mesh.triangles.size()), faces / 2) << "the budget is used";
+    EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(s.mesh));  // closed and convex
+    EXPECT_NEAR(s.report.volume / hull_volume, 1.0, 0.03) << faces;
+    EXPECT_NEAR(s.report.hull_volume / hull_volume, 1.0, 1e-12);
+    // the coarser, the farther the hull's vertices from the result, but within a fraction of the size
+    EXPECT_GT(s.report.max_deviation, last_deviation) << faces;
+    EXPECT_LT(s.report.max_deviation, 0.2 * 0.02) << faces;
+    last_deviation = s.report.max_deviation;
+  }
+  // a tolerance the simplification cannot meet is refused with the change it would make
+  ConvexShapeOptions tight;
+  tight.max_faces = 8;
+  tight.volume_tolerance = 0.0;
+  EXPECT_NE(what_of([&] { make_convex_shape(p, tight); }).find("changes the volume"), std::string::npos);
+  ConvexShapeOptions few;
+  few.max_faces = 3;
+  EXPECT_THROW(make_convex_shape(p, few), std::invalid_argument);
+  // a budget above the hull's faces keeps the hull
+  ConvexShapeOptions wide;
+  wide.max_faces = 1000;
+  const ConvexShape c = make_convex_shape(cube_grid(5, 0.01), wide);
+  EXPECT_FALSE(c.report.simplified);
+  EXPECT_EQ(c.mesh.triangles.size(), 12u);
+}
+
+TEST(ConvexShape, PrincipalFrameOfAnEllipsoidScan) {
+  // the shipped stand-in scan: 400 points on an ellipsoid 24 x 36 x 50 mm with 4 % radial noise
+  const std::vector<Vec3> p = read_scan_points(st::test::source_path("tests/data/shape/rock_scan.ply"), 1e-3);
+  EXPECT_EQ(p.size(), 400u);
+  ConvexShapeOptions o;
+  o.max_faces = 200;
+  const ConvexShape s = make_convex_shape(p, o);
+  const PrincipalFrame f = principal_frame(s.mesh);
+  EXPECT_NEAR(f.sorted_extents(0), 0.024 * 1.02, 0.024 * 0.04);
+  EXPECT_NEAR(f.sorted_extents(1), 0.036 * 1.02, 0.036 * 0.04);
+  EXPECT_NEAR(f.sorted_extents(2), 0.050 * 1.02, 0.050 * 0.04);
+  // smallest moment about the longest axis, which is z in the scan
+  EXPECT_NEAR(std::abs(f.axes(2, 0)), 1.0, 1e-2);
+  EXPECT_LT(f.moments(0), f.moments(1));
+  EXPECT_NEAR(f.sphericity, 0.9, 0.07);
+  EXPECT_NEAR(f.equivalent_diameter, std::cbrt(24.0 * 36 * 50) * 1e-3 * 1.02, 1.5e-3);
+}
+
+TEST(ConvexShape, ScanFormatsReadTheSamePoints) {
+  const std::vector<Vec3> pts = {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(0, 20, 0), Vec3(0, 0, 30), Vec3(5, 5, 5)};
+  const std::string dir = (std::filesystem::temp_directory_path() / "st_scan_formats").string();
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream xyz(dir + "/s.xyz"), off(dir + "/s.off"), obj(dir + "/s.obj"), ply(dir + "/s.ply");
+    off << "OFF\n" << pts.size() << " 0 0\n";
+    ply << "ply\nformat ascii 1.0\nelement vertex " << pts.size() << "\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
+    for (const Vec3& v : pts) {
+      xyz << v.x() << " " << v.y() << " " << v.z() << "\n";
+      off << v.x() << " " << v.y() << " " << v.z() << "\n";
+      obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+      ply << v.x() << " " << v.y() << " " << v.z() << "\n";
+    }
+    obj << "f 1 2 3\n";
+  }
+  for (const char* ext : {"xyz", "off", "obj", "ply"}) {
+    const std::vector<Vec3> r = read_scan_points(dir + "/s." + ext, 1e-3);
+    ASSERT_EQ(r.size(), pts.size()) << ext;
+    for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_NEAR((r[i] - 1e-3 * pts[i]).norm(), 0.0, 1e-12) << ext;
+  }
+  write_stl(dir + "/s.stl", box(0.01, 0.02, 0.03));
+  EXPECT_EQ(read_scan_points(dir + "/s.stl", 1.0).size(), 8u);
+  EXPECT_NE(what_of([&] { read_scan_points(dir + "/none.ply"); }).find("no such file"), std::string::npos);
+  std::ofstream(dir + "/s.dat") << "1 2 3\n";
+  EXPECT_NE(what_of([&] { read_scan_points(dir + "/s.dat"); }).find(".dat"), std::string::npos);
+  std::ofstream(dir + "/broken.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n";
+  EXPECT_THROW(read_scan_points(dir + "/broken.ply"), std::invalid_argument);
+}
+
+TEST(WallMesh, DefectsAreLocatedByTriangle) {
+  // a 200 mm plate of 8 triangles; triangle 3 flipped, 9 degenerate, 10 a copy of 1, 11 piercing the plate
+  const TriMesh soup = read_stl_soup(st::test::source_path("tests/data/shape/wall_defects.stl"), 1e-3);
+  ASSERT_EQ(soup.triangles.size(), 11u);
+  const MeshCheck c = check_mesh(soup);
+  EXPECT_EQ(c.degenerate, (std::vector<std::size_t>{8}));
+  ASSERT_EQ(c.duplicates.size(), 1u);
+  EXPECT_EQ(c.duplicates[0], (std::pair<std::size_t, std::size_t>{0, 9}));
+  using Pairs = std::vector<std::pair<std::size_t, std::size_t>>;
+  EXPECT_EQ(c.misoriented, (Pairs{{1, 2}, {2, 3}, {2, 7}}));
+  EXPECT_TRUE(c.intersections_checked);
+  EXPECT_EQ(c.intersecting, (Pairs{{5, 10}, {6, 10}}));
+  EXPECT_TRUE(c.non_manifold.empty());
+  EXPECT_EQ(c.holes, 2u);  // the plate's rim and the piercing triangle's
+  EXPECT_FALSE(c.ok(false));
+  const std::string d = c.describe(false);
+  EXPECT_NE(d.find("degenerate triangle (zero area): 9"), std::string::npos) << d;
+  EXPECT_NE(d.find("1 = 10"), std::string::npos) << d;
+  EXPECT_NE(d.find("3 and 8"), std::string::npos) << d;
+  EXPECT_NE(d.find("7 and 11"), std::string::npos) << d;
+  // intersections cannot be repaired
+  EXPECT_NE(what_of([&] { repair_mesh(soup); }).find("cut each other"), std::string::npos);
+}
+
+TEST(WallMesh, ClosedMeshesHolesAndNonManifoldEdges) {
+  TriMesh cube = box(0.1, 0.1, 0.1);
+  EXPECT_TRUE(check_mesh(cube).ok(true));
+  EXPECT_EQ(check_mesh(cube).border_edges, 0u);
+  TriMesh open = cube;
+  open.triangles.pop_back();  // a hole of three border edges
+  const MeshCheck h = check_mesh(open);
+  EXPECT_TRUE(h.ok(false));
+  EXPECT_FALSE(h.ok(true));
+  EXPECT_EQ(h.holes, 1u);
+  EXPECT_EQ(h.border_edges, 3u);
+  EXPECT_NE(h.describe(true).find("1 hole (3 border edges)"), std::string::npos) << h.describe(true);
+  // a fin on an edge of the cube: that edge has three triangles
+  TriMesh fin = cube;
+  const auto e = cube.triangles[0];
+  fin.vertices.push_back(Vec3(0.3, 0.3, 0.3));
+  fin.triangles.push_back({e[0], e[1], static_cast<int>(fin.vertices.size() - 1)});
+  const MeshCheck n = check_mesh(fin);
+  ASSERT_EQ(n.non_manifold.size(), 1u);
+  EXPECT_FALSE(n.intersections_checked);
+  EXPECT_NE(n.describe(false).find("more than two triangles"), std::string::npos);
+  EXPECT_THROW(repair_mesh(fin), std::invalid_argument);
+}
+
+TEST(WallMesh, RepairRemovesAndReorientsToTheMajority) {
+  const TriMesh soup = read_stl_soup(st::test::source_path("tests/data/shape/wall_repairable.stl"), 1e-3);
+  const MeshRepair r = repair_mesh(soup);
+  EXPECT_EQ(r.mesh.triangles.size(), 8u);
+  EXPECT_EQ(r.actions.size(), 3u);
+  const MeshCheck after = check_mesh(r.mesh);
+  EXPECT_TRUE(after.ok(false)) << after.describe(false);
+  // every triangle faces +z, as 7 of the 8 did in the file
+  for (const auto& t : r.mesh.triangles) {
+    const Vec3 n = (r.mesh.vertices[static_cast<std::size_t>(t[1])] - r.mesh.vertices[static_cast<std::size_t>(t[0])])
+                       .cross(r.mesh.vertices[static_cast<std::size_t>(t[2])] - r.mesh.vertices[static_cast<std::size_t>(t[0])]);
+    EXPECT_GT(n.z(), 0.0);
+  }
+  // a closed cube with 5 of 12 triangles flipped: all outward again, the volume positive
+  TriMesh cube = box(0.1, 0.1, 0.1);
+  for (int k : {0, 3, 5, 8, 11}) std::swap(cube.triangles[static_cast<std::size_t>(k)][1], cube.triangles[static_cast<std::size_t>(k)][2]);
+  EXPECT_EQ(check_mesh(cube).misoriented.size() > 0, true);
+  const MeshRepair rc = repair_mesh(cube);
+  EXPECT_TRUE(check_mesh(rc.mesh).ok(true));
+  EXPECT_NEAR(mass_properties(rc.mesh).volume, 1e-3, 1e-15);
+}
+
+TEST(WallMesh, ScenarioWallsAreCheckedOnLoadAndRepairedOnRequest) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "st_wall_mesh").string();
+  std::filesystem::create_directories(dir);
+  auto scenario = [&](const std::string& file, const std::string& extra) {
+    const std::string path = dir + "/s.yaml";
+    std::ofstream(path) << "name: wall_mesh\nduration: 1 ms\ntime_step: 5e-6 s\nparameters: "
+                        << st::test::source_path("configs/dem/thesis_ch10.yaml")
+                        << "\ntemplates:\n  - {name: 40_x, material: sinter_C, shape: {type: sphere, diameter: 40 mm}}\n"
+                        << "walls:\n  - {name: plate, material: steel, type: stl, file: "
+                        << st::test::source_path("tests/data/shape/" + file) << extra << "}\n";
+    return Scenario::load(path);
+  };
+  EXPECT_EQ(scenario("wall_plate.stl", "").walls.at(0).mesh.triangles.size(), 8u);
+  try {
+    scenario("wall_repairable.stl", "");
+    ADD_FAILURE() << "loaded";
+  } catch (const st::core::ConfigError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("s.yaml:8:"), std::string::npos) << w;
+    EXPECT_NE(w.find("walls[0].file"), std::string::npos) << w;
+    EXPECT_NE(w.find("defects: repair"), std::string::npos) << w;
+    EXPECT_NE(w.find("2 and 3"), std::string::npos) << w;
+  }
+  EXPECT_EQ(scenario("wall_repairable.stl", ", defects: repair").walls.at(0).mesh.triangles.size(), 8u);
+  EXPECT_THROW(scenario("wall_defects.stl", ", defects: repair"), st::core::ConfigError);
+  EXPECT_THROW(scenario("wall_plate.stl", ", closed: true"), st::core::ConfigError);
+}
+
+TEST(ConvexShape, ScanTemplateInAScenario) {
+  const std::string path = st::test::write_temp(
+      "st_scan_template", "s.yaml",
+      "name: scan_template\nduration: 1 ms\ntime_step: 5e-6 s\nparameters: " + st::test::source_path("configs/dem/thesis_ch10.yaml") +
+          "\ntemplates:\n  - {name: 40_rock, material: sinter_C, shape: {type: scan, file: " +
+          st::test::source_path("tests/data/shape/rock_scan.ply") + ", faces: 60}}\n");
+  const Scenario s = Scenario::load(path);
+  ASSERT_TRUE(s.templates.at(0).shape.polyhedron);
+  EXPECT_LE(s.templates.at(0).shape.polyhedron->mesh().triangles.size(), 60u);
+  const std::string flat = st::test::write_temp(
+      "st_scan_template", "flat.yaml",
+      "name: scan_template\nduration: 1 ms\ntime_step: 5e-6 s\nparameters: " + st::test::source_path("configs/dem/thesis_ch10.yaml") +
+          "\ntemplates:\n  - {name: 40_rock, material: sinter_C, shape: {type: scan, file: " +
+          st::test::source_path("tests/data/shape/flat_scan.xyz") + "}}\n");
+  try {
+    Scenario::load(flat);
+    ADD_FAILURE() << "loaded";
+  } catch (const st::core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("flat"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("flat.yaml:6:"), std::string::npos) << e.what();
+  }
+}
