@@ -25,7 +25,8 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 3 (smooth maximum polyhedron depth, coplanar mesh triangles once, velocity Verlet + free-rotor splitting, "
+    "sintertwin-dem 4 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
+    "velocity Verlet + free-rotor splitting, exact rotation of isotropic bodies, "
     "pattern library 1, "
     "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";
 

@@ -87,12 +87,67 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
       if (p.m_normals[f].dot(v) > d + tol) throw std::invalid_argument("polyhedron mesh is not convex");
   }
   for (const auto& e : edges) p.m_edges.push_back({e.first, e.second});
+  // neighbours for the hill-climbing support, and its start vertices
+  const std::size_t nv = p.m_mesh.vertices.size();
+  std::vector<std::vector<int>> nb(nv);
+  for (const auto& e : p.m_edges) {
+    nb[static_cast<std::size_t>(e[0])].push_back(e[1]);
+    nb[static_cast<std::size_t>(e[1])].push_back(e[0]);
+  }
+  p.m_adj_start.assign(1, 0);
+  for (const auto& list : nb) {
+    p.m_adj.insert(p.m_adj.end(), list.begin(), list.end());
+    p.m_adj_start.push_back(static_cast<int>(p.m_adj.size()));
+  }
+  for (int k = 0; k < 14; ++k) {
+    Vec3 d = k < 6 ? Vec3::Unit(k / 2) * (k % 2 ? -1.0 : 1.0)
+                   : Vec3((k - 6) & 1 ? -1.0 : 1.0, (k - 6) & 2 ? -1.0 : 1.0, (k - 6) & 4 ? -1.0 : 1.0);
+    p.m_climb_starts.push_back(p.support(d));
+  }
   if (rot_out) *rot_out = Quat(r);
   if (off_out) *off_out = mp.centroid;
   return p;
 }
 
 double ConvexPolyhedron::equivalent_radius() const { return std::cbrt(3.0 * m_volume / (4.0 * M_PI)); }
+
+int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) const {
+  if (v.size() <= 32 || m_climb_starts.empty()) {
+    int best = 0;
+    double bd = v[0].dot(d);
+    for (std::size_t k = 1; k < v.size(); ++k) {
+      const double s = v[k].dot(d);
+      if (s > bd) {
+        bd = s;
+        best = static_cast<int>(k);
+      }
+    }
+    return best;
+  }
+  int best = m_climb_starts[0];
+  double bd = v[static_cast<std::size_t>(best)].dot(d);
+  for (std::size_t k = 1; k < m_climb_starts.size(); ++k) {
+    const double s = v[static_cast<std::size_t>(m_climb_starts[k])].dot(d);
+    if (s > bd) {
+      bd = s;
+      best = m_climb_starts[k];
+    }
+  }
+  for (bool moved = true; moved;) {
+    moved = false;
+    const auto b = static_cast<std::size_t>(best);
+    for (int e = m_adj_start[b]; e < m_adj_start[b + 1]; ++e) {
+      const int u = m_adj[static_cast<std::size_t>(e)];
+      const double s = v[static_cast<std::size_t>(u)].dot(d);
+      if (s > bd) {
+        bd = s;
+        best = u;
+        moved = true;
+      }
+    }
+  }
+  return best;
+}
 
 int ConvexPolyhedron::support(const Vec3& d) const {
   int best = 0;

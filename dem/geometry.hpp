@@ -58,11 +58,19 @@ class ConvexPolyhedron {
   int support(const Vec3& direction) const;
   /// Edges as vertex index pairs (each once).
   const std::vector<std::array<int, 2>>& edges() const { return m_edges; }
+  /// The vertex of `v` farthest along `d`, where `v` holds this body's vertices in any pose (same order):
+  /// for more than 32 vertices a hill climb over the mesh edges from the best of 14 fixed start vertices
+  /// (the body's extremes along the axes and the diagonals), else a scan. A vertex no neighbour improves
+  /// on is the maximum of a convex body, so this is the scan's answer (up to the choice among vertices
+  /// tied to round-off) at a fraction of its cost, and it depends on nothing but `v` and `d`.
+  int support_in(const std::vector<Vec3>& v, const Vec3& d) const;
 
  private:
   TriMesh m_mesh;
   std::vector<Vec3> m_normals;
   std::vector<std::array<int, 2>> m_edges;
+  std::vector<int> m_adj_start, m_adj;  // vertex neighbours (CSR): of k, m_adj[m_adj_start[k] .. m_adj_start[k + 1])
+  std::vector<int> m_climb_starts;      // the 14 start vertices of support_in
   double m_volume = 0.0;
   Vec3 m_inertia = Vec3::Zero();
   double m_radius = 0.0;

@@ -258,7 +258,16 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
 
 namespace {
 
-std::size_t support_index(const std::vector<Vec3>& v, const Vec3& d) {
+/// A convex point set for GJK and EPA: world vertices, and the shape they belong to when there is one
+/// (its hill-climbing support, ConvexPolyhedron::support_in), else a scan.
+struct Body {
+  const std::vector<Vec3>& v;
+  const ConvexPolyhedron* shape = nullptr;
+};
+
+std::size_t support_index(const Body& body, const Vec3& d) {
+  if (body.shape) return static_cast<std::size_t>(body.shape->support_in(body.v, d));
+  const std::vector<Vec3>& v = body.v;
   std::size_t best = 0;
   double bd = v[0].dot(d);
   for (std::size_t k = 1; k < v.size(); ++k) {
@@ -276,9 +285,9 @@ struct MVertex {
   Vec3 p, a, b;
 };
 
-MVertex support(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& d) {
-  const Vec3& pa = a[support_index(a, d)];
-  const Vec3& pb = b[support_index(b, -d)];
+MVertex support(const Body& a, const Body& b, const Vec3& d) {
+  const Vec3& pa = a.v[support_index(a, d)];
+  const Vec3& pb = b.v[support_index(b, -d)];
   return MVertex{pa - pb, pa, pb};
 }
 
@@ -340,8 +349,8 @@ bool do_simplex(std::vector<MVertex>& s, Vec3& d) {
 }
 
 /// GJK; on intersection `simplex` holds the enclosing tetrahedron (or fewer points when touching).
-bool gjk(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVertex>& s) {
-  Vec3 d = a[0] - b[0];
+bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s) {
+  Vec3 d = a.v[0] - b.v[0];
   if (d.squaredNorm() < 1e-300) d = Vec3::UnitX();
   s = {support(a, b, d)};
   d = -s[0].p;
@@ -357,7 +366,7 @@ bool gjk(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVe
 
 /// EPA: penetration depth, the normal n (the direction to move A by depth to separate: A - B's nearest
 /// face normal, negated) and the witness points on A and B.
-bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVertex> s, double& depth, Vec3& normal,
+bool epa(const Body& a, const Body& b, std::vector<MVertex> s, double& depth, Vec3& normal,
          Vec3& wa, Vec3& wb) {
   // make a full tetrahedron around (or at least touching) the origin
   const Vec3 dirs[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
@@ -456,37 +465,67 @@ bool epa(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<MVe
 
 bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   std::vector<MVertex> s;
-  return gjk(a, b, s);
+  return gjk(Body{a}, Body{b}, s);
 }
 
 namespace {
 
-/// Depth of `p` inside the convex polyhedron (world vertices `v`, triangles `m`, face normals `n`)
-/// measured along the direction `out` in which p would leave it: the least over the faces of
-/// (plane distance) / max(n_f . out, c), c = 0.2. For the faces that face `out` this is the distance
-/// to the surface along `out` (its gradient is the contact normal: the force is the gradient of the
-/// law's energy); a side face only limits it within a band of c times the depth, which keeps the depth
-/// continuous (zero wherever p leaves the body). <= 0 outside.
-double depth_along(const Vec3& p, const Vec3& out, const std::vector<Vec3>& v, const TriMesh& m, const std::vector<Vec3>& n) {
+/// A body's faces as depth_along reads them: vertices and face normals in a frame of its own, and that
+/// frame (world = r local + x). The world frame (r = 1, x = 0) for meshes given in world coordinates; the
+/// body frame for a particle, whose normals then need no transformation each step.
+struct FaceFrame {
+  const std::vector<Vec3>& v;
+  const TriMesh& m;
+  const std::vector<Vec3>& n;
+  Mat3 r = Mat3::Identity();
+  Vec3 x = Vec3::Zero();
+};
+
+/// Depth of the world point `pw` inside the convex polyhedron `f` measured along the world direction
+/// `outw` in which it would leave it: the least over the faces of (plane distance) / max(n_f . out, c),
+/// c = 0.2. For the faces that face `out` this is the distance to the surface along `out` (its gradient
+/// is the contact normal: the force is the gradient of the law's energy); a side face only limits it
+/// within a band of c times the depth, which keeps the depth continuous (zero wherever p leaves the
+/// body). <= 0 outside.
+double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
   constexpr double c = 0.2;
+  const Vec3 p = f.r.transpose() * (pw - f.x), out = f.r.transpose() * outw;
   double least = std::numeric_limits<double>::infinity();
-  for (std::size_t f = 0; f < n.size(); ++f) {
-    const double dist = n[f].dot(v[static_cast<std::size_t>(m.triangles[f][0])] - p);
+  for (std::size_t k = 0; k < f.n.size(); ++k) {
+    const double dist = f.n[k].dot(f.v[static_cast<std::size_t>(f.m.triangles[k][0])] - p);
     if (dist <= 0.0) return dist;
-    least = std::min(least, dist / std::max(n[f].dot(out), c));
+    least = std::min(least, dist / std::max(f.n[k].dot(out), c));
   }
   return least;
 }
 
+bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
+                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c);
+
 }  // namespace
 
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
-                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c) {
-  std::vector<MVertex> s;
-  if (!gjk(vi, vj, s)) return false;
+                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
+                           const ConvexPolyhedron* shape_i, const ConvexPolyhedron* shape_j) {
+  return polyhedron_pair(vi, FaceFrame{vi, mi, ni}, shape_i, vj, FaceFrame{vj, mj, nj}, shape_j, c);
+}
+
+bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
+                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c) {
+  return polyhedron_pair(vi, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi}, &pi, vj,
+                         FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj}, &pj, c);
+}
+
+namespace {
+
+bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
+                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c) {
+  thread_local std::vector<MVertex> s;
+  const Body bi{vi, shape_i}, bj{vj, shape_j};
+  if (!gjk(bi, bj, s)) return false;
   double depth = 0.0;
   Vec3 n, wi, wj;
-  if (!epa(vi, vj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;
+  if (!epa(bi, bj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;
   // in A - B (A = i) the origin's nearest face has normal n: moving i by -depth n separates the bodies,
   // so the contact normal from j to i is -n
   c.overlap = depth;
@@ -494,7 +533,7 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   c.stiffness_scale = 1.0;
   c.feature = 0;
   c.point = 0.5 * (wi + wj);
-  if (ni.empty() || nj.empty()) return true;  // bare point sets (a mesh triangle): EPA's point
+  if (fi.n.empty() || fj.n.empty()) return true;  // bare point sets (a mesh triangle): EPA's point
   // The patch. EPA's witness points sit on one feature of a face-face contact and jump between its
   // corners as the bodies rock: the torque flips sign and a resting stack jitters (measured: a box on
   // a box kept 1.9e-2 rad/s of rocking that never decayed). Instead, as in the plane contact, the smooth
@@ -514,19 +553,18 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   for (const Vec3& p : vi) bottom_i = std::min(bottom_i, up.dot(p));
   std::vector<std::pair<Vec3, double>> hits;
   std::size_t deepest = 0;
-  auto patch = [&](const std::vector<Vec3>& own, bool lower, const std::vector<Vec3>& ov, const TriMesh& om,
-                   const std::vector<Vec3>& on) {
+  auto patch = [&](const std::vector<Vec3>& own, bool lower, const FaceFrame& other) {
     for (const Vec3& p : own) {
       const double h = up.dot(p);
       if (lower ? h < bottom_i : h > top_j) continue;  // outside the slab both bodies share along the normal
-      const double d = depth_along(p, lower ? Vec3(-up) : up, ov, om, on);
+      const double d = depth_along(p, lower ? Vec3(-up) : up, other);
       if (d <= 0.0) continue;
       if (hits.empty() || d > hits[deepest].second) deepest = hits.size();
       hits.emplace_back(p, d);
     }
   };
-  patch(vi, false, vj, mj, nj);  // vertices of i below j's top
-  patch(vj, true, vi, mi, ni);   // vertices of j above i's bottom
+  patch(vi, false, fj);  // vertices of i below j's top
+  patch(vj, true, fi);   // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
   const double d_max = hits[deepest].second;
   // no vertex of one convex body lies deeper in the other along n than the bodies' penetration along
@@ -562,6 +600,8 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
   c.stiffness_scale = lambda;
   return true;
 }
+
+}  // namespace
 
 bool sphere_polyhedron(const Vec3& x, double r, const std::vector<Vec3>& v, const TriMesh& m, const std::vector<Vec3>& n,
                        ContactPoint& c) {

@@ -85,9 +85,16 @@ void polyhedron_mesh(const std::vector<Vec3>& vertices, double radius, const Tri
 bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
 
 /// Polyhedron i (world vertices and face normals, triangles) against polyhedron j. The normal of the
-/// contact points from j to i.
+/// contact points from j to i. With the shapes the vertices belong to, GJK and EPA find support points by
+/// hill climbing (ConvexPolyhedron::support_in) instead of scanning every vertex.
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
-                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c);
+                           const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
+                           const ConvexPolyhedron* shape_i = nullptr, const ConvexPolyhedron* shape_j = nullptr);
+/// The same for two particles: world vertices `vi`, `vj` of the shapes `pi`, `pj` in the poses
+/// (rotation, position) ri, xi and rj, xj. The faces are read in the body frames, so a particle's face
+/// normals need no transformation each step.
+bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
+                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c);
 
 /// Sphere (centre, radius) against a polyhedron (world vertices, triangles, face normals); the normal
 /// points from the polyhedron to the sphere.

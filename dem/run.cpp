@@ -276,6 +276,9 @@ class ResultsWriter final : public StepObserver {
     m_wall_f.resize(nw);
     m_wall_t.resize(nw);
     m_wall_p.resize(nw);
+    m_wall_i.resize(nw);
+    m_wall_ai.resize(nw);
+    m_wall_e.resize(nw);
     m_last_checkpoint = std::chrono::steady_clock::now();
     if (history.empty())
       record(run, true);
@@ -330,6 +333,23 @@ class ResultsWriter final : public StepObserver {
       h5.write(g + "/force", m_wall_f[w], {ns, 3}, "N (on the wall)");
       h5.write(g + "/torque", m_wall_t[w], {ns, 3}, "N m (about the motion's axis point)");
       h5.write(g + "/power", m_wall_p[w], {ns}, "W (delivered to the particles)");
+      h5.write(g + "/impulse", m_wall_i[w], {ns, 3}, "N s (time integral of the force since the start)");
+      h5.write(g + "/angular_impulse", m_wall_ai[w], {ns, 3}, "N m s (time integral of the torque)");
+      h5.write(g + "/energy", m_wall_e[w], {ns}, "J (time integral of the power: work done on the particles)");
+      // the means over each series interval, from the integrals: what a force sensor or a torque meter reads,
+      // and in a resting pile of polyhedra, whose contacts chatter, the weight (a sample is not)
+      std::vector<double> mf(3 * ns), mt(3 * ns), mp(ns);
+      for (std::size_t k = 0; k < ns; ++k) {
+        const double dt = k > 0 ? m_t[k] - m_t[k - 1] : 0.0;
+        for (std::size_t c = 0; c < 3; ++c) {
+          mf[3 * k + c] = dt > 0.0 ? (m_wall_i[w][3 * k + c] - m_wall_i[w][3 * (k - 1) + c]) / dt : m_wall_f[w][3 * k + c];
+          mt[3 * k + c] = dt > 0.0 ? (m_wall_ai[w][3 * k + c] - m_wall_ai[w][3 * (k - 1) + c]) / dt : m_wall_t[w][3 * k + c];
+        }
+        mp[k] = dt > 0.0 ? (m_wall_e[w][k] - m_wall_e[w][k - 1]) / dt : m_wall_p[w][k];
+      }
+      h5.write(g + "/mean_force", mf, {ns, 3}, "N (on the wall, mean over the interval since the previous sample)");
+      h5.write(g + "/mean_torque", mt, {ns, 3}, "N m (mean over the interval since the previous sample)");
+      h5.write(g + "/mean_power", mp, {ns}, "W (mean over the interval since the previous sample)");
     }
     std::vector<std::string> names;
     for (std::size_t t = 0; t < sys.template_count(); ++t) names.push_back(sys.particle_template(static_cast<int>(t)).name);
@@ -383,6 +403,10 @@ class ResultsWriter final : public StepObserver {
       m_wall_f[w] = in.doubles(g + "/force");
       m_wall_t[w] = in.doubles(g + "/torque");
       m_wall_p[w] = in.doubles(g + "/power");
+      if (!in.exists(g + "/impulse")) fail("its wall '" + sys.wall(static_cast<int>(w)).name + "' has no impulse (an older version wrote it)");
+      m_wall_i[w] = in.doubles(g + "/impulse");
+      m_wall_ai[w] = in.doubles(g + "/angular_impulse");
+      m_wall_e[w] = in.doubles(g + "/energy");
     }
     for (std::size_t b = 0; b < sc.psd_boxes.size(); ++b) {
       const std::string g = "/psd/" + sc.psd_boxes[b].name;
@@ -446,6 +470,9 @@ class ResultsWriter final : public StepObserver {
       m_wall_f[w].insert(m_wall_f[w].end(), {wall.force.x(), wall.force.y(), wall.force.z()});
       m_wall_t[w].insert(m_wall_t[w].end(), {wall.torque.x(), wall.torque.y(), wall.torque.z()});
       m_wall_p[w].push_back(wall.power);
+      m_wall_i[w].insert(m_wall_i[w].end(), {wall.impulse.x(), wall.impulse.y(), wall.impulse.z()});
+      m_wall_ai[w].insert(m_wall_ai[w].end(), {wall.angular_impulse.x(), wall.angular_impulse.y(), wall.angular_impulse.z()});
+      m_wall_e[w].push_back(wall.energy);
     }
     if (!snapshot) return;
     write_snapshot(m_h5, m_snapshots++, take(sys));
@@ -476,7 +503,7 @@ class ResultsWriter final : public StepObserver {
   std::size_t m_snapshots = 0, m_checkpoints = 0;
   std::chrono::steady_clock::time_point m_last_checkpoint;
   std::vector<double> m_t, m_kin, m_rot, m_pot, m_el, m_diss, m_work, m_cf_max, m_contacts;
-  std::vector<std::vector<double>> m_wall_f, m_wall_t, m_wall_p;
+  std::vector<std::vector<double>> m_wall_f, m_wall_t, m_wall_p, m_wall_i, m_wall_ai, m_wall_e;
   std::vector<std::pair<double, std::vector<PsdResult>>> m_psd;
   std::vector<PvdEntry> m_pvd;
 };

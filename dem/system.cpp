@@ -10,6 +10,26 @@
 
 namespace st::dem {
 
+namespace {
+/// body(i) for i in [0, n): on `threads` OpenMP threads when `parallel`, else in a plain loop (an OpenMP
+/// region whose if-clause keeps it on one thread still costs libgomp calls and futex system calls, three
+/// per step). `chunk` 0: static schedule, else dynamic with that chunk.
+template <class F>
+void parallel_for(std::size_t n, int threads, bool parallel, int chunk, F&& body) {
+  if (!parallel) {
+    for (std::size_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+  if (chunk <= 0) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) body(i);
+  } else {
+#pragma omp parallel for schedule(dynamic, chunk) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) body(i);
+  }
+}
+}  // namespace
+
 // ------------------------------------------------------------------------------------------ materials
 
 int MaterialTable::add(const std::string& name, double density, double shear, double nu) {
@@ -157,6 +177,8 @@ System::System(MaterialTable materials, ContactModel model) : m_materials(std::m
 int System::add_template(ParticleTemplate t) {
   m_inv_mass.push_back(1.0 / t.mass);
   m_inv_inertia.push_back(t.inertia.cwiseInverse());
+  const double imax = t.inertia.maxCoeff();
+  m_isotropic.push_back(imax > 0.0 && imax - t.inertia.minCoeff() <= 1e-12 * imax ? 1 : 0);
   m_templates.push_back(std::move(t));
   return static_cast<int>(m_templates.size()) - 1;
 }
@@ -278,6 +300,8 @@ std::size_t System::index_of(std::uint64_t id) const {
 }
 
 Vec3 System::angular_velocity(std::size_t i) const {
+  const auto t = static_cast<std::size_t>(m_tmpl[i]);
+  if (m_isotropic[t]) return m_l[i].cwiseProduct(m_inv_inertia[t]);  // any frame: I is a multiple of 1
   const Mat3 r = m_q[i].toRotationMatrix();
   const Vec3& in = m_templates[static_cast<std::size_t>(m_tmpl[i])].inertia;
   return r * (r.transpose() * m_l[i]).cwiseQuotient(in);
@@ -398,7 +422,7 @@ void System::rebuild_pairs() {
 void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub) {
   const ParticleTemplate& ti = m_templates[static_cast<std::size_t>(m_tmpl[i])];
   const Vec3 ri = cp.point - m_x[i];
-  const Vec3 wi = angular_velocity(i);
+  const Vec3& wi = m_w[i];
   Vec3 vj = Vec3::Zero(), wj = Vec3::Zero(), rj = Vec3::Zero();
   ContactGeometry g;
   g.overlap = cp.overlap;
@@ -409,7 +433,7 @@ void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp,
     const auto ju = static_cast<std::size_t>(j);
     const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[ju])];
     rj = cp.point - m_x[ju];
-    wj = angular_velocity(ju);
+    wj = m_w[ju];
     vj = m_v[ju] + wj.cross(rj);
     g.radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
     g.mass = 1.0 / (1.0 / ti.mass + 1.0 / tj.mass);
@@ -497,7 +521,7 @@ void System::compute_forces() {
   // world vertices and face normals, only of the polyhedra that may touch something this step (their
   // bounding sphere reaches another one or a wall): falling or flying particles cost nothing here
   m_world_v.resize(n);
-  m_world_n.resize(n);
+  m_world_r.resize(n);
   m_needs_world.assign(n, 0);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
   for (const auto& [a, b] : m_pairs) {
@@ -527,31 +551,28 @@ void System::compute_forces() {
         break;
       }
   }
-#pragma omp parallel for schedule(static) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
-  for (std::size_t i = 0; i < n; ++i) {
+  // angular velocities once per particle (the contacts read them), then the world vertices
+  m_w.resize(n);
+  parallel_for(n, m_threads, m_threads > 1 && n > m_parallel_min, 0, [&](std::size_t i) {
+    m_w[i] = angular_velocity(i);
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-    if (!poly) continue;
+    if (!poly) return;
     if (!m_needs_world[i]) {
       // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
-      if (!m_world_v[i].empty()) {
-        std::vector<Vec3>().swap(m_world_v[i]);
-        std::vector<Vec3>().swap(m_world_n[i]);
-      }
-      continue;
+      if (!m_world_v[i].empty()) std::vector<Vec3>().swap(m_world_v[i]);
+      return;
     }
     const Mat3 r = m_q[i].toRotationMatrix();
+    m_world_r[i] = r;
     m_world_v[i].resize(poly->vertices().size());
-    m_world_n[i].resize(poly->face_normals().size());
     for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
-    for (std::size_t k = 0; k < poly->face_normals().size(); ++k) m_world_n[i][k] = r * poly->face_normals()[k];
-  }
+  });
   // narrow phase in parallel (pure functions of the poses), then the forces in the fixed pair order:
   // the sums are the same for any number of threads, so a run is repeatable
   const std::size_t np = m_pairs.size();
   m_pair_hit.resize(np);
   m_pair_cp.resize(np);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(m_threads) if (m_threads > 1 && np > 2 * m_parallel_min)
-  for (std::size_t k = 0; k < np; ++k) {
+  parallel_for(np, m_threads, m_threads > 1 && np > 2 * m_parallel_min, 64, [&](std::size_t k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
@@ -564,18 +585,26 @@ void System::compute_forces() {
       touch = false;  // bounding spheres apart (world vertices were not computed for such pairs)
     } else if (si.is_sphere() && sj.is_sphere()) {
       touch = sphere_sphere(m_x[i], si.sphere_radius, m_x[j], sj.sphere_radius, cp);
-    } else if (si.is_sphere()) {
-      touch = sphere_polyhedron(m_x[i], si.sphere_radius, m_world_v[j], sj.polyhedron->mesh(), m_world_n[j], cp);
-    } else if (sj.is_sphere()) {
-      touch = sphere_polyhedron(m_x[j], sj.sphere_radius, m_world_v[i], si.polyhedron->mesh(), m_world_n[i], cp);
-      cp.normal = -cp.normal;
+    } else if (si.is_sphere() || sj.is_sphere()) {
+      // the sphere's centre in the polyhedron's body frame, where its faces are; the contact back in the world
+      const std::size_t s = si.is_sphere() ? i : j, p = si.is_sphere() ? j : i;
+      const Shape& ps = si.is_sphere() ? sj : si;
+      const Mat3& r = m_world_r[p];
+      const Vec3 local = r.transpose() * (m_x[s] - m_x[p]);
+      touch = sphere_polyhedron(local, (si.is_sphere() ? si : sj).sphere_radius, ps.polyhedron->vertices(), ps.polyhedron->mesh(),
+                                ps.polyhedron->face_normals(), cp);
+      if (touch) {
+        cp.point = m_x[p] + r * cp.point;
+        cp.normal = r * cp.normal;  // from the polyhedron to the sphere
+        if (sj.is_sphere()) cp.normal = -cp.normal;
+      }
     } else {
-      touch = polyhedron_polyhedron(m_world_v[i], si.polyhedron->mesh(), m_world_n[i], m_world_v[j], sj.polyhedron->mesh(),
-                                    m_world_n[j], cp);
+      touch = polyhedron_polyhedron(m_world_v[i], *si.polyhedron, m_world_r[i], m_x[i], m_world_v[j], *sj.polyhedron, m_world_r[j],
+                                    m_x[j], cp);
     }
     m_pair_hit[k] = touch ? 1 : 0;
     m_pair_cp[k] = cp;
-  }
+  });
   for (std::size_t k = 0; k < np; ++k) {
     if (!m_pair_hit[k]) continue;
     const auto [a, b] = m_pairs[k];
@@ -584,10 +613,8 @@ void System::compute_forces() {
   }
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(m_threads) if (m_threads > 1 && n > m_parallel_min)
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads > 1 && n > m_parallel_min, 16, [&](std::size_t i) {
     const double rb = m_rb[i];
-    if (nw == 0) continue;
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
     for (std::size_t w = 0; w < nw; ++w) {
       const Wall& wall = m_walls[w];
@@ -612,7 +639,7 @@ void System::compute_forces() {
         polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
       }
     }
-  }
+  });
   for (std::size_t w = 0; w < nw; ++w)
     for (std::size_t i = 0; i < n; ++i) {
       const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
@@ -645,6 +672,26 @@ std::vector<System::Overlap> System::overlaps(double fraction) const {
 }
 
 namespace {
+/// An isotropic body (equal principal moments) turns at constant angular velocity omega = L / I between
+/// kicks: the exact rotation by |omega| h about omega, one quaternion product instead of five.
+void rotate_isotropic(Quat& q, const Vec3& l_world, double inv_moment, double h) {
+  const Vec3 half = (0.5 * h * inv_moment) * l_world;  // half the rotation vector
+  const double x2 = half.squaredNorm();
+  if (x2 == 0.0) return;
+  double c, sx;  // cos |x| and sin |x| / |x|
+  if (x2 < 2.5e-5) {  // |x| < 5e-3: Taylor series exact to round-off (see rotate)
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+    sx = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
+  } else {
+    const double x = std::sqrt(x2);
+    c = std::cos(x);
+    sx = std::sin(x) / x;
+  }
+  const Quat dq(c, sx * half.x(), sx * half.y(), sx * half.z());
+  q = dq * q;
+  q.normalize();
+}
+
 /// Free-rotor splitting: rotations about the principal axes x (h/2), y (h/2), z (h), y (h/2), x (h/2).
 /// Each sub-rotation by phi about body axis k turns the body-frame angular momentum by -phi and the
 /// orientation by +phi; both come from one sincos of phi/2 (cos phi = c^2 - s^2, sin phi = 2 s c).
@@ -695,7 +742,8 @@ void System::step() {
     m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
     m_x[i] += h * m_v[i];
-    rotate(m_q[i], m_l[i], m_inv_inertia[t], h);
+    if (m_isotropic[t]) rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
+    else rotate(m_q[i], m_l[i], m_inv_inertia[t], h);
   }
   for (auto& w : m_walls) {
     const auto kind = w.motion.kind;
@@ -713,6 +761,11 @@ void System::step() {
     }
   }
   compute_forces();
+  for (Wall& w : m_walls) {  // the means over any interval (a sensor's reading, a smoothed turbine torque)
+    w.impulse += h * w.force;
+    w.angular_impulse += h * w.torque;
+    w.energy += h * w.power;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
@@ -859,6 +912,11 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   std::vector<double> walls;
   for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});
   out.write(g + "/wall_pose", walls, {m_walls.size(), 4});
+  std::vector<double> wi;
+  for (const Wall& w : m_walls)
+    wi.insert(wi.end(), {w.impulse.x(), w.impulse.y(), w.impulse.z(), w.angular_impulse.x(), w.angular_impulse.y(), w.angular_impulse.z(),
+                         w.energy});
+  out.write(g + "/wall_impulse", wi, {m_walls.size(), 7}, "impulse N s (3), angular impulse N m s (3), energy J");
   std::vector<double> wv;
   for (const Wall& w : m_walls)
     for (const Vec3& v : w.mesh.vertices) wv.insert(wv.end(), {v.x(), v.y(), v.z()});
@@ -920,6 +978,14 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   }
   const std::vector<double> wp = in.doubles(g + "/wall_pose");
   if (wp.size() != 4 * m_walls.size()) throw std::runtime_error("checkpoint: the scenario has a different number of walls");
+  if (!in.exists(g + "/wall_impulse")) throw std::runtime_error("checkpoint: no wall impulses (written by an older version)");
+  const std::vector<double> wi = in.doubles(g + "/wall_impulse");
+  if (wi.size() != 7 * m_walls.size()) throw std::runtime_error("checkpoint: the wall impulses do not match the walls");
+  for (std::size_t w = 0; w < m_walls.size(); ++w) {
+    m_walls[w].impulse = Vec3(wi[7 * w], wi[7 * w + 1], wi[7 * w + 2]);
+    m_walls[w].angular_impulse = Vec3(wi[7 * w + 3], wi[7 * w + 4], wi[7 * w + 5]);
+    m_walls[w].energy = wi[7 * w + 6];
+  }
   const std::vector<double> wv = in.doubles(g + "/wall_vertices"), wn = in.doubles(g + "/wall_normals");
   std::size_t kv = 0, kn = 0;
   for (std::size_t w = 0; w < m_walls.size(); ++w) {

@@ -120,6 +120,9 @@ struct Wall {
   Vec3 force = Vec3::Zero();          ///< force on the wall this step [N]
   Vec3 torque = Vec3::Zero();         ///< about motion.axis_point [N m]
   double power = 0.0;                 ///< power the wall delivers to particles [W]
+  Vec3 impulse = Vec3::Zero();           ///< time integral of `force` since the start of the run [N s]
+  Vec3 angular_impulse = Vec3::Zero();   ///< time integral of `torque` [N m s]
+  double energy = 0.0;                   ///< time integral of `power`: work done on the particles [J]
   Vec3 current_velocity = Vec3::Zero();  ///< translation velocity of this step (moving walls) [m/s]
   /// Surface velocity at a world point [m/s].
   Vec3 velocity_at(const Vec3& p) const;
@@ -293,16 +296,19 @@ class System {
   std::vector<ParticleTemplate> m_templates;
   std::vector<double> m_inv_mass;       // per template [1/kg]
   std::vector<Vec3> m_inv_inertia;      // per template, principal [1/(kg m^2)]
+  std::vector<char> m_isotropic;        // per template: the three principal moments equal (spheres, cubes)
   std::vector<Wall> m_walls;
   std::vector<std::uint64_t> m_id;
   std::vector<int> m_tmpl;
   std::vector<double> m_rb;  // bounding radius per particle (a copy of its template's, read in every loop) [m]
   std::vector<Vec3> m_x, m_v, m_l, m_f, m_t, m_x_at_build;
   std::vector<Quat> m_q;
+  std::vector<Vec3> m_w;  // angular velocity of this step, for the contacts (compute_forces) [rad/s]
   std::vector<double> m_cf;
   std::vector<std::int64_t> m_slot;
   std::vector<std::int64_t> m_tag;
-  std::vector<std::vector<Vec3>> m_world_v, m_world_n;  // polyhedra: world vertices and face normals of this step
+  std::vector<std::vector<Vec3>> m_world_v;  // polyhedra: world vertices of this step
+  std::vector<Mat3> m_world_r;               // polyhedra: rotation of this step (faces are read in the body frame)
   std::vector<char> m_needs_world;                       // polyhedra whose world vertices this step needs
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;

@@ -859,9 +859,10 @@ TEST(Regression, UnitCasesMeetTheirExpectationsAndRestart) {
         EXPECT_LT((mean - Vec3(std::stod(m[1]), std::stod(m[2]), std::stod(m[3]))).norm(), std::stod(m[4])) << name << ": " << mean.transpose();
         ++checks;
       } else if (std::regex_search(line, m, std::regex("^# expect_wall_force_z: (\\S+) weight (\\S+)"))) {
-        // the force on the wall points down; a settled pile of polyhedra still rattles by a few per cent of
-        // its weight, so the mean over the last quarter of the recorded steps is compared
-        const auto f = r.doubles("/walls/" + std::string(m[1]) + "/force");
+        // the force on the wall points down; the contacts of a settled pile of polyhedra chatter (brief
+        // spikes, a lower force between them: samples of the force read 0.94 of the weight, the mean over
+        // every step 1.000), so the interval means over the last quarter of the run are compared
+        const auto f = r.doubles("/walls/" + std::string(m[1]) + "/mean_force");
         const double weight = mass_of(tm) * 9.81;
         const std::size_t samples = f.size() / 3, from = samples - std::max<std::size_t>(1, samples / 4);
         double fz = 0.0;

@@ -301,3 +301,30 @@ TEST(ConvexShape, ScanTemplateInAScenario) {
     EXPECT_NE(std::string(e.what()).find("flat.yaml:6:"), std::string::npos) << e.what();
   }
 }
+
+TEST(ConvexShape, HillClimbingSupportEqualsTheScan) {
+  // the narrow phase's support points (GJK, EPA) by hill climbing over the edges must be the maximum the
+  // scan over every vertex finds, for any pose and direction: UV spheres (rings of tied vertices), an
+  // ellipsoid, a simplified scan
+  std::vector<ConvexPolyhedron> shapes = {ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11)),
+                                          ConvexPolyhedron::from_mesh(uv_sphere(0.04, 18, 18)),
+                                          ConvexPolyhedron::from_mesh(ellipsoid(0.02, 0.03, 0.05, 12, 10)),
+                                          ConvexPolyhedron::from_mesh(make_convex_shape(sphere_points(3000, 0.02, 9), {.max_faces = 300}).mesh)};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const ConvexPolyhedron& p : shapes) {
+    ASSERT_GT(p.vertices().size(), 32u);  // the climb, not the scan, is used
+    for (int trial = 0; trial < 2000; ++trial) {
+      const Quat q = random_orientation(rng);
+      const Vec3 x(g(rng), g(rng), g(rng));
+      std::vector<Vec3> v;
+      for (const Vec3& b : p.vertices()) v.push_back(x + q * b);
+      // random directions, and the axes (where rings of vertices tie)
+      const Vec3 d = trial % 4 == 0 ? Vec3::Unit(trial / 4 % 3) * (trial % 8 == 0 ? 1.0 : -1.0) : Vec3(g(rng), g(rng), g(rng));
+      double best = -1e300;
+      for (const Vec3& w : v) best = std::max(best, w.dot(d));
+      const double got = v[static_cast<std::size_t>(p.support_in(v, d))].dot(d);
+      ASSERT_GE(got, best - 1e-15 * (x.norm() + 1.0)) << "trial " << trial;
+    }
+  }
+}

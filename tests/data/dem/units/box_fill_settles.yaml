@@ -1,7 +1,7 @@
 # Unit case: 20 UV-sphere polyhedra dropped by box_fill into a closed-bottom box (a mesh container)
 # settle; at rest the container carries their whole weight.
-# (a pile of polyhedra keeps a rattle of a few per cent of its weight: polyhedral contact, issue 12)
-# expect_wall_force_z: container weight 0.05
+# (its contacts chatter: a sample of the force reads some per cent below the weight, the interval mean does not)
+# expect_wall_force_z: container weight 0.01
 # expect_mean_velocity: 0.0 0.0 0.0 0.02
 name: box_fill_settles
 duration: 0.6 s
