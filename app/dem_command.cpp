@@ -130,12 +130,21 @@ void add_bench_drop(CLI::App& app, std::function<int()>& action) {
   auto o = std::make_shared<dem::PeerDropOptions>();
   auto* c = app.add_subcommand("bench-drop", "time the drop scenario of ../shared/peers; prints the peers' summary line");
   c->add_option("-N,--particles", o->particles, "number of particles")->capture_default_str();
-  c->add_option("--steps", o->steps, "steps (window A 6000, window B 20000)")->capture_default_str();
+  auto* steps = c->add_option("--steps", o->steps, "steps (default 6000, window A)")->capture_default_str();
+  auto window = std::make_shared<std::string>();
+  c->add_option("--window", *window,
+                "the peers' windows: A 6000 steps (free fall, first impact), B 20000 (layers landing), C 300000 (1.5 s: a settled "
+                "pile, about 1.1 contacts per particle)")
+      ->check(CLI::IsMember({"A", "B", "C"}))
+      ->excludes(steps);
   c->add_option("--shape", o->shape, "sphere, poly200 or uv18")->check(CLI::IsMember({"sphere", "poly200", "uv18"}))->capture_default_str();
   c->add_option("--model", o->model, "hooke or hertz_mindlin (default: hertz for spheres, hooke for polyhedra)")
       ->check(CLI::IsMember({"hooke", "hertz_mindlin"}));
   c->add_option("-j,--threads", o->threads, "threads")->capture_default_str();
-  c->callback([&action, o]() {
+  c->callback([&action, o, window]() {
+    if (*window == "A") o->steps = 6000;
+    if (*window == "B") o->steps = 20000;
+    if (*window == "C") o->steps = 300000;
     action = [o]() {
       std::cout << dem::run_peer_drop(*o).line << "\n";
       return 0;

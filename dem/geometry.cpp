@@ -111,7 +111,9 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
 
 double ConvexPolyhedron::equivalent_radius() const { return std::cbrt(3.0 * m_volume / (4.0 * M_PI)); }
 
-int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) const {
+int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) const { return support_in(v, d, -1); }
+
+int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const {
   if (v.size() <= 32 || m_climb_starts.empty()) {
     int best = 0;
     double bd = v[0].dot(d);
@@ -124,9 +126,9 @@ int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) cons
     }
     return best;
   }
-  int best = m_climb_starts[0];
+  int best = start >= 0 ? start : m_climb_starts[0];
   double bd = v[static_cast<std::size_t>(best)].dot(d);
-  for (std::size_t k = 1; k < m_climb_starts.size(); ++k) {
+  for (std::size_t k = 1; start < 0 && k < m_climb_starts.size(); ++k) {
     const double s = v[static_cast<std::size_t>(m_climb_starts[k])].dot(d);
     if (s > bd) {
       bd = s;

@@ -64,6 +64,9 @@ class ConvexPolyhedron {
   /// on is the maximum of a convex body, so this is the scan's answer (up to the choice among vertices
   /// tied to round-off) at a fraction of its cost, and it depends on nothing but `v` and `d`.
   int support_in(const std::vector<Vec3>& v, const Vec3& d) const;
+  /// The same climb from vertex `start` (a previous support point of a sequence of queries, as GJK and
+  /// EPA make); a negative `start` climbs from the fixed starts.
+  int support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const;
 
  private:
   TriMesh m_mesh;

@@ -260,13 +260,19 @@ namespace {
 
 /// A convex point set for GJK and EPA: world vertices, and the shape they belong to when there is one
 /// (its hill-climbing support, ConvexPolyhedron::support_in), else a scan.
+/// `last` is the support vertex of the previous query of the same GJK/EPA call, where the next climb
+/// starts (directions of successive queries are close): the result depends on nothing but the call.
 struct Body {
   const std::vector<Vec3>& v;
   const ConvexPolyhedron* shape = nullptr;
+  mutable int last = -1;
 };
 
 std::size_t support_index(const Body& body, const Vec3& d) {
-  if (body.shape) return static_cast<std::size_t>(body.shape->support_in(body.v, d));
+  if (body.shape) {
+    body.last = body.shape->support_in(body.v, d, body.last);
+    return static_cast<std::size_t>(body.last);
+  }
   const std::vector<Vec3>& v = body.v;
   std::size_t best = 0;
   double bd = v[0].dot(d);
@@ -348,8 +354,9 @@ bool do_simplex(std::vector<MVertex>& s, Vec3& d) {
   return true;
 }
 
-/// GJK; on intersection `simplex` holds the enclosing tetrahedron (or fewer points when touching).
-bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s) {
+/// GJK; on intersection `simplex` holds the enclosing tetrahedron (or fewer points when touching); when
+/// the bodies are apart, `separating` (if given) receives the direction that proved it.
+bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s, Vec3* separating = nullptr) {
   Vec3 d = a.v[0] - b.v[0];
   if (d.squaredNorm() < 1e-300) d = Vec3::UnitX();
   s = {support(a, b, d)};
@@ -357,7 +364,10 @@ bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s) {
   for (int it = 0; it < 100; ++it) {
     if (d.squaredNorm() < 1e-300) return true;
     const MVertex p = support(a, b, d);
-    if (p.p.dot(d) < 0.0) return false;
+    if (p.p.dot(d) < 0.0) {
+      if (separating) *separating = d;
+      return false;
+    }
     s.push_back(p);
     if (do_simplex(s, d)) return true;
   }
@@ -500,29 +510,36 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
 }
 
 bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
-                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c);
+                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c, Vec3* separating);
 
 }  // namespace
 
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
                            const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
                            const ConvexPolyhedron* shape_i, const ConvexPolyhedron* shape_j) {
-  return polyhedron_pair(vi, FaceFrame{vi, mi, ni}, shape_i, vj, FaceFrame{vj, mj, nj}, shape_j, c);
+  return polyhedron_pair(vi, FaceFrame{vi, mi, ni}, shape_i, vj, FaceFrame{vj, mj, nj}, shape_j, c, nullptr);
 }
 
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c) {
+                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c,
+                           Vec3* separating) {
   return polyhedron_pair(vi, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi}, &pi, vj,
-                         FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj}, &pj, c);
+                         FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj}, &pj, c, separating);
 }
 
 namespace {
 
 bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
-                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c) {
+                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c, Vec3* separating) {
   thread_local std::vector<MVertex> s;
-  const Body bi{vi, shape_i}, bj{vj, shape_j};
-  if (!gjk(bi, bj, s)) return false;
+  if (separating && !separating->isZero()) {
+    // last step's separating direction still separates: no contact, proved by one support point per body
+    const MVertex p = support(Body{vi, shape_i}, Body{vj, shape_j}, *separating);
+    if (p.p.dot(*separating) < 0.0) return false;
+  }
+  const Body bi{vi, shape_i}, bj{vj, shape_j};  // fresh climb starts: GJK from its fixed start, as without the cache
+  if (!gjk(bi, bj, s, separating)) return false;
+  if (separating) separating->setZero();
   double depth = 0.0;
   Vec3 n, wi, wj;
   if (!epa(bi, bj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;

@@ -92,9 +92,14 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
                            const ConvexPolyhedron* shape_i = nullptr, const ConvexPolyhedron* shape_j = nullptr);
 /// The same for two particles: world vertices `vi`, `vj` of the shapes `pi`, `pj` in the poses
 /// (rotation, position) ri, xi and rj, xj. The faces are read in the body frames, so a particle's face
-/// normals need no transformation each step.
+/// normals need no transformation each step. `separating` (optional, kept per pair from step to step):
+/// the direction that last proved the pair apart (zero: none). If it still separates the bodies, there is
+/// no contact, found with one support point per body instead of a GJK run; otherwise GJK runs from its
+/// fixed start as without it, so a contact never depends on the cache. On return it holds the new
+/// separating direction, or zero when the bodies touch.
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c);
+                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c,
+                           Vec3* separating = nullptr);
 
 /// Sphere (centre, radius) against a polyhedron (world vertices, triangles, face normals); the normal
 /// points from the polyhedron to the sphere.

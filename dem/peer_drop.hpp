@@ -4,7 +4,8 @@
 /// nu = 0.3, e = 0.5, mu = 0.5, on a simple cubic lattice of 10 layers (nx = ny = ceil(sqrt(N/10)),
 /// filled row by row from the bottom) at pitch 50 mm, the lowest layer 2 mm above an infinite steel
 /// plane z = 0, seeded +-0.5 mm jitter, dt = 5e-6 s. Window A: 6000 steps (free fall and the first
-/// impact); window B: 20000 steps (layers landing on each other).
+/// impact); window B: 20000 steps (layers landing on each other); window C: 300000 steps (1.5 s: the
+/// lattice ends as a settled pile, about 1100 contacts at N = 1000).
 #include <cstdint>
 #include <string>
 

@@ -233,6 +233,16 @@ bool System::remove_particle(std::uint64_t id, bool replaced) {
   move(m_x_at_build);
   m_index.erase(it);
   if (i < m_id.size()) m_index[m_id[i]] = i;
+  // the pair list keeps its separation cache: drop the removed particle's pairs, re-index the moved one's
+  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_sep.size(); ++k) {
+    auto& [a, b] = m_pairs[k];
+    if (a == i || b == i) {
+      m_pair_sep[k].setZero();
+      continue;
+    }
+    if (a == last) a = i;
+    if (b == last) b = i;
+  }
   for (auto c = m_contacts.begin(); c != m_contacts.end();)
     c = (c->first.a == id || c->first.b == id) ? m_contacts.erase(c) : std::next(c);
   m_pairs_valid = false;
@@ -380,6 +390,11 @@ void System::rebuild_pairs() {
   }
   m_skin = std::isfinite(rmin) ? 0.4 * rmin : 0.0;
   const std::size_t n = m_id.size();
+  // the separating directions of the pairs that stay, by their particles' ids (indices move on removal)
+  std::unordered_map<Key, Vec3, KeyHash> kept;
+  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_sep.size(); ++k)
+    if (!m_pair_sep[k].isZero() && m_pairs[k].first < n && m_pairs[k].second < n)
+      kept.emplace(pair_key(m_pairs[k].first, m_pairs[k].second), m_pair_sep[k]);
   m_pairs.clear();
   if (n > 1) {
     const double cell = 2.0 * (rmax + 0.5 * m_skin);
@@ -415,6 +430,11 @@ void System::rebuild_pairs() {
     }
   }
   std::sort(m_pairs.begin(), m_pairs.end());  // a fixed order: repeatable sums
+  m_pair_sep.assign(m_pairs.size(), Vec3::Zero());
+  for (std::size_t k = 0; k < m_pairs.size() && !kept.empty(); ++k) {
+    const auto it = kept.find(pair_key(m_pairs[k].first, m_pairs[k].second));
+    if (it != kept.end()) m_pair_sep[k] = it->second;
+  }
   m_x_at_build = m_x;
   m_pairs_valid = true;
 }
@@ -600,7 +620,7 @@ void System::compute_forces() {
       }
     } else {
       touch = polyhedron_polyhedron(m_world_v[i], *si.polyhedron, m_world_r[i], m_x[i], m_world_v[j], *sj.polyhedron, m_world_r[j],
-                                    m_x[j], cp);
+                                    m_x[j], cp, &m_pair_sep[k]);
     }
     m_pair_hit[k] = touch ? 1 : 0;
     m_pair_cp[k] = cp;
@@ -900,6 +920,12 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   std::vector<std::uint64_t> pairs;
   for (const auto& [a, b] : m_pairs) pairs.insert(pairs.end(), {m_id[a], m_id[b]});
   out.write(g + "/pairs", pairs, {pairs.size() / 2, 2});
+  std::vector<double> sep;
+  for (std::size_t k = 0; k < m_pairs.size(); ++k) {
+    const Vec3 d = k < m_pair_sep.size() ? m_pair_sep[k] : Vec3::Zero();
+    sep.insert(sep.end(), {d.x(), d.y(), d.z()});
+  }
+  out.write(g + "/pair_separation", sep, {m_pairs.size(), 3}, "GJK's last separating direction per pair (zero: none)");
   std::vector<std::uint64_t> keys;
   std::vector<double> hist;
   for (const auto& [k, c] : m_contacts) {
@@ -966,6 +992,11 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   const std::vector<std::uint64_t> pairs = in.u64(g + "/pairs");
   m_pairs.clear();
   for (std::size_t k = 0; k + 1 < pairs.size(); k += 2) m_pairs.emplace_back(index_of(pairs[k]), index_of(pairs[k + 1]));
+  if (!in.exists(g + "/pair_separation")) throw std::runtime_error("checkpoint: no pair separation directions (written by an older version)");
+  const std::vector<double> sep = in.doubles(g + "/pair_separation");
+  if (sep.size() != 3 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair separation directions do not match the pairs");
+  m_pair_sep.assign(m_pairs.size(), Vec3::Zero());
+  for (std::size_t k = 0; k < m_pairs.size(); ++k) m_pair_sep[k] = Vec3(sep[3 * k], sep[3 * k + 1], sep[3 * k + 2]);
   const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");
   const std::vector<double> hist = in.doubles(g + "/contact_history");
   m_contacts.clear();

@@ -288,6 +288,8 @@ class System {
 
   void compute_forces();
   void rebuild_pairs();
+  /// The ids of particles a and b (indices), lower first: a pair's identity across index changes.
+  Key pair_key(std::size_t a, std::size_t b) const { return Key{std::min(m_id[a], m_id[b]), std::max(m_id[a], m_id[b]), 0}; }
   void apply_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub);
   void check_guards();
 
@@ -319,6 +321,7 @@ class System {
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;
+  std::vector<Vec3> m_pair_sep;  // per pair: GJK's last separating direction (zero: none), carried over rebuilds, checkpointed
   bool m_pairs_valid = false;
   double m_skin = 0.0;
   Vec3 m_gravity = Vec3(0, 0, -9.81);

@@ -183,3 +183,9 @@ cli_exit(cli_check_mesh_defects 2 "wall_defects.stl: expected a wall mesh withou
 add_test(NAME cli_check_mesh_repair COMMAND sintertwin check-mesh ${PROJECT_SOURCE_DIR}/tests/data/shape/wall_repairable.stl
          --repair ${CMAKE_CURRENT_BINARY_DIR}/cli_shape/repaired.stl)
 set_tests_properties(cli_check_mesh_repair PROPERTIES PASS_REGULAR_EXPRESSION "turned 1 triangle.*Written .*repaired.stl \\(8 triangles\\)")
+
+# bench-drop's windows of ../shared/peers: the peers' summary line; --window and --steps exclude each other
+add_test(NAME cli_bench_drop_window COMMAND sintertwin bench-drop -N 8 --window A --shape poly200)
+set_tests_properties(cli_bench_drop_window PROPERTIES PASS_REGULAR_EXPRESSION
+                     "^sintertwin polyhedra N=8 faces=200 steps=6000 threads=1 wall_s=[0-9.]+ particle_steps_per_s=[0-9.e+]+ contacts_end=")
+cli_exit(cli_bench_drop_window_and_steps 2 "--steps excludes --window" bench-drop --window C --steps 10)

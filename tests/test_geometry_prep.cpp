@@ -325,6 +325,9 @@ TEST(ConvexShape, HillClimbingSupportEqualsTheScan) {
       for (const Vec3& w : v) best = std::max(best, w.dot(d));
       const double got = v[static_cast<std::size_t>(p.support_in(v, d))].dot(d);
       ASSERT_GE(got, best - 1e-15 * (x.norm() + 1.0)) << "trial " << trial;
+      // from any start vertex (GJK and EPA climb from their previous support point)
+      const int start = static_cast<int>(rng() % v.size());
+      ASSERT_GE(v[static_cast<std::size_t>(p.support_in(v, d, start))].dot(d), best - 1e-15 * (x.norm() + 1.0)) << "trial " << trial;
     }
   }
 }
