@@ -10,7 +10,9 @@
 // settled, then the cylinder is lifted. The cone angle is the slope of the pile's surface height over
 // the radius between 20 % and 80 % of the pile's radius. A small bulk for a quick run: scale `count` up.
 //
-// Run:  ./build/examples/angle_of_repose [count]      (a few minutes for the default 130 particles)
+// Run:  ./build/examples/angle_of_repose [count] [rolling_friction]
+//       (a few minutes for the default 130 particles; rolling_friction is the sinter-sinter and sinter-steel
+//       mu_r of the cdt rolling law, default 0.5 as Table 10.2)
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -41,11 +43,12 @@ TriMesh cylinder(double r, double h, int n) {
 
 int main(int argc, char** argv) {
   const int count = argc > 1 ? std::max(10, std::atoi(argv[1])) : 130;
+  const double mu_r = argc > 2 ? std::max(0.0, std::atof(argv[2])) : 0.5;
   MaterialTable mats;
   const int sinter = mats.add("sinter_B", 1990.0, 10e6, 0.25);  // particle density 50-150 mm (section 5.2)
   const int steel = mats.add("steel", 7850.0, 210e9, 0.25);
-  mats.set_pair(sinter, sinter, 0.75, 0.62, 0.5);
-  mats.set_pair(sinter, steel, 0.43, 0.839, 0.5);
+  mats.set_pair(sinter, sinter, 0.75, 0.62, mu_r);
+  mats.set_pair(sinter, steel, 0.43, 0.839, mu_r);
   System sys(mats, make_contact_model("hooke", "exact", "cdt"));
   sys.set_threads(1);  // a small bed: threads would only wait for each other
   Shape shape;
@@ -115,7 +118,8 @@ int main(int argc, char** argv) {
     ++n;
   }
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  std::cout << fmt::format("\n{} particles, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B 31.5-50 mm: 24 deg)\n",
-                           sys.size(), rmax * 1e3, std::atan(-slope) * 180 / M_PI);
+  std::cout << fmt::format("\n{} particles, rolling friction {:g}, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B "
+                           "31.5-50 mm: 24 deg)\n",
+                           sys.size(), mu_r, rmax * 1e3, std::atan(-slope) * 180 / M_PI);
   return 0;
 }
