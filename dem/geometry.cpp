@@ -113,19 +113,21 @@ double ConvexPolyhedron::equivalent_radius() const { return std::cbrt(3.0 * m_vo
 
 int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) const { return support_in(v, d, -1); }
 
-int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const {
-  if (v.size() <= 32 || m_climb_starts.empty()) {
-    int best = 0;
-    double bd = v[0].dot(d);
-    for (std::size_t k = 1; k < v.size(); ++k) {
-      const double s = v[k].dot(d);
-      if (s > bd) {
-        bd = s;
-        best = static_cast<int>(k);
-      }
+int farthest_along(const std::vector<Vec3>& v, const Vec3& d) {
+  int best = 0;
+  double bd = v[0].dot(d);
+  for (std::size_t k = 1; k < v.size(); ++k) {
+    const double s = v[k].dot(d);
+    if (s > bd) {
+      bd = s;
+      best = static_cast<int>(k);
     }
-    return best;
   }
+  return best;
+}
+
+int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const {
+  if (v.size() <= 32 || m_climb_starts.empty()) return farthest_along(v, d);
   int best = start >= 0 ? start : m_climb_starts[0];
   double bd = v[static_cast<std::size_t>(best)].dot(d);
   for (std::size_t k = 1; start < 0 && k < m_climb_starts.size(); ++k) {
@@ -151,18 +153,7 @@ int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int 
   return best;
 }
 
-int ConvexPolyhedron::support(const Vec3& d) const {
-  int best = 0;
-  double bd = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < m_mesh.vertices.size(); ++i) {
-    const double s = m_mesh.vertices[i].dot(d);
-    if (s > bd) {
-      bd = s;
-      best = static_cast<int>(i);
-    }
-  }
-  return best;
-}
+int ConvexPolyhedron::support(const Vec3& d) const { return farthest_along(m_mesh.vertices, d); }
 
 TriMesh ellipsoid(double a, double b, double c, int n_phi, int n_theta) {
   if (n_phi < 3 || n_theta < 2) throw std::invalid_argument("uv sphere: at least 3 segments and 2 rings");

@@ -79,6 +79,9 @@ class ConvexPolyhedron {
   double m_radius = 0.0;
 };
 
+/// Index of the point of `v` farthest along `d` (the first of ties); `v` must not be empty.
+int farthest_along(const std::vector<Vec3>& v, const Vec3& d);
+
 /// UV sphere of diameter `d` with `n_phi` segments around and `n_theta` rings from pole to pole
 /// (ParaView's Sphere source; the thesis uses 18 x 18, section 10.1).
 TriMesh uv_sphere(double d, int n_phi = 18, int n_theta = 18);

@@ -273,17 +273,7 @@ std::size_t support_index(const Body& body, const Vec3& d) {
     body.last = body.shape->support_in(body.v, d, body.last);
     return static_cast<std::size_t>(body.last);
   }
-  const std::vector<Vec3>& v = body.v;
-  std::size_t best = 0;
-  double bd = v[0].dot(d);
-  for (std::size_t k = 1; k < v.size(); ++k) {
-    const double s = v[k].dot(d);
-    if (s > bd) {
-      bd = s;
-      best = k;
-    }
-  }
-  return best;
+  return static_cast<std::size_t>(farthest_along(body.v, d));
 }
 
 /// A vertex of the Minkowski difference A - B with the support points it came from.
