@@ -57,6 +57,7 @@ void print_schemas(std::ostream& out, const std::string& only) {
     plant::Flowsheet::economics_schema().print(out);
     plant::Flowsheet::steady_schema().print(out);
     plant::Flowsheet::dynamic_schema().print(out);
+    plant::Flowsheet::intervals_schema().print(out);
     section("tear-stream methods (key 'method' of the steady section)");
     for (const auto& e : plant::tear_methods().entries()) e.schema.print(out);
   }
@@ -103,7 +104,10 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
   const auto t0 = std::chrono::steady_clock::now();
   const plant::SteadyState s = fs.solve_steady();  // DEM matrices missing from the cache are built first
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const plant::Forecast f = plant::make_forecast(fs, s);
+  plant::Forecast f = plant::make_forecast(fs, s);
+  const auto i0 = std::chrono::steady_clock::now();
+  plant::add_intervals(fs, f, fs.interval_options());
+  const double interval_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - i0).count();
   if (out_dir.empty()) out_dir = default_out_dir(file);
   if (!quiet) {
     if (!dem.reports.empty()) {
@@ -114,6 +118,7 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
     }
     plant::print_forecast(std::cout, f);
     std::cout << fmt::format("  steady state solved in     {:10.1f} ms{}\n", ms, dem.reports.empty() ? "" : " (DEM matrices included)");
+    if (f.intervals) std::cout << fmt::format("  intervals computed in      {:10.1f} ms ({} steady solves)\n", interval_ms, f.intervals->samples);
   }
   // the forecast's files and the dynamic run's as one output: a failure anywhere leaves none of them behind
   core::StagedOutput staged(out_dir);

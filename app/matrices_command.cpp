@@ -38,15 +38,21 @@ void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeRep
     out << "No transfer point uses 'matrix: dem'.\n";
     return;
   }
-  out << fmt::format("\n{:<16} {:<20} {:>10} {:>10} {:>10} {:>9} {:>10}  {:<6} {}\n", "node", "device", "particles", "breakages",
-                     "wall s", "set-up s", "dt s", "source", "fines made per feed class");
+  out << fmt::format("\n{:<16} {:<20} {:>10} {:>10} {:>10} {:>9} {:>10} {:>10}  {:<6} {}\n", "node", "device", "particles", "breakages",
+                     "wall s", "set-up s", "dt s", "rounds", "source", "fines made per feed class (95 % interval)");
   for (const auto& r : reports) {
     std::string fines;
-    for (const auto& [label, f] : r.fines_per_class) fines += fmt::format("{}{} {:.2f} %", fines.empty() ? "" : ", ", label, 100.0 * f);
-    out << fmt::format("{:<16} {:<20} {:>10} {:>10} {:>10.1f} {:>9.1f} {:>10.3g}  {:<6} {}\n", r.node, r.device, r.particles,
-                       r.breakages, r.wall_seconds, r.setup_seconds, r.time_step, r.from_cache ? "cache" : "built", fines);
+    for (const auto& f : r.fines_per_class)
+      fines += fmt::format("{}{} {:.2f} +- {:.2f} %", fines.empty() ? "" : ", ", f.label, 100.0 * f.fraction, 100.0 * f.half_width);
+    const std::string rounds = r.precise ? std::to_string(r.rounds) : std::to_string(r.rounds) + " (cap)";
+    out << fmt::format("{:<16} {:<20} {:>10} {:>10} {:>10.1f} {:>9.1f} {:>10.3g} {:>10}  {:<6} {}\n", r.node, r.device, r.particles,
+                       r.breakages, r.wall_seconds, r.setup_seconds, r.time_step, rounds, r.from_cache ? "cache" : "built", fines);
   }
   for (const auto& r : reports) out << fmt::format("  {}: {}\n", r.node, r.cache_file);
+  for (const auto& r : reports)
+    if (!r.precise)
+      out << fmt::format("  {}: the particle cap (max_particles) stopped the stop rule before every interval was within +- {:.3g} %\n", r.node,
+                         100.0 * r.precision);
 }
 
 void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> ctx, bool* quiet) {

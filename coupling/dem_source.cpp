@@ -5,6 +5,7 @@
 #include <sched.h>
 
 #include <atomic>
+#include <deque>
 #include <chrono>
 #include <exception>
 #include <mutex>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -257,6 +259,8 @@ std::string replace_all(std::string s, const std::string& what, const std::strin
   return s;
 }
 
+constexpr const char* kMatrixFormat = "sintertwin dem breakage matrix 2";
+
 std::vector<double> flat(const Eigen::MatrixXd& m) {
   std::vector<double> v;
   for (Eigen::Index i = 0; i < m.rows(); ++i)
@@ -293,6 +297,12 @@ DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
   o.calibration_impacts = static_cast<int>(p.integer("calibration_impacts"));
   o.calibration_bodies = static_cast<int>(p.integer("calibration_bodies"));
   o.threads = static_cast<int>(p.integer("threads"));
+  o.precision = p.number("precision");
+  o.precision_floor = p.number("precision_floor");
+  o.max_particles = static_cast<int>(p.integer("max_particles"));
+  if (o.max_particles == 0) o.max_particles = 4 * o.particles;
+  if (o.max_particles < o.particles)
+    p.node("max_particles").fail(fmt::format("at least 'particles' ({}): the cap of all rounds", o.particles), std::to_string(o.max_particles));
   if (o.replicates > o.particles) p.node("replicates").fail(fmt::format("at most 'particles' ({}) replicates", o.particles));
   if (!fs::is_regular_file(o.parameters))
     (p.given("parameters") ? p.node("parameters") : x.unit_node).fail("a readable DEM parameter file", "'" + o.parameters + "'");
@@ -330,6 +340,12 @@ const core::Schema& dem_source_schema() {
           .integer("calibration_bodies", 1, 0, 1000000,
                    "breakable fragments per class and level that are impact-tested (the feed bodies always); the others take "
                    "the power law a(m) of the tested ones (Figure 10.12); 0: every body")
+          .number("precision", "fraction", "%", 10.0, 0.0, 100.0,
+                  "stop rule: rounds of 'replicates' new replicates until the fines fraction of every fed breakable class has a "
+                  "95 % interval within +- this (relative) or +- precision_floor, or max_particles; 0: one round")
+          .number("precision_floor", "fraction", "%", 0.2, 0.0, 100.0,
+                  "absolute half width of the 95 % interval that suffices (classes that make almost no fines)")
+          .integer("max_particles", 0, 0, 100000000, "cap of breakable particles over all rounds of the stop rule; 0: 4 x particles")
           .integer("threads", 0, 0, 1024, "threads (0: all cores): replicates run side by side, each on its share; the matrix does not depend on it");
   return s;
 }
@@ -346,9 +362,11 @@ std::string content_hash(const std::string& text) {
 std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double time_step) {
   std::string key = std::string("engine: ") + kDemEngineVersion + "\n";
   key += fmt::format("options: particles {} replicates {} seed {} mesh {} smallest_breakable {:.17g} levels {} max_seeds {} delay {} time_step {:.17g} "
-                     "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} calibration_bodies {} bulk {}\n",
+                     "stream_width {:.17g} mass_flow {:.17g} hold_time {:.17g} retained_limit {:.17g} calibration_impacts {} calibration_bodies {} bulk {} "
+                     "precision {:.17g} precision_floor {:.17g} max_particles {} cache format 2\n",
                      o.particles, o.replicates, o.seed, o.mesh, o.smallest_breakable, o.levels, o.max_seeds, o.delay, time_step, o.stream_width,
-                     o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.calibration_bodies, o.bulk_material);
+                     o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.calibration_bodies, o.bulk_material, o.precision,
+                     o.precision_floor, o.max_particles);
   for (int r = 0; r < o.replicates; ++r) {
     std::string y = make_transfer_scenario(x, o, r, time_step, "", "").yaml;
     y = replace_all(replace_all(y, x.material_file, "<material file>"), o.parameters, "<DEM parameter file>");
@@ -367,7 +385,7 @@ void write_matrix_file(const std::string& path, const std::string& key, const De
   fs::create_directories(fs::path(path).parent_path());
   core::Hdf5Writer h5(path);
   const auto n = static_cast<std::uint64_t>(m.matrix.size());
-  h5.write_strings("/format", {"sintertwin dem breakage matrix 1"});
+  h5.write_strings("/format", {kMatrixFormat});
   h5.write_strings("/key", {key});
   h5.write("/matrix", flat(m.matrix.matrix()), {n, n}, "mass fraction: row = class collected, column = feed class");
   h5.write("/standard_error", flat(*m.matrix.standard_errors()), {n, n}, "standard error of each entry");
@@ -377,6 +395,12 @@ void write_matrix_file(const std::string& path, const std::string& key, const De
   h5.write("/run", {static_cast<double>(m.report.breakages), static_cast<double>(m.report.replicates), m.report.wall_seconds,
                     m.report.time_step, m.report.particle_steps, m.report.setup_seconds},
            {6}, "breakages, replicates, wall time s, time step s, particle steps, set-up wall time s");
+  h5.write("/particle_class", m.outcomes.feed_classes(), {static_cast<std::uint64_t>(m.outcomes.size())});
+  h5.write("/particle_mass", m.outcomes.masses(), {static_cast<std::uint64_t>(m.outcomes.size())}, "kg");
+  h5.write("/particle_outcome", m.outcomes.outcomes(), {static_cast<std::uint64_t>(m.outcomes.size()), n},
+           "kg of each fed particle collected per class (bootstrap draws resample these)");
+  h5.write("/stop_rule", {static_cast<double>(m.report.rounds), m.report.precision, m.report.precise ? 1.0 : 0.0}, {3},
+           "rounds of replicates, relative precision target, 1 if every fed class reached it");
   h5.attribute("/", "node", m.report.node);
   h5.attribute("/", "device", m.report.device);
   h5.commit();
@@ -401,7 +425,7 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
   }
   DemMatrix m;
   try {
-    if (!in->exists("/format") || in->strings("/format").at(0) != "sintertwin dem breakage matrix 1")
+    if (!in->exists("/format") || in->strings("/format").at(0) != kMatrixFormat)
       throw std::runtime_error("not a DEM breakage matrix of this program");
     if (!in->exists("/key") || in->strings("/key").at(0) != key)
       throw std::runtime_error("made for other inputs (its content key differs: a hash collision or a foreign file)");
@@ -425,7 +449,14 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
     m.report.time_step = run[3];
     m.report.particle_steps = run[4];
     m.report.setup_seconds = run[5];
-  } catch (const std::runtime_error& e) {
+    m.outcomes = pbm::ParticleOutcomes::from_arrays(n, in->u64("/particle_class"), in->doubles("/particle_mass"), in->doubles("/particle_outcome"));
+    if ((m.outcomes.matrix().matrix() - b).cwiseAbs().maxCoeff() > 1e-9) throw std::runtime_error("its particle outcomes do not give its matrix");
+    const std::vector<double> stop = in->doubles("/stop_rule");
+    if (stop.size() != 3) throw std::runtime_error("'stop_rule' has the wrong size");
+    m.report.rounds = static_cast<int>(stop[0]);
+    m.report.precision = stop[1];
+    m.report.precise = stop[2] != 0.0;
+  } catch (const std::exception& e) {
     const std::string what = e.what();
     throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what + "; delete it to rebuild the matrix");
   }
@@ -477,13 +508,17 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     std::exception_ptr error;
     std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
   };
-  std::vector<Replicate> reps(static_cast<std::size_t>(o.replicates));
-  std::size_t total = 0;
-  for (const auto& f : probe.feed) total += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
+  std::deque<Replicate> reps;  // grows by a round between rounds only (no worker holds a reference then)
+  std::size_t per_round = 0;
+  for (const auto& f : probe.feed) per_round += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
+  std::size_t total = per_round;
+  // the stop rule's rounds: at least one, more while the cap allows another whole round
+  const std::size_t cap = static_cast<std::size_t>(o.max_particles > 0 ? o.max_particles : 4 * o.particles);
+  const int max_rounds = o.precision > 0.0 ? std::max<int>(1, static_cast<int>(cap / std::max<std::size_t>(1, per_round))) : 1;
+  int end = 0;  // replicates [0, end) are this round's and the earlier ones
   const int hardware = available_cores();
   const int threads = o.threads > 0 ? o.threads : hardware;
-  const int workers = std::max(1, std::min(threads, o.replicates));
-  const int threads_per_run = std::max(1, threads / workers);
+  int threads_per_run = 1;  // set per round
   std::mutex books;       // the replicates' progress slots and the progress callback
   std::mutex setup;       // scenario loading reads the pattern library (HDF5 is not thread-safe)
   std::atomic<int> next{0};
@@ -501,7 +536,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     if (!progress) return;
     BuildProgress p;
     p.node = x.node;
-    p.replicates = o.replicates;
+    p.replicates = end;
     p.to_feed = total;
     double steps = 0.0;
     for (const Replicate& q : reps) {
@@ -625,7 +660,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   };
 
   auto worker = [&]() {
-    for (int r = next++; r < o.replicates; r = next++) {
+    for (int r = next++; r < end; r = next++) {
       try {
         run_replicate(static_cast<std::size_t>(r));
       } catch (...) {
@@ -635,16 +670,54 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       }
     }
   };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < workers; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  for (const Replicate& q : reps) {  // the first failing replicate in order
-    if (q.error) std::rethrow_exception(q.error);
-    if (!q.expected.empty()) x.unit_node.fail(q.expected, q.found);
+  // the fed particles' outcomes of the replicates so far, in replicate order
+  auto outcomes_so_far = [&]() {
+    pbm::ParticleOutcomes all(n);
+    for (const Replicate& q : reps)
+      for (std::size_t p = 0; p < q.out.cls.size(); ++p) {
+        try {
+          all.add(q.out.cls[p], q.out.mass[p], q.out.collected[p]);
+        } catch (const std::invalid_argument& e) {
+          throw std::logic_error("node '" + x.node + "': the DEM run does not conserve a particle's mass: " + e.what());
+        }
+      }
+    return all;
+  };
+  // the stop rule: is every fed breakable class's fines fraction known to the target?
+  auto precise = [&](const pbm::ParticleOutcomes& all) {
+    if (!(o.precision > 0.0)) return true;
+    for (std::size_t j = 0; j < c.n_coarse(); ++j) {
+      if (all.count(j) == 0) continue;
+      const pbm::ShareEstimate f = all.share(j, c.first_fines());
+      if (f.half_width95() > std::max(o.precision * f.mean, o.precision_floor)) return false;
+    }
+    return true;
+  };
+  pbm::ParticleOutcomes all(n);
+  for (int round = 0; round < max_rounds; ++round) {
+    end = (round + 1) * o.replicates;
+    total = per_round * static_cast<std::size_t>(round + 1);
+    reps.resize(static_cast<std::size_t>(end));
+    next = round * o.replicates;
+    const int workers = std::max(1, std::min(threads, o.replicates));
+    const int threads_per_run_round = std::max(1, threads / workers);
+    threads_per_run = threads_per_run_round;
+    std::vector<std::thread> pool;
+    for (int k = 1; k < workers; ++k) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+    for (const Replicate& q : reps) {  // the first failing replicate in order
+      if (q.error) std::rethrow_exception(q.error);
+      if (!q.expected.empty()) x.unit_node.fail(q.expected, q.found);
+    }
+    all = outcomes_so_far();
+    m.report.rounds = round + 1;
+    m.report.precise = precise(all);
+    if (m.report.precise) break;
   }
+  m.report.replicates = end;
+  m.report.precision = o.precision;
 
-  Outcomes out;
   m.decided_expectation = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
   m.decided_variance = m.decided_expectation;
   m.decisions.assign(n, 0);
@@ -662,51 +735,27 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
         firsts[j] += q.firsts[j];
       }
     }
-    out.cls.insert(out.cls.end(), q.out.cls.begin(), q.out.cls.end());
-    out.mass.insert(out.mass.end(), q.out.mass.begin(), q.out.mass.end());
-    out.collected.insert(out.collected.end(), q.out.collected.begin(), q.out.collected.end());
     m.report.breakages += q.breakages;
     m.report.particle_steps += q.particle_steps;
     m.report.retained_particles += q.retained_particles;
     m.report.retained_mass += q.retained_mass;
   }
-  // the matrix: per feed class the mean outcome of its particles, and its standard error
-  Eigen::MatrixXd b = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  Eigen::MatrixXd se = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  m.fed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-  m.collected = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  // the matrix: per feed class the mass-weighted mean outcome of its particles, and its standard error
+  m.outcomes = std::move(all);
+  m.fed = m.outcomes.fed();
+  m.collected = m.outcomes.collected();
   m.particles.assign(n, 0);
-  for (std::size_t p = 0; p < out.cls.size(); ++p) {
-    const auto j = static_cast<Eigen::Index>(out.cls[p]);
-    m.fed(j) += out.mass[p];
-    ++m.particles[out.cls[p]];
-    for (std::size_t i = 0; i < n; ++i) m.collected(static_cast<Eigen::Index>(i), j) += out.collected[p][i];
-  }
-  for (std::size_t j = 0; j < n; ++j) {
-    const std::size_t nj = m.particles[j];
-    if (nj == 0) continue;
-    const auto jj = static_cast<Eigen::Index>(j);
-    b.col(jj) = m.collected.col(jj) / m.fed(jj);
-    for (std::size_t i = 0; i < n; ++i) {
-      double s2 = 0.0;
-      for (std::size_t p = 0; p < out.cls.size(); ++p)
-        if (out.cls[p] == j) s2 += std::pow(out.collected[p][i] / out.mass[p] - b(static_cast<Eigen::Index>(i), jj), 2);
-      const double bij = b(static_cast<Eigen::Index>(i), jj);
-      se(static_cast<Eigen::Index>(i), jj) = nj > 1 ? std::sqrt(s2 / static_cast<double>(nj - 1) / static_cast<double>(nj))
-                                                    : std::sqrt(std::max(0.0, bij * (1.0 - bij)));
-    }
-  }
+  for (std::size_t j = 0; j < n; ++j) m.particles[j] = m.outcomes.count(j);
   for (std::size_t j = 0; j < n; ++j) {
     const auto jj = static_cast<Eigen::Index>(j);
     if (m.decisions[j] > 0) m.mean_decided_energy[j] /= static_cast<double>(m.decisions[j]);
     if (firsts[j] > 0) m.mean_first_energy[j] /= static_cast<double>(firsts[j]);
     if (m.fed(jj) > 0.0) m.decided_expectation(jj, jj) = m.fed(jj) - (m.decided_expectation.col(jj).sum() - m.decided_expectation(jj, jj));
   }
-  const std::string err = pbm::check_breakage_matrix(b, 1e-12);
+  m.matrix = m.outcomes.matrix();
+  const std::string err = pbm::check_breakage_matrix(m.matrix.matrix(), 1e-12);
   if (!err.empty()) throw std::logic_error("node '" + x.node + "': the DEM matrix does not conserve mass: " + err);
-  m.matrix = pbm::BreakageMatrix(b, 1e-12);
-  m.matrix.set_standard_errors(se);
-  m.report.particles = out.cls.size();
+  m.report.particles = m.outcomes.size();
   m.report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return m;
 }
@@ -732,7 +781,7 @@ class DemSource final : public plant::MatrixSource {
   }
 
   const pbm::BreakageMatrix& matrix(const plant::TransferSpec& x) override {
-    if (m_built) return m_result.matrix;
+    if (m_built) return m_draw ? *m_draw : m_result.matrix;
     std::string key;
     try {
       key = cache_key(x, m_options, m_options.time_step);
@@ -759,15 +808,22 @@ class DemSource final : public plant::MatrixSource {
     m_result.report.cache_file = m_file;
     m_result.report.fines_per_class.clear();
     for (std::size_t j = 0; j < x.classes->n_coarse(); ++j)
-      if (m_result.particles.size() > j && m_result.particles[j] > 0) {
-        double f = 0.0;
-        for (std::size_t i = x.classes->first_fines(); i < x.classes->size(); ++i) f += m_result.matrix(i, j);
-        m_result.report.fines_per_class.emplace_back(x.classes->label(j), f);
+      if (m_result.outcomes.count(j) > 0) {
+        const pbm::ShareEstimate f = m_result.outcomes.share(j, x.classes->first_fines());
+        m_result.report.fines_per_class.push_back({x.classes->label(j), f.mean, f.half_width95(), f.particles});
       }
     m_ctx->reports.push_back(m_result.report);
     m_design_psd = x.inflow_psd;
     m_built = true;
     return m_result.matrix;
+  }
+
+  bool uncertain() const override { return m_built && m_result.outcomes.size() > 0; }
+  void draw(std::mt19937* rng) override {
+    if (!rng || !uncertain())
+      m_draw.reset();
+    else
+      m_draw = m_result.outcomes.resample(*rng);
   }
 
   std::vector<std::pair<std::string, std::string>> details(const plant::TransferSpec& x) const override {
@@ -779,8 +835,13 @@ class DemSource final : public plant::MatrixSource {
                                              r.from_cache ? "read from the cache" : fmt::format("built in {:.1f} s", r.wall_seconds)));
     d.emplace_back("DEM cache", m_file);
     std::string fines;
-    for (const auto& [label, f] : r.fines_per_class) fines += fmt::format("{}{} {:.3f} %", fines.empty() ? "" : ", ", label, 100.0 * f);
-    d.emplace_back("fines made per feed class", fines);
+    for (const FinesShare& f : r.fines_per_class)
+      fines += fmt::format("{}{} {:.3f} +- {:.3f} %", fines.empty() ? "" : ", ", f.label, 100.0 * f.fraction, 100.0 * f.half_width);
+    d.emplace_back("fines made per feed class (95 % interval)", fines);
+    if (r.precision > 0.0)
+      d.emplace_back("stop rule", fmt::format("{} round{} of replicates: {}", r.rounds, r.rounds == 1 ? "" : "s",
+                                              r.precise ? fmt::format("every interval within +- {:.3g} % relative", 100.0 * r.precision)
+                                                        : fmt::format("stopped by the particle cap before +- {:.3g} % relative", 100.0 * r.precision)));
     if (x.inflow_psd.size() == m_design_psd.size() && m_design_psd.size() > 0)
       d.emplace_back("inflow drift since built", fmt::format("{:.3g} % (largest class)", 100.0 * (x.inflow_psd - m_design_psd).cwiseAbs().maxCoeff()));
     return d;
@@ -792,6 +853,7 @@ class DemSource final : public plant::MatrixSource {
   core::ConfigNode m_where;
   bool m_built = false;
   DemMatrix m_result;
+  std::optional<pbm::BreakageMatrix> m_draw;  // a bootstrap draw in place of the estimate
   std::string m_file;
   Eigen::VectorXd m_design_psd;
 };

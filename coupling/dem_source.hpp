@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "coupling/transfer_scenario.hpp"
+#include "pbm/particle_outcomes.hpp"
 #include "plant/transfer.hpp"
 
 namespace st::coupling {
@@ -40,6 +41,14 @@ struct BuildProgress {
   double particle_steps_per_second = 0.0;
 };
 
+/// A feed class's fines fraction and its interval (the stop rule's measure).
+struct FinesShare {
+  std::string label;                   ///< feed class
+  double fraction = 0.0;               ///< mass fraction made into fines [-]
+  double half_width = 0.0;             ///< of the 95 % interval [-]
+  std::size_t particles = 0;           ///< fed [-]
+};
+
 /// What a node's matrix came from (the `matrices` command's summary table).
 struct NodeReport {
   std::string node, device, cache_file;
@@ -53,7 +62,10 @@ struct NodeReport {
   double particle_steps = 0.0;         ///< [-]
   std::size_t retained_particles = 0;  ///< held in the device at the end, collected as they were [-]
   double retained_mass = 0.0;          ///< their mass [kg]
-  std::vector<std::pair<std::string, double>> fines_per_class;  ///< feed class label, mass fraction made into fines [-]
+  std::vector<FinesShare> fines_per_class;  ///< per fed breakable class
+  int rounds = 1;                      ///< rounds of replicates the stop rule ran [-]
+  double precision = 0.0;              ///< the stop rule's relative target (0: one round) [-]
+  bool precise = true;                 ///< every fed class's interval within the target; false: the particle cap stopped it
 };
 
 /// Settings of the program that registers the source: where the cache lives, who sees progress.
@@ -78,6 +90,7 @@ extern const char* const kDemEngineVersion;
 /// A built matrix with what it came from.
 struct DemMatrix {
   pbm::BreakageMatrix matrix;              ///< with standard errors
+  pbm::ParticleOutcomes outcomes;          ///< every fed particle's outcome (bootstrap draws resample them)
   Eigen::VectorXd fed;                     ///< mass fed per class (0: not fed, identity column) [kg]
   Eigen::MatrixXd collected;               ///< mass collected per (class, feed class) [kg]
   std::vector<std::size_t> particles;      ///< fed particles per class [-]

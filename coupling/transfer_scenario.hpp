@@ -24,8 +24,14 @@ namespace st::coupling {
 
 /// The dem matrix source's own keys (`matrix: {source: dem, ...}` of a transfer unit).
 struct DemOptions {
-  int particles = 3000;            ///< breakable particles per matrix, over all replicates [-]
-  int replicates = 4;              ///< independent runs (seeds) per matrix, side by side [-]
+  int particles = 3000;            ///< breakable particles of the first round, over its replicates [-]
+  int replicates = 4;              ///< independent runs (seeds) per round, side by side [-]
+  /// Stop rule: rounds of `replicates` new replicates are added until the fines fraction of every fed
+  /// breakable class has a 95 % interval within +- precision (relative), or within +- precision_floor
+  /// (absolute), or the next round would pass max_particles; 0: one round [-]
+  double precision = 0.10;
+  double precision_floor = 0.002;  ///< absolute half width that suffices (classes that make almost no fines) [-]
+  int max_particles = 0;           ///< cap of breakable particles over all rounds; 0: 4 x particles [-]
   std::uint32_t seed = 1;          ///< seed of the first replicate (replicate r uses seed + r) [-]
   std::string parameters;          ///< DEM materials and pairs file (absolute)
   std::string bulk_material;       ///< the particles' material in that file

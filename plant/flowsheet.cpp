@@ -112,6 +112,7 @@ const core::Schema& Flowsheet::schema() {
           .node("economics", false, "prices and energy of return fines")
           .node("steady", false, "steady-state solver: tolerance, max_iterations")
           .node("dynamic", false, "dynamic run: output_interval, rtol")
+          .node("intervals", false, "the forecast's intervals from its DEM matrices: samples, seed, level")
           .node("transfer_matrix", false, "matrix source of every transfer point without its own 'matrix' (a name or a map "
                                           "with 'source' and its keys; default analytic)")
           .node("units", true, "list of units, each a map with 'name', 'type', 'feed' and its type's keys");
@@ -134,6 +135,15 @@ const core::Schema& Flowsheet::steady_schema() {
           .integer("max_iterations", 500, 1, 100000, "sweeps at most")
           .node("method", false, "tear-stream method: 'wegstein' (default, bounded) or 'substitution', or a map "
                                  "with 'method' and its keys (sintertwin schema flowsheet lists them)");
+  return s;
+}
+
+const core::Schema& Flowsheet::intervals_schema() {
+  static const core::Schema s =
+      core::Schema("intervals", "intervals of the forecast from the sampling error of its estimated (DEM) matrices")
+          .integer("samples", 400, 0, 100000, "bootstrap draws of every DEM matrix, each solved through the flowsheet; 0: no intervals")
+          .integer("seed", 1, 0, 4294967295L, "seed of the draws")
+          .number("level", "fraction", "%", 95.0, 50.0, 99.9, "coverage of the intervals");
   return s;
 }
 
@@ -208,6 +218,10 @@ Flowsheet Flowsheet::from_root(const core::ConfigNode& root, const std::string& 
     const core::Params dy = core::read_params(p.node("dynamic"), dynamic_schema());
     fs.m_dynamic.output_interval = dy.number("output_interval");
     fs.m_dynamic.rtol = dy.number("rtol");
+    const core::Params iv = core::read_params(p.node("intervals"), intervals_schema());
+    fs.m_intervals.samples = static_cast<int>(iv.integer("samples"));
+    fs.m_intervals.seed = static_cast<std::uint32_t>(iv.integer("seed"));
+    fs.m_intervals.level = iv.number("level");
   }
   // materials
   {

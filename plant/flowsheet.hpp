@@ -35,6 +35,13 @@ struct SteadyOptions {
   std::shared_ptr<TearMethod> tear;       ///< the tear-stream method (registered strategy)
 };
 
+/// Options of the intervals of the forecast (flowsheet key `intervals`).
+struct IntervalOptions {
+  int samples = 400;        ///< bootstrap draws; 0: no intervals [-]
+  std::uint32_t seed = 1;   ///< seed of the draws [-]
+  double level = 0.95;      ///< coverage [-]
+};
+
 struct DynamicOptions {
   double output_interval = 600.0;  ///< [s]
   double rtol = 1e-6;              ///< CVODE relative tolerance [-]
@@ -61,6 +68,7 @@ class Flowsheet {
   static const core::Schema& size_classes_schema();
   static const core::Schema& steady_schema();
   static const core::Schema& dynamic_schema();
+  static const core::Schema& intervals_schema();
 
   Flowsheet(Flowsheet&&) = default;
   Flowsheet& operator=(Flowsheet&&) = default;
@@ -81,6 +89,7 @@ class Flowsheet {
   std::vector<std::size_t> topological_order(const std::function<bool(const Edge&)>& binds) const;
   const Economics& economics() const { return m_economics; }
   const DynamicOptions& dynamic_options() const { return m_dynamic; }
+  const IntervalOptions& interval_options() const { return m_intervals; }
   const std::map<std::string, std::shared_ptr<const pbm::Material>>& materials() const { return m_materials; }
   const pbm::Material& unit_material(std::size_t unit) const { return *m_unit_material[unit]; }
 
@@ -105,6 +114,7 @@ class Flowsheet {
   std::vector<std::size_t> m_order;
   Economics m_economics;
   SteadyOptions m_steady;
+  IntervalOptions m_intervals;
   DynamicOptions m_dynamic;
 };
 

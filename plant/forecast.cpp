@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "plant/transfer.hpp"
 #include "plant/units.hpp"
 
 namespace st::plant {
@@ -83,6 +85,71 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
   return f;
 }
 
+Interval percentile_interval(std::vector<double> d, double level) {
+  if (d.empty()) return {};
+  std::sort(d.begin(), d.end());
+  auto q = [&](double p) {
+    const double h = p * static_cast<double>(d.size() - 1);
+    const auto k = static_cast<std::size_t>(std::floor(h));
+    return k + 1 < d.size() ? d[k] + (h - static_cast<double>(k)) * (d[k + 1] - d[k]) : d.back();
+  };
+  return {q(0.5 * (1.0 - level)), q(0.5 * (1.0 + level))};
+}
+
+void add_intervals(Flowsheet& fs, Forecast& f, const IntervalOptions& o) {
+  std::vector<std::pair<std::size_t, MatrixSource*>> sources;
+  for (std::size_t u = 0; u < fs.units().size(); ++u)
+    if (MatrixSource* m = fs.units()[u]->matrix_source(); m && m->uncertain()) sources.emplace_back(u, m);
+  if (sources.empty() || o.samples <= 0) return;
+  // the estimates come back whatever happens (a draw that fails to solve is an error of the whole forecast)
+  struct Restore {
+    std::vector<std::pair<std::size_t, MatrixSource*>>& s;
+    ~Restore() {
+      for (auto& [u, m] : s) m->draw(nullptr);
+    }
+  } restore{sources};
+  ForecastIntervals iv;
+  iv.samples = o.samples;
+  iv.level = o.level;
+  iv.seed = o.seed;
+  for (const auto& [u, m] : sources) iv.sources.push_back(fs.units()[u]->name());
+  const std::size_t n = f.units.size();
+  std::vector<double> degradation, fines_charged;
+  std::vector<std::vector<double>> returned(n);
+  iv.fines_made_draws.assign(n, {});
+  for (int k = 0; k < o.samples; ++k) {
+    for (const auto& [u, m] : sources) {
+      // one stream per (draw, unit): a draw does not depend on which other units are uncertain
+      std::seed_seq seq{o.seed, static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(u)};
+      std::mt19937 rng(seq);
+      m->draw(&rng);
+    }
+    const Forecast d = make_forecast(fs, fs.solve_steady());
+    iv.return_fines_draws.push_back(d.return_fines);
+    degradation.push_back(d.degradation_fines);
+    fines_charged.push_back(d.fines_charged);
+    for (std::size_t u = 0; u < n; ++u) {
+      iv.fines_made_draws[u].push_back(d.units[u].fines_made);
+      returned[u].push_back(d.units[u].fines_returned + d.units[u].coarse_returned);
+    }
+  }
+  for (auto& [u, m] : sources) m->draw(nullptr);
+  fs.solve_steady();  // the units' state back at the estimate
+  iv.return_fines = percentile_interval(iv.return_fines_draws, o.level);
+  iv.degradation_fines = percentile_interval(degradation, o.level);
+  iv.fines_charged = percentile_interval(fines_charged, o.level);
+  // cost and energy are proportional to the return fines
+  const double hours = fs.economics().operating_time;
+  iv.cost_per_year = {iv.return_fines.lo * hours * fs.economics().return_fines_cost, iv.return_fines.hi * hours * fs.economics().return_fines_cost};
+  iv.energy_per_year = {iv.return_fines.lo * hours * fs.economics().resintering_energy,
+                        iv.return_fines.hi * hours * fs.economics().resintering_energy};
+  for (std::size_t u = 0; u < n; ++u) {
+    iv.fines_made.push_back(percentile_interval(iv.fines_made_draws[u], o.level));
+    iv.returned.push_back(percentile_interval(returned[u], o.level));
+  }
+  f.intervals = std::move(iv);
+}
+
 void print_forecast(std::ostream& out, const Forecast& f) {
   out << fmt::format("Return-fines forecast: {}\n\n", f.name);
   out << fmt::format("{:<18} {:<14} {:>9} {:>9} {:>10} {:>10} {:>8} {:>7}\n", "unit", "type", "in t/h", "out t/h",
@@ -110,12 +177,31 @@ void print_forecast(std::ostream& out, const Forecast& f) {
   out << fmt::format("  mass balance error         {:10.2e} (relative)\n", f.mass_balance_error);
   out << fmt::format("  steady solver              {} sweep(s), {}, tear residual {:.2e}\n", f.iterations,
                      f.solver, f.residual);
+  if (f.intervals) {
+    const ForecastIntervals& iv = *f.intervals;
+    std::string who;
+    for (const auto& s : iv.sources) who += (who.empty() ? "" : ", ") + s;
+    out << fmt::format("\n{:.0f} % intervals ({} bootstrap draws of the DEM matrices of {}, seed {})\n", 100.0 * iv.level, iv.samples, who, iv.seed);
+    out << fmt::format("  return fines               {:10.2f} t/h  [{:.2f}, {:.2f}]\n", tph(f.return_fines), tph(iv.return_fines.lo),
+                       tph(iv.return_fines.hi));
+    out << fmt::format("  fines made along the path  {:10.2f} t/h  [{:.2f}, {:.2f}]\n", tph(f.degradation_fines),
+                       tph(iv.degradation_fines.lo), tph(iv.degradation_fines.hi));
+    out << fmt::format("  cost of return fines       {:10.0f} EUR/a [{:.0f}, {:.0f}]\n", f.cost_per_year, iv.cost_per_year.lo, iv.cost_per_year.hi);
+    out << fmt::format("  re-sintering energy        {:10.1f} TJ/a  [{:.1f}, {:.1f}]\n", f.energy_per_year / 1e12, iv.energy_per_year.lo / 1e12,
+                       iv.energy_per_year.hi / 1e12);
+    out << "  fines made per unit (t/h)\n";
+    for (std::size_t u = 0; u < f.units.size(); ++u)
+      if (iv.fines_made[u].hi > iv.fines_made[u].lo)
+        out << fmt::format("    {:<24} {:10.3f}      [{:.3f}, {:.3f}]\n", f.units[u].name, tph(f.units[u].fines_made), tph(iv.fines_made[u].lo),
+                           tph(iv.fines_made[u].hi));
+  }
 }
 
 void write_forecast_csv(const std::string& path, const Forecast& f) {
   core::write_file_atomically(path, [&](std::ostream& o) {
     o << "unit,type,inflow_t_per_h,outflow_t_per_h,fines_made_t_per_h,returned_t_per_h,coarse_misplaced_t_per_h,"
-         "fines_made_kg_per_t_charged,share_of_return_fines";
+         "fines_made_kg_per_t_charged,share_of_return_fines,fines_made_lo_t_per_h,fines_made_hi_t_per_h,returned_lo_t_per_h,"
+         "returned_hi_t_per_h";
     for (const auto& l : f.class_labels) o << ",psd " << l;
     o << "\n";
     for (const auto& u : f.units) {
@@ -123,6 +209,13 @@ void write_forecast_csv(const std::string& path, const Forecast& f) {
                        tph(u.outflow), tph(u.fines_made), tph(u.fines_returned), tph(u.coarse_returned),
                        f.charged > 0 ? 1000.0 * u.fines_made / f.charged : 0.0,
                        f.return_fines > 0 ? (u.fines_returned + u.coarse_returned) / f.return_fines : 0.0);
+      // the intervals (fines and misplaced coarse returned): empty without uncertain matrices
+      const std::size_t k = static_cast<std::size_t>(&u - f.units.data());
+      if (f.intervals)
+        o << fmt::format(",{},{},{},{}", tph(f.intervals->fines_made[k].lo), tph(f.intervals->fines_made[k].hi), tph(f.intervals->returned[k].lo),
+                         tph(f.intervals->returned[k].hi));
+      else
+        o << ",,,,";
       for (double x : u.psd) o << fmt::format(",{}", x);
       o << "\n";
     }
@@ -164,13 +257,31 @@ void write_forecast_json(const std::string& path, const Forecast& f) {
                      f.produced > 0 ? 100 * f.return_fines / f.produced : 0.0, tph(f.degradation_fines),
                      tph(f.fines_charged), tph(f.spilled), f.cost_per_year, f.energy_per_year / 1e12,
                      f.mass_balance_error, f.iterations, f.residual, json_escape(f.solver));
-    o << "},\n  \"units\": [\n";
+    o << "},\n  \"intervals\": ";
+    if (f.intervals) {
+      const ForecastIntervals& iv = *f.intervals;
+      o << fmt::format("{{\"level\": {}, \"samples\": {}, \"seed\": {}, \"method\": \"percentile bootstrap of the DEM matrices' fed particles\", \"sources\": [",
+                       iv.level, iv.samples, iv.seed);
+      for (std::size_t i = 0; i < iv.sources.size(); ++i) o << (i ? ", " : "") << '"' << json_escape(iv.sources[i]) << '"';
+      o << fmt::format("], \"return_fines_t_per_h\": [{}, {}], \"fines_made_t_per_h\": [{}, {}], \"fines_charged_t_per_h\": [{}, {}], "
+                       "\"cost_eur_per_year\": [{}, {}], \"energy_tj_per_year\": [{}, {}]}}",
+                       tph(iv.return_fines.lo), tph(iv.return_fines.hi), tph(iv.degradation_fines.lo), tph(iv.degradation_fines.hi),
+                       tph(iv.fines_charged.lo), tph(iv.fines_charged.hi), iv.cost_per_year.lo, iv.cost_per_year.hi, iv.energy_per_year.lo / 1e12,
+                       iv.energy_per_year.hi / 1e12);
+    } else {
+      o << "null";
+    }
+    o << ",\n  \"units\": [\n";
     for (std::size_t k = 0; k < f.units.size(); ++k) {
       const auto& u = f.units[k];
       o << fmt::format("    {{\"name\": \"{}\", \"type\": \"{}\", \"inflow_t_per_h\": {}, \"outflow_t_per_h\": {}, "
-                       "\"fines_made_t_per_h\": {}, \"fines_returned_t_per_h\": {}, \"coarse_misplaced_t_per_h\": {}, \"psd\": [",
+                       "\"fines_made_t_per_h\": {}, \"fines_returned_t_per_h\": {}, \"coarse_misplaced_t_per_h\": {}, ",
                        json_escape(u.name), json_escape(u.type), tph(u.inflow), tph(u.outflow), tph(u.fines_made),
                        tph(u.fines_returned), tph(u.coarse_returned));
+      if (f.intervals)
+        o << fmt::format("\"fines_made_interval_t_per_h\": [{}, {}], \"returned_interval_t_per_h\": [{}, {}], ", tph(f.intervals->fines_made[k].lo),
+                         tph(f.intervals->fines_made[k].hi), tph(f.intervals->returned[k].lo), tph(f.intervals->returned[k].hi));
+      o << "\"psd\": [";
       for (std::size_t i = 0; i < u.psd.size(); ++i) o << (i ? ", " : "") << fmt::format("{}", u.psd[i]);
       o << "], \"details\": {";
       for (std::size_t i = 0; i < u.details.size(); ++i)
@@ -192,26 +303,50 @@ void write_forecast_html(const std::string& path, const Forecast& f) {
                      "({:.2f} %)</b>. Cost <b>{:.0f} EUR/a</b>, re-sintering energy <b>{:.1f} TJ/a</b>.</p>\n",
                      tph(f.produced), tph(f.charged), tph(f.return_fines),
                      f.produced > 0 ? 100 * f.return_fines / f.produced : 0.0, f.cost_per_year, f.energy_per_year / 1e12);
-    // bar chart: return fines by origin
-    std::vector<std::pair<std::string, double>> bars;
-    for (const auto& u : f.units) {
-      const double v = u.fines_returned + u.coarse_returned;
-      if (v > 0.0) bars.emplace_back(u.name, tph(v));
+    if (f.intervals) {
+      const ForecastIntervals& iv = *f.intervals;
+      std::string who;
+      for (const auto& src : iv.sources) who += (who.empty() ? "" : ", ") + html_escape(src);
+      o << fmt::format("<p>{:.0f} % intervals from {} bootstrap draws of the DEM matrices of {} (seed {}): return fines "
+                       "<b>[{:.2f}, {:.2f}] t/h</b>, fines made along the path [{:.2f}, {:.2f}] t/h, cost [{:.0f}, {:.0f}] EUR/a, "
+                       "energy [{:.1f}, {:.1f}] TJ/a. Error bars below show them per origin.</p>\n",
+                       100.0 * iv.level, iv.samples, who, iv.seed, tph(iv.return_fines.lo), tph(iv.return_fines.hi), tph(iv.degradation_fines.lo),
+                       tph(iv.degradation_fines.hi), iv.cost_per_year.lo, iv.cost_per_year.hi, iv.energy_per_year.lo / 1e12,
+                       iv.energy_per_year.hi / 1e12);
     }
-    std::sort(bars.begin(), bars.end(), [](auto& a, auto& b) { return a.second > b.second; });
+    // bar chart: return fines by origin, with the intervals as error bars
+    struct Bar {
+      std::string name;
+      double value, lo, hi;  // [t/h]
+    };
+    std::vector<Bar> bars;
+    for (std::size_t k = 0; k < f.units.size(); ++k) {
+      const auto& u = f.units[k];
+      const double v = u.fines_returned + u.coarse_returned;
+      if (v > 0.0)
+        bars.push_back({u.name, tph(v), f.intervals ? tph(f.intervals->returned[k].lo) : tph(v), f.intervals ? tph(f.intervals->returned[k].hi) : tph(v)});
+    }
+    std::sort(bars.begin(), bars.end(), [](const Bar& a, const Bar& b) { return a.value > b.value; });
     double vmax = 0.0;
-    for (const auto& b : bars) vmax = std::max(vmax, b.second);
+    for (const auto& b : bars) vmax = std::max({vmax, b.value, b.hi});
     const int bh = 22, left = 160, width = 420;
     o << "<h2>Return fines by origin (t/h)</h2>\n";
-    o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\">\n", left + width + 80,
+    o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\">\n", left + width + 100,
                      static_cast<int>(bars.size()) * bh + 10);
     for (std::size_t i = 0; i < bars.size(); ++i) {
-      const double w = vmax > 0 ? width * bars[i].second / vmax : 0.0;
+      const double w = vmax > 0 ? width * bars[i].value / vmax : 0.0;
       const int y = static_cast<int>(i) * bh + 4;
       o << fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"12\">{}</text>", left - 6, y + 14,
-                       html_escape(bars[i].first));
+                       html_escape(bars[i].name));
       o << fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"{}\" fill=\"#d9822b\"/>", left, y, w, bh - 6);
-      o << fmt::format("<text x=\"{:.1f}\" y=\"{}\" font-size=\"12\">{:.2f}</text>\n", left + w + 4, y + 14, bars[i].second);
+      double label_x = left + w + 4;
+      if (bars[i].hi > bars[i].lo) {
+        const double x0 = left + width * bars[i].lo / vmax, x1 = left + width * bars[i].hi / vmax, ym = y + (bh - 6) / 2.0;
+        o << fmt::format("<path class=\"error-bar\" d=\"M{0:.1f},{1:.1f}H{2:.1f}M{0:.1f},{3:.1f}V{4:.1f}M{2:.1f},{3:.1f}V{4:.1f}\" stroke=\"#222\"/>",
+                         x0, ym, x1, ym - 4, ym + 4);
+        label_x = std::max(label_x, x1 + 4);
+      }
+      o << fmt::format("<text x=\"{:.1f}\" y=\"{}\" font-size=\"12\">{:.2f}</text>\n", label_x, y + 14, bars[i].value);
     }
     o << "</svg>\n";
     // PSD chart at the main points: sources, bunkers, blast furnaces (charged)

@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,12 @@ class MatrixSource {
   virtual const pbm::BreakageMatrix& matrix(const TransferSpec& spec) = 0;
   /// Lines for the report after the last matrix() call (impacts, the DEM run, the cache).
   virtual std::vector<std::pair<std::string, std::string>> details(const TransferSpec&) const { return {}; }
+  /// Whether the matrix is an estimate with a sampling distribution that draw() can resample (a DEM
+  /// matrix from its fed particles); analytic matrices and matrix files are exact.
+  virtual bool uncertain() const { return false; }
+  /// Makes matrix() return a bootstrap draw of the estimate taken from `rng`, or the estimate again when
+  /// `rng` is null (the forecast's intervals: every uncertain source draws, the flowsheet is solved again).
+  virtual void draw(std::mt19937* rng) { (void)rng; }
 };
 
 using MatrixSourceRegistry = core::Registry<MatrixSource, const TransferSpec&>;

@@ -53,6 +53,8 @@ class DemandSource {
   virtual bool has_demand() const = 0;        ///< false: takes what comes
 };
 
+class MatrixSource;
+
 class Unit {
  public:
   Unit(const BuildContext& ctx, std::string type) : m_name(ctx.name), m_type(std::move(type)), m_index(ctx.index),
@@ -91,6 +93,9 @@ class Unit {
   virtual double belt_incline() const { return 0.0; }
   /// The demand this unit sets for the bunkers upstream of it.
   virtual const DemandSource* demand_source() const { return nullptr; }
+  /// The unit's breakage-matrix source, if it has one (transfer points): the forecast's intervals draw
+  /// from the uncertain ones.
+  virtual MatrixSource* matrix_source() { return nullptr; }
   /// Bunkers: follow this demand unless a discharge rate is given.
   virtual void follow_demand(const DemandSource* /*demand*/) {}
 

@@ -1,4 +1,4 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp test_intervals.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling GTest::gtest GTest::gtest_main)
 # the interruption tests run the program itself (killed, interrupted) and resume it in process
 add_dependencies(sintertwin_tests sintertwin)
@@ -20,7 +20,7 @@ endfunction()
 # (the default plant's transfer points are DEM nodes: here with test-sized matrices, in a cache of the build)
 add_test(NAME cli_run_default COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_default_cache
-         --set "transfer_matrix={source: dem, particles: 12, replicates: 2, calibration_impacts: 20}")
+         --set "transfer_matrix={source: dem, particles: 12, replicates: 2, precision: 0, calibration_impacts: 20}")
 add_test(NAME cli_run_default_analytic COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/default.yaml
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default_analytic --set transfer_matrix=analytic)
 set_tests_properties(cli_run_default_analytic PROPERTIES PASS_REGULAR_EXPRESSION "return fines +[0-9.]+ t/h")
@@ -108,10 +108,15 @@ set_tests_properties(cli_matrices_build PROPERTIES PASS_REGULAR_EXPRESSION "tp +
 add_test(NAME cli_run_reads_dem_cache COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run)
 set_tests_properties(cli_run_reads_dem_cache PROPERTIES PASS_REGULAR_EXPRESSION "tp +free_drop .* cache" FIXTURES_REQUIRED dem_cache)
+# the forecast's 95 % intervals from bootstrap draws of the DEM matrix's fed particles
+add_test(NAME cli_run_dem_intervals COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
+         --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run_intervals)
+set_tests_properties(cli_run_dem_intervals PROPERTIES PASS_REGULAR_EXPRESSION "95 % intervals \\(400 bootstrap draws of the DEM matrices of tp, seed 1\\)\n  return fines +[0-9.]+ t/h  \\[[0-9.]+, [0-9.]+\\]"
+                     FIXTURES_REQUIRED dem_cache)
 # a what-if variant whose DEM node changes device builds the variant's own matrix (cached) and compares
 add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache
-         --variant "flowscrape:tp.device=dynamic_chute,tp.surface=conveyor_belt,tp.feed_speed=1.6 m/s,tp.receiving_speed=2 m/s,tp.matrix={source: dem, particles: 12, replicates: 2, calibration_impacts: 20}")
+         --variant "flowscrape:tp.device=dynamic_chute,tp.surface=conveyor_belt,tp.feed_speed=1.6 m/s,tp.receiving_speed=2 m/s,tp.matrix={source: dem, particles: 12, replicates: 2, precision: 0, calibration_impacts: 20}")
 set_tests_properties(cli_compare_variant_dem PROPERTIES PASS_REGULAR_EXPRESSION "flowscrape" FIXTURES_REQUIRED dem_cache)
 add_test(NAME cli_schema_lists_dem_source COMMAND sintertwin schema units)
 set_tests_properties(cli_schema_lists_dem_source PROPERTIES PASS_REGULAR_EXPRESSION "smallest_breakable")

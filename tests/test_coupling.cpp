@@ -59,6 +59,7 @@ coupling::DemOptions small(int particles, int replicates = 2) {
   o.parameters = test::source_path("configs/dem/thesis_ch11.yaml");
   o.bulk_material = "sinter_B";
   o.calibration_impacts = 20;
+  o.precision = 0.0;  // one round: the stop rule has its own tests
   return o;
 }
 
@@ -107,6 +108,50 @@ TEST(DemMatrix, FreeDropIsStochasticConservesMassAndRepeats) {
   const coupling::DemMatrix c = coupling::build_dem_matrix(s.x, o, dir);
   expect_valid(c, s.classes);
   EXPECT_NE(a.collected, c.collected);
+}
+
+// the stop rule: rounds of replicates with the next seeds, so a run the cap stopped after R rounds is the
+// one-round run of R times the replicates and particles, bit for bit; a loose target stops after one round;
+// the interval it reports is the particles' and shrinks with more of them
+TEST(DemMatrix, StopRuleRoundsAreTheReplicatesOfOneLongerRun) {
+  Spec s("free_drop", "", 3.0, "steel", {{1, 0.3}, {2, 0.3}, {3, 0.4}});
+  const std::string dir = work_dir("stop_rule");
+  coupling::DemOptions o = small(16, 2);
+  o.threads = 2;
+  o.precision = 1e-9;  // unreachable unless nothing breaks: the cap stops it
+  o.precision_floor = 0.0;
+  o.max_particles = 80;
+  const coupling::DemMatrix a = coupling::build_dem_matrix(s.x, o, dir);
+  expect_valid(a, s.classes);
+  ASSERT_GT(a.report.breakages, 0u);
+  EXPECT_FALSE(a.report.precise);
+  ASSERT_GE(a.report.rounds, 2);
+  EXPECT_EQ(a.report.replicates, 2 * a.report.rounds);
+  EXPECT_LE(a.report.particles, 80u);
+  EXPECT_EQ(a.outcomes.size(), a.report.particles);
+  coupling::DemOptions one = small(16 * a.report.rounds, 2 * a.report.rounds);
+  one.threads = 2;
+  const coupling::DemMatrix b = coupling::build_dem_matrix(s.x, one, dir);
+  EXPECT_EQ(b.report.rounds, 1);
+  EXPECT_EQ(a.matrix.matrix(), b.matrix.matrix());
+  EXPECT_EQ(a.outcomes.outcomes(), b.outcomes.outcomes());
+  EXPECT_EQ(*a.matrix.standard_errors(), *b.matrix.standard_errors());
+  // a target every interval meets: one round
+  o.precision = 1.0;
+  o.precision_floor = 1.0;
+  const coupling::DemMatrix c = coupling::build_dem_matrix(s.x, o, dir);
+  EXPECT_TRUE(c.report.precise);
+  EXPECT_EQ(c.report.rounds, 1);
+  EXPECT_EQ(c.report.replicates, 2);
+  // the matrix file keeps the particles and the stop rule's outcome: a read draws the same bootstrap matrices
+  const std::string file = dir + "/a.h5";
+  coupling::write_matrix_file(file, "key", a);
+  const coupling::DemMatrix r = coupling::read_matrix_file(file, "key", s.classes.size());
+  EXPECT_EQ(r.outcomes.outcomes(), a.outcomes.outcomes());
+  EXPECT_EQ(r.report.rounds, a.report.rounds);
+  EXPECT_FALSE(r.report.precise);
+  std::mt19937 g1(3), g2(3);
+  EXPECT_EQ(r.outcomes.resample(g1).matrix(), a.outcomes.resample(g2).matrix());
 }
 
 // --write-scenarios: every replicate's scenario file, with the builder's feed as a mass_flow factory, loads
@@ -240,7 +285,7 @@ std::string drop_flowsheet(const std::string& drop, const std::string& matrix_ke
          "units:\n"
          "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {40 mm: 50 %, 25 mm: 50 %}}\n"
          "  - {name: tp, type: transfer, feed: src, device: free_drop, drop_height: " + drop + ", surface: steel, "
-         "matrix: {source: dem, particles: 16, replicates: 1, calibration_impacts: 20" + matrix_keys + "}}\n"
+         "matrix: {source: dem, particles: 16, replicates: 1, precision: 0, calibration_impacts: 20" + matrix_keys + "}}\n"
          "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
          "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
 }
@@ -374,7 +419,7 @@ std::string stl_flowsheet(const std::string& matrix) {
 TEST(DemSource, UsersOwnStlGeometry) {
   test::write_temp("sintertwin_coupling_stl", "plate.stl", plate_stl(0.65, 1.1, 20.0));
   const std::string file = test::write_temp("sintertwin_coupling_stl", "own.yaml",
-                                            stl_flowsheet("{source: dem, particles: 16, replicates: 2, calibration_impacts: 20}"));
+                                            stl_flowsheet("{source: dem, particles: 16, replicates: 2, precision: 0, calibration_impacts: 20}"));
   auto ctx = std::make_shared<coupling::DemContext>();
   ctx->cache_dir = work_dir("stl_cache");
   fs::remove_all(ctx->cache_dir);

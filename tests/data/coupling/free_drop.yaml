@@ -11,6 +11,6 @@ units:
     device: free_drop
     drop_height: 3 m
     surface: steel
-    matrix: {source: dem, particles: 24, replicates: 2, calibration_impacts: 20}
+    matrix: {source: dem, particles: 24, replicates: 2, precision: 0, calibration_impacts: 20}
   - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}
   - {name: rf, type: return_fines, feed: bf.undersize}
