@@ -28,6 +28,8 @@ void add_bench_drop(CLI::App& app, std::function<int()>& action);
 std::shared_ptr<coupling::DemContext> register_dem(bool* quiet);
 /// matrices: build the DEM matrices of a flowsheet.
 void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> ctx, bool* quiet);
+/// compare: forecasts side by side, what-if variants, transfer devices at a node with intervals.
+void add_compare(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem);
 /// The summary table of the DEM matrices a command resolved.
 void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeReport>& reports);
 

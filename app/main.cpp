@@ -3,6 +3,7 @@
 ///   sintertwin validate FILE...
 ///   sintertwin schema [NAME]
 ///   sintertwin compare FILE [FILE...] [--variant "label:unit.key=value[,unit.key=value]" ...]
+///   sintertwin compare FILE --node N --device D[:key=value,...] --device ... [--out DIR]
 ///   sintertwin fit-material TESTS.csv --out MATERIAL.yaml [options]
 ///   sintertwin generate-impact-tests SPEC.yaml --out TESTS.csv
 ///   sintertwin dem SCENARIO.yaml [--out DIR] [--restart results.h5]
@@ -163,30 +164,6 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
   return 0;
 }
 
-int cmd_compare(const std::vector<std::string>& files, const std::vector<std::string>& variants) {
-  std::vector<std::string> labels;
-  std::vector<plant::Forecast> fcs;
-  for (const auto& f : files) {
-    plant::Flowsheet fs = plant::Flowsheet::load(f);
-    fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
-    labels.push_back(std::filesystem::path(f).stem().string());
-  }
-  for (const auto& v : variants) {
-    const auto colon = v.find(':');
-    if (colon == std::string::npos) throw std::invalid_argument("--variant takes LABEL:unit.key=value[,unit.key=value]");
-    // split at commas that start the next "unit.key=" (values may hold commas: "[1 m, 2 m]")
-    std::vector<std::string> sets;
-    const std::string rest = v.substr(colon + 1);
-    const std::regex next_key(",(?=\\s*[A-Za-z_][A-Za-z0-9_]*\\.[A-Za-z0-9_.]+=)");
-    for (std::sregex_token_iterator it(rest.begin(), rest.end(), next_key, -1), end; it != end; ++it) sets.push_back(*it);
-    plant::Flowsheet fs = plant::Flowsheet::load(files.front(), sets, "--variant " + v.substr(0, colon) + ":");
-    fcs.push_back(plant::make_forecast(fs, fs.solve_steady()));
-    labels.push_back(v.substr(0, colon));
-  }
-  plant::print_comparison(std::cout, labels, fcs);
-  return 0;
-}
-
 /// `sintertwin validate FILE...`: recognises every file type the program reads by its extension and its
 /// top-level keys, checks it as the command that reads it would, or says which command checks it.
 void validate_file(const std::string& f) {
@@ -306,12 +283,6 @@ int main(int argc, char** argv) {
   schema->add_option("section", schema_name, "flowsheet, units, material, impact-tests or dem (default: all)")
       ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests", "dem"}));
 
-  std::vector<std::string> compare_files, variants;
-  auto* compare = app.add_subcommand("compare", "compare the forecasts of flowsheets or what-if variants side by side");
-  compare->add_option("files", compare_files, "flowsheet YAML files")->required();
-  compare->add_option("--variant", variants, "LABEL:unit.key=value[,...] applied to the first file (repeatable)");
-  compare->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: beside each flowsheet)");
-
   std::function<int()> action;
   app::add_fit_material(app, action);
   app::add_dem(app, action);
@@ -319,6 +290,7 @@ int main(int argc, char** argv) {
   app::add_bench_drop(app, action);
   app::add_shape(app, action);
   app::add_matrices(app, action, dem, &quiet);
+  app::add_compare(app, action, dem);
 
   try {
     app.parse(argc, argv);
@@ -338,7 +310,6 @@ int main(int argc, char** argv) {
       print_schemas(std::cout, schema_name);
       return 0;
     }
-    if (*compare) return cmd_compare(compare_files, variants);
   } catch (const st::core::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

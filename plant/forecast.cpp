@@ -401,6 +401,15 @@ void print_comparison(std::ostream& out, const std::vector<std::string>& labels,
     out << "\n";
   };
   row("return fines [t/h]", [](const Forecast& x) { return tph(x.return_fines); }, " {:>16.3f}");
+  bool any = false;
+  for (const auto& x : fs) any = any || x.intervals.has_value();
+  if (any) {
+    out << fmt::format("{:<34}", "  95 % interval [t/h]");
+    for (const auto& x : fs)
+      out << (x.intervals ? fmt::format(" {:>16}", fmt::format("[{:.3f}, {:.3f}]", tph(x.intervals->return_fines.lo), tph(x.intervals->return_fines.hi)))
+                          : fmt::format(" {:>16}", "exact"));
+    out << "\n";
+  }
   row("return fines [% of production]", [](const Forecast& x) { return x.produced > 0 ? 100 * x.return_fines / x.produced : 0.0; }, " {:>16.3f}");
   row("fines made along the path [t/h]", [](const Forecast& x) { return tph(x.degradation_fines); }, " {:>16.3f}");
   row("charged [t/h]", [](const Forecast& x) { return tph(x.charged); }, " {:>16.2f}");

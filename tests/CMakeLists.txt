@@ -113,6 +113,23 @@ add_test(NAME cli_run_dem_intervals COMMAND sintertwin run ${PROJECT_SOURCE_DIR}
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run_intervals)
 set_tests_properties(cli_run_dem_intervals PROPERTIES PASS_REGULAR_EXPRESSION "95 % intervals \\(400 bootstrap draws of the DEM matrices of tp, seed 1\\)\n  return fines +[0-9.]+ t/h  \\[[0-9.]+, [0-9.]+\\]"
                      FIXTURES_REQUIRED dem_cache)
+# the device comparison at a node: every option in the table with its interval and a verdict; the DEM one
+# builds each device's matrix (test-sized); usage errors exit with 2 before any DEM run
+add_test(NAME cli_compare_devices_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tp
+         --device free_drop --device "chute_baffle:baffle_drop=1 m" --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache
+         --set "tp.matrix={source: dem, particles: 12, replicates: 2, precision: 0, calibration_impacts: 20}"
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_compare_devices)
+set_tests_properties(cli_compare_devices_dem PROPERTIES FIXTURES_REQUIRED dem_cache FIXTURES_SETUP compare_devices PASS_REGULAR_EXPRESSION
+                     "free_drop +[0-9.]+ +\\[[0-9.]+, [0-9.]+\\] +[0-9.]+ +\\[[0-9.]+, [0-9.]+\\].*chute_baffle:baffle_drop=1 m +[0-9.]+ +\\[.*Verdicts.*Results written to")
+add_test(NAME cli_compare_devices_files COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/cli_compare_devices/compare.csv
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_compare_devices/compare.html)
+set_tests_properties(cli_compare_devices_files PROPERTIES FIXTURES_REQUIRED compare_devices
+                     PASS_REGULAR_EXPRESSION "\"free_drop\",tp,.*\"chute_baffle:baffle_drop=1 m\",tp,.*class=\"error-bar\"")
+cli_exit(cli_compare_devices_one_option 2 "at least two devices" compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tp --device free_drop)
+cli_exit(cli_compare_devices_unknown_node 2 "'tpx' is not a transfer point .* \\(its transfer points: tp\\)" compare
+         ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tpx --device free_drop --device rock_box)
+cli_exit(cli_compare_devices_unknown_key 2 "units\\[1\\].device.rpm': expected a known key" compare
+         ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tp --device free_drop --device cross_flow_turbine:rpm=30 --set tp.matrix=analytic)
 # a what-if variant whose DEM node changes device builds the variant's own matrix (cached) and compares
 add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "pbm/particle_outcomes.hpp"
+#include "plant/compare.hpp"
 #include "plant/flowsheet.hpp"
 #include "plant/forecast.hpp"
 #include "plant/transfer.hpp"
@@ -77,14 +78,14 @@ void register_toy() {
       [](const core::Params& p, const core::ConfigNode&, const plant::TransferSpec&) { return std::make_unique<ToySource>(p); });
 }
 
-std::string toy_flowsheet(int particles, int seed, int samples) {
+std::string toy_flowsheet(int particles, int seed, int samples, double p = 0.3) {
   return "name: toy\n"
          "materials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
          "intervals: {samples: " + std::to_string(samples) + ", seed: " + std::to_string(seed) + "}\n"
          "units:\n"
          "  - {name: src, type: sinter_plant, mass_flow: 360 t/h, psd: {100 mm: 20 %, 50 mm: 20 %, 40 mm: 20 %, 25 mm: 20 %, 16 mm: 20 %}}\n"
          "  - {name: tp, type: transfer, feed: src, drop_height: 2 m, matrix: {source: toy_particles, particles: " + std::to_string(particles) +
-         ", seed: " + std::to_string(seed) + "}}\n"
+         ", seed: " + std::to_string(seed) + ", p: " + std::to_string(p) + "}}\n"
          "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
          "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
 }
@@ -226,4 +227,62 @@ TEST(ForecastIntervals, SameSeedSameIntervalsAndWritersCarryThem) {
   plant::Forecast f = plant::make_forecast(fs, fs.solve_steady());
   plant::add_intervals(fs, f, fs.interval_options());
   EXPECT_FALSE(f.intervals.has_value());
+}
+
+// the device comparison: paired difference intervals, verdicts only where they separate, every option in
+// the table, the CSV and the HTML report
+TEST(DeviceComparison, VerdictsOnlyWhereTheIntervalsSeparateAndEveryOptionIsReported) {
+  register_toy();
+  auto forecast = [](const std::string& name, int seed, double p) {
+    plant::Flowsheet fs = plant::Flowsheet::load(test::write_temp("sintertwin_intervals", name, toy_flowsheet(200, seed, 300, p)));
+    plant::Forecast f = plant::make_forecast(fs, fs.solve_steady());
+    plant::add_intervals(fs, f, fs.interval_options());
+    return f;
+  };
+  // "gentle" breaks a third as often as "harsh"; "harsh_again" is harsh with another sample
+  const plant::Forecast harsh = forecast("harsh.yaml", 1, 0.3), gentle = forecast("gentle.yaml", 2, 0.1), again = forecast("again.yaml", 3, 0.3);
+  const plant::DeviceComparison c = plant::compare_devices("tp", {"harsh", "gentle", "harsh_again"}, {harsh, gentle, again});
+  EXPECT_EQ(c.best, 1u);
+  EXPECT_EQ(c.unit, 1u);
+  ASSERT_EQ(c.verdicts.size(), 3u);
+  EXPECT_GT(c.plant_difference[0].lo, 0.0);  // harsh - gentle: separated
+  EXPECT_NE(c.verdicts[0].find("more plant return fines than gentle"), std::string::npos) << c.verdicts[0];
+  EXPECT_NE(c.verdicts[1].find("lowest plant return fines"), std::string::npos) << c.verdicts[1];
+  // the same device twice is not separated from itself
+  const plant::Interval same = plant::difference_interval(harsh, again, static_cast<std::size_t>(-1), 0.95);
+  EXPECT_LT(same.lo, 0.0);
+  EXPECT_GT(same.hi, 0.0);
+  // a difference with itself is exactly zero in every draw (paired)
+  const plant::Interval self = plant::difference_interval(harsh, harsh, 1, 0.95);
+  EXPECT_EQ(self.lo, 0.0);
+  EXPECT_EQ(self.hi, 0.0);
+  // exact forecasts (no intervals): the difference is a number
+  plant::Forecast a = harsh, b = gentle;
+  a.intervals.reset();
+  b.intervals.reset();
+  const plant::Interval exact = plant::difference_interval(a, b, static_cast<std::size_t>(-1), 0.95);
+  EXPECT_EQ(exact.lo, a.return_fines - b.return_fines);
+  EXPECT_EQ(exact.hi, exact.lo);
+  EXPECT_THROW(plant::compare_devices("nowhere", {"harsh"}, {harsh}), std::invalid_argument);
+  // the table, the CSV and the HTML report hold every option
+  std::ostringstream table;
+  plant::print_device_comparison(table, c);
+  const std::string dir = (std::filesystem::temp_directory_path() / "sintertwin_intervals").string();
+  plant::write_device_comparison_csv(dir + "/compare.csv", c);
+  plant::write_device_comparison_html(dir + "/compare.html", c);
+  std::ifstream csv_in(dir + "/compare.csv"), html_in(dir + "/compare.html");
+  std::stringstream csv, html;
+  csv << csv_in.rdbuf();
+  html << html_in.rdbuf();
+  std::size_t rows = 0;
+  for (char ch : csv.str()) rows += ch == '\n';
+  EXPECT_EQ(rows, 4u);  // header + three options
+  for (const std::string label : {"harsh", "gentle", "harsh_again"}) {
+    EXPECT_NE(table.str().find(label + " "), std::string::npos) << label;
+    EXPECT_NE(csv.str().find("\"" + label + "\","), std::string::npos) << label;
+    EXPECT_NE(html.str().find(">" + label + "<"), std::string::npos) << label;
+  }
+  std::size_t bars = 0;
+  for (std::size_t pos = html.str().find("class=\"error-bar\""); pos != std::string::npos; pos = html.str().find("class=\"error-bar\"", pos + 1)) ++bars;
+  EXPECT_EQ(bars, 6u);  // three options x (node, plant)
 }
