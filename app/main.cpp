@@ -24,6 +24,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/mpi_farm.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "sintertwin_version.hpp"
@@ -255,7 +256,8 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+/// The program on one rank; `farm` is set under MPI.
+int run_program(int argc, char** argv, const std::shared_ptr<st::coupling::ReplicateFarm>& farm) {
   CLI::App app{"sintertwin: return-fines digital twin of the sinter path (sinter plant to blast furnace)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", version_text());
@@ -299,6 +301,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e, argc, argv);
   }
+  const bool ranks = farm && farm->size() > 1;
+  const std::string who = ranks ? fmt::format("[rank {}] ", farm->rank()) : std::string();
+  if (ranks && !app.got_subcommand("matrices")) {
+    std::cerr << who << "error: only 'sintertwin matrices' runs on several MPI ranks (" << farm->size() << " here)\n";
+    return 2;
+  }
+  dem->farm = farm;
+  if (ranks && farm->rank() != 0) quiet = true;  // rank 0 reports
   try {
     if (action) return action();
     if (*run) return cmd_run(run_file, run_out, hours, sets, quiet, *dem);
@@ -311,11 +321,26 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const st::core::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << who + "error: " + e.what() + "\n";  // one write: ranks' lines do not interleave
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << who + "error: " + e.what() + "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  std::shared_ptr<st::coupling::ReplicateFarm> farm;
+  try {
+    farm = st::app::start_mpi_farm(&argc, &argv);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  return 0;
+  const int rc = run_program(argc, argv, farm);
+  // a failing rank stops the whole job (the others may wait in a collective): nothing more is written
+  if (rc != 0) st::app::abort_mpi_farm(rc);
+  st::app::finish_mpi_farm();
+  return rc;
 }

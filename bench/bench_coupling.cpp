@@ -1,6 +1,6 @@
 // Cost of a DEM breakage matrix of a transfer point (the coupling): a 3 m free drop onto steel and a chute
 // (0.8 m onto the baffle, 3 m in all) fed sinter A of the default plant's coarse classes; arguments: the
-// particle count and the replicates (which run side by side, one per core); time step, pattern library and
+// particle count and the replicates (which run side by side, one per core), the stop rule; time step, pattern library and
 // force calibration included (the work directory is fresh per run). The case: the chute with 3000
 // particles in 4 replicates on 2 cores. Counters: breakable particles per second of wall time and the
 // particle-steps per second inside the runs. Run: build/bench/sintertwin_bench --benchmark_filter=DemMatrix
@@ -38,7 +38,9 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
   o.replicates = static_cast<int>(state.range(1));
   o.parameters = std::string(SINTERTWIN_SOURCE_DIR) + "/configs/dem/thesis_ch11.yaml";
   o.bulk_material = "sinter_B";
-  double particles = 0.0, steps = 0.0, wall = 0.0;
+  o.precision = static_cast<double>(state.range(2)) / 100.0;  // 0: a fixed count (one round)
+  o.max_particles = static_cast<int>(state.range(3));
+  double particles = 0.0, steps = 0.0, wall = 0.0, rounds = 0.0;
   for (auto _ : state) {
     const auto dir = std::filesystem::temp_directory_path() / "sintertwin_bench_dem_matrix";
     std::filesystem::remove_all(dir);
@@ -46,19 +48,29 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
     particles = static_cast<double>(m.report.particles);
     steps = m.report.particle_steps;
     wall = m.report.wall_seconds - m.report.setup_seconds;
+    rounds = m.report.rounds;
     benchmark::DoNotOptimize(m.matrix.matrix().sum());
   }
   state.counters["particles"] = particles;
   state.counters["particle_steps_per_s"] = wall > 0.0 ? steps / wall : 0.0;
+  state.counters["rounds"] = rounds;
+  state.counters["run_s_per_1000_particles"] = particles > 0.0 ? 1000.0 * wall / particles : 0.0;
 }
+// arguments: particles of a round, replicates per round, the stop rule's precision in % (0: one round),
+// max_particles. The cost of the stop rule against a fixed count: the 1 % target (unreachable) runs the cap's
+// rounds, to compare with the one-round run of the same total (run_s_per_1000_particles of both)
 BENCHMARK_CAPTURE(BM_DemMatrix, free_drop, std::string("free_drop"), std::string("{}"))
-    ->Args({300, 1})
-    ->Args({3000, 4})
+    ->Args({300, 1, 0, 300})
+    ->Args({3000, 4, 0, 3000})
+    ->Args({600, 2, 1, 1800})
+    ->Args({1800, 6, 0, 1800})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 BENCHMARK_CAPTURE(BM_DemMatrix, chute_baffle, std::string("chute_baffle"), std::string("{model: chute_baffle, baffle_drop: 0.8 m}"))
-    ->Args({300, 1})
-    ->Args({3000, 4})
+    ->Args({300, 1, 0, 300})
+    ->Args({3000, 4, 0, 3000})
+    ->Args({600, 2, 1, 1800})
+    ->Args({1800, 6, 0, 1800})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 }  // namespace

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <deque>
 #include <chrono>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -207,6 +208,138 @@ class TransferRun final : public dem::StepObserver {
   std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
 };
+
+/// One replicate's books (the matrix's assembly reads them in replicate order).
+struct Replicate {
+  Outcomes out;
+  Eigen::MatrixXd decided, decided_var;  // see DemMatrix::decided_expectation
+  std::vector<std::size_t> decisions, firsts;
+  std::vector<double> energy_sum, first_sum;
+  std::size_t fed = 0, collected = 0, in_scene = 0, breakages = 0, retained_particles = 0;
+  double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
+  bool running = false, finished = false;
+  std::exception_ptr error;       // a local failure
+  std::string error_text;         // its message (a failure on another rank: only this)
+  std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
+};
+/// Binary books of replicates for the farm's exchange (same machine type on every rank: raw doubles).
+void put(std::string& b, std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void put(std::string& b, double v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void put(std::string& b, const std::string& t) {
+  put(b, static_cast<std::uint64_t>(t.size()));
+  b += t;
+}
+void put(std::string& b, const std::vector<double>& v) {
+  put(b, static_cast<std::uint64_t>(v.size()));
+  for (double d : v) put(b, d);
+}
+void put(std::string& b, const std::vector<std::size_t>& v) {
+  put(b, static_cast<std::uint64_t>(v.size()));
+  for (std::size_t d : v) put(b, static_cast<std::uint64_t>(d));
+}
+void put(std::string& b, const Eigen::MatrixXd& m) {
+  put(b, static_cast<std::uint64_t>(m.rows()));
+  put(b, static_cast<std::uint64_t>(m.cols()));
+  for (Eigen::Index k = 0; k < m.size(); ++k) put(b, m.data()[k]);
+}
+
+class BlobReader {
+ public:
+  explicit BlobReader(const std::string& b) : m_b(b) {}
+  bool done() const { return m_at == m_b.size(); }
+  std::uint64_t u64() { return raw<std::uint64_t>(); }
+  double real() { return raw<double>(); }
+  std::string text() {
+    const std::uint64_t n = u64();
+    need(n);
+    std::string t = m_b.substr(m_at, n);
+    m_at += n;
+    return t;
+  }
+  std::vector<double> reals() {
+    std::vector<double> v(u64());
+    for (double& d : v) d = real();
+    return v;
+  }
+  std::vector<std::size_t> sizes() {
+    std::vector<std::size_t> v(u64());
+    for (std::size_t& d : v) d = static_cast<std::size_t>(u64());
+    return v;
+  }
+  Eigen::MatrixXd matrix() {
+    const auto r = static_cast<Eigen::Index>(u64()), c = static_cast<Eigen::Index>(u64());
+    Eigen::MatrixXd m(r, c);
+    for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = real();
+    return m;
+  }
+
+ private:
+  template <class T>
+  T raw() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, m_b.data() + m_at, sizeof(T));
+    m_at += sizeof(T);
+    return v;
+  }
+  void need(std::size_t k) const {
+    if (m_b.size() - m_at < k) throw std::runtime_error("the farm's exchange: a truncated replicate record");
+  }
+  const std::string& m_b;
+  std::size_t m_at = 0;
+};
+
+void append_replicate(std::string& b, int id, const Replicate& q) {
+  put(b, static_cast<std::uint64_t>(id));
+  put(b, q.out.cls);
+  put(b, q.out.mass);
+  put(b, static_cast<std::uint64_t>(q.out.collected.size()));
+  for (const auto& c : q.out.collected) put(b, c);
+  put(b, q.decided);
+  put(b, q.decided_var);
+  put(b, q.decisions);
+  put(b, q.firsts);
+  put(b, q.energy_sum);
+  put(b, q.first_sum);
+  for (std::size_t v : {q.fed, q.collected, q.breakages, q.retained_particles}) put(b, static_cast<std::uint64_t>(v));
+  put(b, q.particle_steps);
+  put(b, q.retained_mass);
+  put(b, q.error_text);
+  put(b, q.expected);
+  put(b, q.found);
+}
+
+void read_replicates(const std::string& b, std::deque<Replicate>& reps, std::size_t classes) {
+  BlobReader in(b);
+  while (!in.done()) {
+    const auto id = static_cast<std::size_t>(in.u64());
+    if (id >= reps.size()) throw std::runtime_error("the farm's exchange: a replicate of another round");
+    Replicate& q = reps[id];
+    q.out.cls = in.sizes();
+    q.out.mass = in.reals();
+    q.out.collected.assign(in.u64(), {});
+    for (auto& c : q.out.collected) {
+      c = in.reals();
+      if (c.size() != classes) throw std::runtime_error("the farm's exchange: a replicate of another class grid");
+    }
+    q.decided = in.matrix();
+    q.decided_var = in.matrix();
+    q.decisions = in.sizes();
+    q.firsts = in.sizes();
+    q.energy_sum = in.reals();
+    q.first_sum = in.reals();
+    q.fed = static_cast<std::size_t>(in.u64());
+    q.collected = static_cast<std::size_t>(in.u64());
+    q.breakages = static_cast<std::size_t>(in.u64());
+    q.retained_particles = static_cast<std::size_t>(in.u64());
+    q.particle_steps = in.real();
+    q.retained_mass = in.real();
+    q.error_text = in.text();
+    q.expected = in.text();
+    q.found = in.text();
+    q.finished = q.error_text.empty() && q.expected.empty();
+  }
+}
 
 /// The feed as a `mass_flow` factory, for the scenario files `--write-scenarios` writes: `sintertwin dem`
 /// then runs the same stream (its mass shares by class, rate, release slab and velocity), fed for the whole
@@ -464,7 +597,7 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
 }
 
 DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, const std::string& work_dir,
-                           const std::function<void(const BuildProgress&)>& progress, const std::string& scenario_dir) {
+                           const std::function<void(const BuildProgress&)>& progress, const std::string& scenario_dir, ReplicateFarm* farm) {
   const auto w0 = std::chrono::steady_clock::now();
   fs::create_directories(work_dir);
   const pbm::SizeClasses& c = *x.classes;
@@ -475,16 +608,38 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
                                           read_text(o.parameters) + read_text(x.material_file) +
                                           std::to_string(o.calibration_impacts) + " " + std::to_string(o.calibration_bodies));
   const std::string patterns = (fs::path(work_dir) / ("patterns-" + bodies + ".h5")).string();
-  const double dt = choose_time_step(x, o, patterns);
-  const std::string calibration = (fs::path(work_dir) / ("force-" + bodies + content_hash(fmt::format("{:.17g}", dt)) + ".yaml")).string();
-  if (!fs::is_regular_file(calibration)) {
-    const dem::Scenario sc = load_scenario(make_transfer_scenario(x, o, 0, dt, "", patterns), x.node + " (force calibration)");
-    dem::ImpactOptions io;
-    io.velocities = {3.0, 6.0, 12.0, 18.0};
-    io.impacts = o.calibration_impacts;
-    io.wall_material = "steel";
-    io.per_class_level = o.calibration_bodies;
-    dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
+  double dt = 0.0;
+  std::string calibration;
+  // the time step, the pattern library and the force calibration (files in work_dir, reused when present)
+  auto set_up = [&]() {
+    dt = choose_time_step(x, o, patterns);
+    calibration = (fs::path(work_dir) / ("force-" + bodies + content_hash(fmt::format("{:.17g}", dt)) + ".yaml")).string();
+    if (!fs::is_regular_file(calibration)) {
+      const dem::Scenario sc = load_scenario(make_transfer_scenario(x, o, 0, dt, "", patterns), x.node + " (force calibration)");
+      dem::ImpactOptions io;
+      io.velocities = {3.0, 6.0, 12.0, 18.0};
+      io.impacts = o.calibration_impacts;
+      io.wall_material = "steel";
+      io.per_class_level = o.calibration_bodies;
+      dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
+    }
+  };
+  const bool farmed = farm && farm->size() > 1;
+  if (farmed) {
+    // rank 0 makes the files, the others read them (one writer per file of a shared work directory)
+    std::string error;
+    if (farm->rank() == 0) {
+      try {
+        set_up();
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    }
+    const std::vector<std::string> errors = farm->all_gather(error);
+    if (!errors.at(0).empty()) throw std::runtime_error("rank 0: " + errors[0]);
+    if (farm->rank() != 0) set_up();
+  } else {
+    set_up();
   }
 
   DemMatrix m;
@@ -497,17 +652,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   // Replicates are independent runs: they run side by side, each on its share of the threads (a dilute
   // stream of a few hundred bodies gains little from threads inside one run). Each keeps its own books;
   // they are joined in replicate order, so the matrix does not depend on the number of threads.
-  struct Replicate {
-    Outcomes out;
-    Eigen::MatrixXd decided, decided_var;  // see DemMatrix::decided_expectation
-    std::vector<std::size_t> decisions, firsts;
-    std::vector<double> energy_sum, first_sum;
-    std::size_t fed = 0, collected = 0, in_scene = 0, breakages = 0, retained_particles = 0;
-    double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
-    bool running = false, finished = false;
-    std::exception_ptr error;
-    std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
-  };
+
   std::deque<Replicate> reps;  // grows by a round between rounds only (no worker holds a reference then)
   std::size_t per_round = 0;
   for (const auto& f : probe.feed) per_round += static_cast<std::size_t>(f.count) * static_cast<std::size_t>(o.replicates);
@@ -659,12 +804,20 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     me.finished = true;
   };
 
+  std::vector<int> mine;  // this round's replicates of this rank (all of them without a farm)
   auto worker = [&]() {
-    for (int r = next++; r < end; r = next++) {
+    for (int k = next++; k < static_cast<int>(mine.size()); k = next++) {
+      const auto r = static_cast<std::size_t>(mine[static_cast<std::size_t>(k)]);
       try {
-        run_replicate(static_cast<std::size_t>(r));
+        run_replicate(r);
+      } catch (const std::exception& e) {
+        reps[r].error = std::current_exception();
+        reps[r].error_text = e.what();
+        failed = true;
+        return;
       } catch (...) {
-        reps[static_cast<std::size_t>(r)].error = std::current_exception();
+        reps[r].error = std::current_exception();
+        reps[r].error_text = "an unknown exception";
         failed = true;
         return;
       }
@@ -698,16 +851,28 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     end = (round + 1) * o.replicates;
     total = per_round * static_cast<std::size_t>(round + 1);
     reps.resize(static_cast<std::size_t>(end));
-    next = round * o.replicates;
-    const int workers = std::max(1, std::min(threads, o.replicates));
+    mine.clear();
+    for (int r = round * o.replicates; r < end; ++r)
+      if (!farmed || r % farm->size() == farm->rank()) mine.push_back(r);
+    next = 0;
+    const int workers = std::max(1, std::min(threads, static_cast<int>(mine.size())));
     const int threads_per_run_round = std::max(1, threads / workers);
     threads_per_run = threads_per_run_round;
     std::vector<std::thread> pool;
     for (int k = 1; k < workers; ++k) pool.emplace_back(worker);
     worker();
     for (auto& th : pool) th.join();
-    for (const Replicate& q : reps) {  // the first failing replicate in order
+    if (farmed) {
+      // every rank gets every replicate's books, so every rank assembles the same matrix
+      std::string blob;
+      for (int r : mine) append_replicate(blob, r, reps[static_cast<std::size_t>(r)]);
+      const std::vector<std::string> all_blobs = farm->all_gather(blob);
+      for (int k = 0; k < farm->size(); ++k)
+        if (k != farm->rank()) read_replicates(all_blobs[static_cast<std::size_t>(k)], reps, n);
+    }
+    for (const Replicate& q : reps) {  // the first failing replicate in order, the same on every rank
       if (q.error) std::rethrow_exception(q.error);
+      if (!q.error_text.empty()) throw std::runtime_error(q.error_text);
       if (!q.expected.empty()) x.unit_node.fail(q.expected, q.found);
     }
     all = outcomes_so_far();
@@ -800,8 +965,8 @@ class DemSource final : public plant::MatrixSource {
     } else {
       if (m_ctx->read_only)
         throw std::runtime_error("node '" + x.node + "': no DEM matrix in the cache (" + m_file + "); build it with 'sintertwin matrices'");
-      m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir);
-      write_matrix_file(m_file, key, m_result);
+      m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir, m_ctx->farm.get());
+      if (!m_ctx->farm || m_ctx->farm->rank() == 0) write_matrix_file(m_file, key, m_result);  // one writer
     }
     m_result.report.node = x.node;
     m_result.report.device = x.device;

@@ -68,6 +68,18 @@ struct NodeReport {
   bool precise = true;                 ///< every fed class's interval within the target; false: the particle cap stopped it
 };
 
+/// The ranks of a distributed job (an MPI farm; the program implements it, the coupling knows only this):
+/// replicate r of a round runs on rank r % size, every rank gets every replicate's books and assembles
+/// the same matrix, rank 0 alone writes files. Results equal a serial run's for the same seeds.
+class ReplicateFarm {
+ public:
+  virtual ~ReplicateFarm() = default;
+  virtual int rank() const = 0;  ///< this process, 0-based [-]
+  virtual int size() const = 0;  ///< ranks [-]
+  /// Collective: every rank's `mine`, in rank order, on every rank.
+  virtual std::vector<std::string> all_gather(const std::string& mine) = 0;
+};
+
 /// Settings of the program that registers the source: where the cache lives, who sees progress.
 struct DemContext {
   std::string cache_dir;                 ///< empty: `<flowsheet stem>.dem-cache/` beside the flowsheet
@@ -75,6 +87,7 @@ struct DemContext {
   std::string scenario_dir;              ///< when set, every replicate's scenario file is written there (`sintertwin dem` runs it)
   std::function<void(const BuildProgress&)> progress;
   std::vector<NodeReport> reports;       ///< one per node resolved, in order
+  std::shared_ptr<ReplicateFarm> farm;   ///< set under MPI: replicates spread over the ranks
 };
 
 /// Registers `dem` in the plant's matrix sources (once; later calls only replace the context).
@@ -121,7 +134,9 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
 
 /// Builds a node's matrix by DEM (no cache): the replicates, the force calibration of its bodies (cached
 /// in `work_dir`), the pattern library (cached there too).
+/// With a farm of more than one rank the call is collective: every rank calls it for the same node.
 DemMatrix build_dem_matrix(const plant::TransferSpec& spec, const DemOptions& options, const std::string& work_dir,
-                           const std::function<void(const BuildProgress&)>& progress = {}, const std::string& scenario_dir = "");
+                           const std::function<void(const BuildProgress&)>& progress = {}, const std::string& scenario_dir = "",
+                           ReplicateFarm* farm = nullptr);
 
 }  // namespace st::coupling

@@ -13,6 +13,7 @@ packages=(
   libcli11-dev        # command line of the sintertwin program (header-only)
   libfmt-dev          # number formatting of reports
   libcgal-dev         # geometry preparation: hulls of scans, simplification, wall-mesh checks (header-only)
+  libopenmpi-dev openmpi-bin  # the MPI farm of `mpirun sintertwin matrices` (replicates over ranks and nodes)
   paraview python3-paraview  # tests: run.pvd opened by ParaView's own reader (pvbatch)
   python3-h5py        # tests: results.h5 read by h5py, as users read it
 )

@@ -130,6 +130,10 @@ cli_exit(cli_compare_devices_unknown_node 2 "'tpx' is not a transfer point .* \\
          ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tpx --device free_drop --device rock_box)
 cli_exit(cli_compare_devices_unknown_key 2 "units\\[1\\].device.rpm': expected a known key" compare
          ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tp --device free_drop --device cross_flow_turbine:rpm=30 --set tp.matrix=analytic)
+# the MPI farm: 2 ranks give a serial run's matrix files bit for bit; a failing node stops every rank
+add_test(NAME mpi_farm_two_ranks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi_farm.sh $<TARGET_FILE:sintertwin> ${PROJECT_SOURCE_DIR}
+                                         ${CMAKE_CURRENT_BINARY_DIR}/mpi_farm)
+set_tests_properties(mpi_farm_two_ranks PROPERTIES PROCESSORS 2 PASS_REGULAR_EXPRESSION "mpi farm: ok")
 # a what-if variant whose DEM node changes device builds the variant's own matrix (cached) and compares
 add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache
