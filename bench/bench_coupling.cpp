@@ -58,19 +58,21 @@ void BM_DemMatrix(benchmark::State& state, const std::string& device, const std:
 }
 // arguments: particles of a round, replicates per round, the stop rule's precision in % (0: one round),
 // max_particles. The cost of the stop rule against a fixed count: the 1 % target (unreachable) runs the cap's
-// rounds, to compare with the one-round run of the same total (run_s_per_1000_particles of both)
+// rounds (2 rounds of 2 replicates of 328 particles: the floor counts round 300 up), to compare with the
+// one-round run of the same scenarios (1200 asked in 4 replicates, 1312 fed: the same seeds and counts, the same
+// matrix): the difference is the wait at the end of each round
 BENCHMARK_CAPTURE(BM_DemMatrix, free_drop, std::string("free_drop"), std::string("{}"))
     ->Args({300, 1, 0, 300})
     ->Args({3000, 4, 0, 3000})
     ->Args({600, 2, 1, 1800})
-    ->Args({1800, 6, 0, 1800})
+    ->Args({1200, 4, 0, 1200})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 BENCHMARK_CAPTURE(BM_DemMatrix, chute_baffle, std::string("chute_baffle"), std::string("{model: chute_baffle, baffle_drop: 0.8 m}"))
     ->Args({300, 1, 0, 300})
     ->Args({3000, 4, 0, 3000})
     ->Args({600, 2, 1, 1800})
-    ->Args({1800, 6, 0, 1800})
+    ->Args({1200, 4, 0, 1200})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 }  // namespace
