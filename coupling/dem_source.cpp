@@ -433,6 +433,7 @@ DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
   o.precision = p.number("precision");
   o.precision_floor = p.number("precision_floor");
   o.max_particles = static_cast<int>(p.integer("max_particles"));
+  o.rebuild_drift = p.number("rebuild_drift");
   if (o.max_particles == 0) o.max_particles = 4 * o.particles;
   if (o.max_particles < o.particles)
     p.node("max_particles").fail(fmt::format("at least 'particles' ({}): the cap of all rounds", o.particles), std::to_string(o.max_particles));
@@ -479,6 +480,9 @@ const core::Schema& dem_source_schema() {
           .number("precision_floor", "fraction", "%", 0.2, 0.0, 100.0,
                   "absolute half width of the 95 % interval that suffices (classes that make almost no fines)")
           .integer("max_particles", 0, 0, 100000000, "cap of breakable particles over all rounds of the stop rule; 0: 4 x particles")
+          .number("rebuild_drift", "fraction", "%", 2.0, 0.0, 100.0,
+                  "two-way coupling: the matrix is rebuilt for the converged inflow when its PSD differs from the one the "
+                  "matrix was built with by more than this in any class (mass fraction); 100 %: never")
           .integer("threads", 0, 0, 1024, "threads (0: all cores): replicates run side by side, each on its share; the matrix does not depend on it");
   return s;
 }
@@ -946,7 +950,26 @@ class DemSource final : public plant::MatrixSource {
   }
 
   const pbm::BreakageMatrix& matrix(const plant::TransferSpec& x) override {
+    if (!m_draw) m_last = x;  // the inflow the flowsheet asks with (two-way coupling compares it)
     if (m_built) return m_draw ? *m_draw : m_result.matrix;
+    resolve(x, 0.0);
+    return m_result.matrix;
+  }
+
+  bool depends_on_inflow() const override { return m_built && !m_draw; }
+  double drift() const override {
+    if (!m_built || m_draw || m_last.inflow_psd.size() != m_design_psd.size()) return 0.0;
+    return (m_last.inflow_psd - m_design_psd).cwiseAbs().maxCoeff();
+  }
+  double drift_tolerance() const override { return m_options.rebuild_drift; }
+  void rebuild() override {
+    if (m_built) resolve(m_last, drift());
+  }
+
+ private:
+  /// The matrix for the inflow of `x`: read from the cache or built (and written); `drift`: the inflow
+  /// drift that made it a rebuild (0: the first).
+  void resolve(const plant::TransferSpec& x, double drift) {
     std::string key;
     try {
       key = cache_key(x, m_options, m_options.time_step);
@@ -977,11 +1000,13 @@ class DemSource final : public plant::MatrixSource {
         const pbm::ShareEstimate f = m_result.outcomes.share(j, x.classes->first_fines());
         m_result.report.fines_per_class.push_back({x.classes->label(j), f.mean, f.half_width95(), f.particles});
       }
+    m_result.report.rebuilt_for_drift = drift;
     m_ctx->reports.push_back(m_result.report);
     m_design_psd = x.inflow_psd;
     m_built = true;
-    return m_result.matrix;
   }
+
+ public:
 
   bool uncertain() const override { return m_built && m_result.outcomes.size() > 0; }
   void draw(std::mt19937* rng) override {
@@ -1007,6 +1032,8 @@ class DemSource final : public plant::MatrixSource {
       d.emplace_back("stop rule", fmt::format("{} round{} of replicates: {}", r.rounds, r.rounds == 1 ? "" : "s",
                                               r.precise ? fmt::format("every interval within +- {:.3g} % relative", 100.0 * r.precision)
                                                         : fmt::format("stopped by the particle cap before +- {:.3g} % relative", 100.0 * r.precision)));
+    if (r.rebuilt_for_drift > 0.0)
+      d.emplace_back("two-way coupling", fmt::format("rebuilt for the converged inflow (it had drifted {:.3g} % from the first)", 100.0 * r.rebuilt_for_drift));
     if (x.inflow_psd.size() == m_design_psd.size() && m_design_psd.size() > 0)
       d.emplace_back("inflow drift since built", fmt::format("{:.3g} % (largest class)", 100.0 * (x.inflow_psd - m_design_psd).cwiseAbs().maxCoeff()));
     return d;
@@ -1019,6 +1046,7 @@ class DemSource final : public plant::MatrixSource {
   bool m_built = false;
   DemMatrix m_result;
   std::optional<pbm::BreakageMatrix> m_draw;  // a bootstrap draw in place of the estimate
+  plant::TransferSpec m_last;                 // the spec of the last matrix() call outside draws
   std::string m_file;
   Eigen::VectorXd m_design_psd;
 };

@@ -66,6 +66,7 @@ struct NodeReport {
   int rounds = 1;                      ///< rounds of replicates the stop rule ran [-]
   double precision = 0.0;              ///< the stop rule's relative target (0: one round) [-]
   bool precise = true;                 ///< every fed class's interval within the target; false: the particle cap stopped it
+  double rebuilt_for_drift = 0.0;      ///< a rebuild of the two-way coupling: the inflow drift that made it (0: the first matrix) [-]
 };
 
 /// The ranks of a distributed job (an MPI farm; the program implements it, the coupling knows only this):

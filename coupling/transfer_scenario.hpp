@@ -32,6 +32,8 @@ struct DemOptions {
   double precision = 0.10;
   double precision_floor = 0.002;  ///< absolute half width that suffices (classes that make almost no fines) [-]
   int max_particles = 0;           ///< cap of breakable particles over all rounds; 0: 4 x particles [-]
+  /// Two-way coupling: rebuilt when the inflow PSD drifts from the design one by more than this in a class [-]
+  double rebuild_drift = 0.02;
   std::uint32_t seed = 1;          ///< seed of the first replicate (replicate r uses seed + r) [-]
   std::string parameters;          ///< DEM materials and pairs file (absolute)
   std::string bulk_material;       ///< the particles' material in that file

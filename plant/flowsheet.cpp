@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "plant/transfer.hpp"
 #include "plant/units.hpp"
 
 namespace st::plant {
@@ -133,6 +134,8 @@ const core::Schema& Flowsheet::steady_schema() {
       core::Schema("steady", "steady-state solver")
           .number("tolerance", "dimensionless", "", 1e-10, 1e-15, 1e-2, "tear-stream convergence (relative)")
           .integer("max_iterations", 500, 1, 100000, "sweeps at most")
+          .integer("coupling_iterations", 5, 1, 100, "two-way coupling: most solves, each after rebuilding the DEM matrices whose "
+                                                     "inflow drifted beyond their tolerance (matrix key rebuild_drift)")
           .node("method", false, "tear-stream method: 'wegstein' (default, bounded) or 'substitution', or a map "
                                  "with 'method' and its keys (sintertwin schema flowsheet lists them)");
   return s;
@@ -212,6 +215,7 @@ Flowsheet Flowsheet::from_root(const core::ConfigNode& root, const std::string& 
     const core::Params st = core::read_params(p.node("steady"), steady_schema());
     fs.m_steady.tolerance = st.number("tolerance");
     fs.m_steady.max_iterations = static_cast<int>(st.integer("max_iterations"));
+    fs.m_steady.coupling_iterations = static_cast<int>(st.integer("coupling_iterations"));
     fs.m_steady.tear = tear_methods().create(st.node("method"), {});
     const core::ConfigNode& m = st.node("method");
     fs.m_steady.method = !m.defined() ? std::string("wegstein") : m.is_scalar() ? m.scalar() : m.child("method").scalar();
@@ -458,6 +462,28 @@ std::size_t Flowsheet::unit_index(const std::string& name) const {
 }
 
 SteadyState Flowsheet::solve_steady() {
+  for (int k = 1;; ++k) {
+    SteadyState s = solve_once();
+    s.coupling_iterations = k;
+    std::vector<MatrixSource*> due;
+    for (const auto& u : m_units) {
+      MatrixSource* m = u->matrix_source();
+      if (!m || !m->depends_on_inflow()) continue;
+      s.inflow_dependent = true;
+      const double d = m->drift();
+      if (d >= s.coupling_drift) {
+        s.coupling_drift = d;
+        s.coupling_node = u->name();
+      }
+      if (d > m->drift_tolerance()) due.push_back(m);
+    }
+    s.coupling_converged = due.empty();
+    if (due.empty() || k >= m_steady.coupling_iterations) return s;
+    for (MatrixSource* m : due) m->rebuild();  // for the inflow of this solve
+  }
+}
+
+SteadyState Flowsheet::solve_once() {
   SteadyState s;
   const std::size_t n = m_units.size();
   s.edge.assign(m_edges.size(), Stream::empty(*m_classes, n));

@@ -33,6 +33,7 @@ struct SteadyOptions {
   int max_iterations = 500;  ///< sweeps
   std::string method = "wegstein";        ///< name of the tear-stream method
   std::shared_ptr<TearMethod> tear;       ///< the tear-stream method (registered strategy)
+  int coupling_iterations = 5;            ///< most solves of the two-way coupling [-]
 };
 
 /// Options of the intervals of the forecast (flowsheet key `intervals`).
@@ -54,6 +55,13 @@ struct SteadyState {
   int iterations = 0;                            ///< sweeps until the tear streams converged
   double residual = 0.0;                         ///< last relative change of the tear streams [-]
   std::string solver;                            ///< tear-stream method used
+  /// Two-way coupling: solves of the flowsheet, each after the matrices whose inflow drifted beyond their
+  /// tolerance were rebuilt for the last solve's inflow (1: none was due) [-]
+  int coupling_iterations = 1;
+  double coupling_drift = 0.0;                   ///< largest inflow drift of an inflow-dependent matrix at the end [-]
+  std::string coupling_node;                     ///< where it is
+  bool coupling_converged = true;                ///< every drift within its tolerance at the end
+  bool inflow_dependent = false;                 ///< some matrix source depends on its inflow (a DEM matrix)
 };
 
 class Flowsheet {
@@ -94,6 +102,8 @@ class Flowsheet {
   const pbm::Material& unit_material(std::size_t unit) const { return *m_unit_material[unit]; }
 
   /// Solves the steady state (units keep their steady results for reports and dynamic start).
+  /// The steady state; with inflow-dependent matrices (two-way coupling) solved again after rebuilding every
+  /// matrix whose inflow drifted beyond its tolerance, until none did or steady.coupling_iterations.
   SteadyState solve_steady();
   const SteadyOptions& steady_options() const { return m_steady; }
   /// The recycle loop that torn edge `e` closes, as unit names from its consumer back to it
@@ -102,6 +112,7 @@ class Flowsheet {
 
  private:
   Flowsheet() = default;
+  SteadyState solve_once();  // the tear-stream iteration with the matrices as they are
   static Flowsheet from_root(const core::ConfigNode& root, const std::string& path);
   std::string m_name, m_path;
   std::unique_ptr<pbm::SizeClasses> m_classes;

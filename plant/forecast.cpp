@@ -29,6 +29,11 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
   f.iterations = s.iterations;
   f.residual = s.residual;
   f.solver = s.solver;
+  f.coupling_iterations = s.coupling_iterations;
+  f.coupling_drift = s.coupling_drift;
+  f.coupling_node = s.coupling_node;
+  f.coupling_converged = s.coupling_converged;
+  f.inflow_dependent = s.inflow_dependent;
   const auto& c = fs.classes();
   for (std::size_t i = 0; i < c.size(); ++i) f.class_labels.push_back(c.label(i));
   const std::size_t n = fs.units().size();
@@ -177,6 +182,10 @@ void print_forecast(std::ostream& out, const Forecast& f) {
   out << fmt::format("  mass balance error         {:10.2e} (relative)\n", f.mass_balance_error);
   out << fmt::format("  steady solver              {} sweep(s), {}, tear residual {:.2e}\n", f.iterations,
                      f.solver, f.residual);
+  if (f.inflow_dependent)
+    out << fmt::format("  two-way coupling           {} solve(s), largest inflow drift of a DEM matrix {:.3g} % ({}){}\n", f.coupling_iterations,
+                       100.0 * f.coupling_drift, f.coupling_node,
+                       f.coupling_converged ? "" : ": NOT within rebuild_drift after steady.coupling_iterations");
   if (f.intervals) {
     const ForecastIntervals& iv = *f.intervals;
     std::string who;
@@ -252,11 +261,13 @@ void write_forecast_json(const std::string& path, const Forecast& f) {
     o << fmt::format("\"produced_t_per_h\": {}, \"charged_t_per_h\": {}, \"return_fines_t_per_h\": {}, "
                      "\"return_fines_percent\": {}, \"fines_made_t_per_h\": {}, \"fines_charged_t_per_h\": {}, "
                      "\"spilled_t_per_h\": {}, \"cost_eur_per_year\": {}, \"energy_tj_per_year\": {}, "
-                     "\"mass_balance_error\": {}, \"iterations\": {}, \"tear_residual\": {}, \"steady_method\": \"{}\"",
+                     "\"mass_balance_error\": {}, \"iterations\": {}, \"tear_residual\": {}, \"steady_method\": \"{}\", "
+                     "\"coupling_iterations\": {}, \"coupling_drift\": {}, \"coupling_node\": \"{}\", \"coupling_converged\": {}",
                      tph(f.produced), tph(f.charged), tph(f.return_fines),
                      f.produced > 0 ? 100 * f.return_fines / f.produced : 0.0, tph(f.degradation_fines),
                      tph(f.fines_charged), tph(f.spilled), f.cost_per_year, f.energy_per_year / 1e12,
-                     f.mass_balance_error, f.iterations, f.residual, json_escape(f.solver));
+                     f.mass_balance_error, f.iterations, f.residual, json_escape(f.solver), f.coupling_iterations, f.coupling_drift,
+                     json_escape(f.coupling_node), f.coupling_converged ? "true" : "false");
     o << "},\n  \"intervals\": ";
     if (f.intervals) {
       const ForecastIntervals& iv = *f.intervals;

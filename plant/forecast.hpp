@@ -68,6 +68,11 @@ struct Forecast {
   int iterations = 0;              ///< sweeps of the steady solver
   double residual = 0.0;           ///< last relative change of the tear streams [-]
   std::string solver;              ///< tear-stream method of the steady solver
+  int coupling_iterations = 1;     ///< solves of the two-way coupling (SteadyState) [-]
+  double coupling_drift = 0.0;     ///< largest inflow drift of an inflow-dependent matrix at the end [-]
+  std::string coupling_node;       ///< where
+  bool coupling_converged = true;  ///< within every tolerance
+  bool inflow_dependent = false;   ///< some matrix depends on its inflow (DEM)
   std::vector<double> charged_psd; ///< mass fractions charged to the blast furnaces [-]
   std::optional<ForecastIntervals> intervals;  ///< when some matrix is an estimate (DEM) and samples > 0
 };

@@ -98,6 +98,15 @@ class MatrixSource {
   /// Makes matrix() return a bootstrap draw of the estimate taken from `rng`, or the estimate again when
   /// `rng` is null (the forecast's intervals: every uncertain source draws, the flowsheet is solved again).
   virtual void draw(std::mt19937* rng) { (void)rng; }
+  /// Two-way coupling: whether the matrix was made for a particular inflow (a DEM run fed its PSD).
+  virtual bool depends_on_inflow() const { return false; }
+  /// The largest class difference between the inflow PSD of the last matrix() call and the one the matrix
+  /// was made for [-].
+  virtual double drift() const { return 0.0; }
+  /// The drift above which the flowsheet asks for a rebuild [-].
+  virtual double drift_tolerance() const { return 1.0; }
+  /// Rebuilds the matrix for the inflow of the last matrix() call.
+  virtual void rebuild() {}
 };
 
 using MatrixSourceRegistry = core::Registry<MatrixSource, const TransferSpec&>;
