@@ -48,6 +48,11 @@ void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeRep
     out << fmt::format("{:<16} {:<20} {:>10} {:>10} {:>10.1f} {:>9.1f} {:>10.3g} {:>10}  {:<6} {}\n", r.node, r.device, r.particles,
                        r.breakages, r.wall_seconds, r.setup_seconds, r.time_step, rounds, r.from_cache ? "cache" : "built", fines);
   }
+  for (const auto& r : reports) {
+    std::string parts;
+    for (const auto& [part, share] : r.impacts_by_part) parts += fmt::format("{}{} {:.0f} %", parts.empty() ? "" : ", ", part, 100.0 * share);
+    out << fmt::format("  {}: {:.2f} judged impacts per fed particle{}{}\n", r.node, r.impacts_per_particle, parts.empty() ? "" : ": ", parts);
+  }
   for (const auto& r : reports) out << fmt::format("  {}: {}\n", r.node, r.cache_file);
   for (const auto& r : reports)
     if (!r.precise)

@@ -209,6 +209,16 @@ class TransferRun final : public dem::StepObserver {
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
 };
 
+/// An empty spectrum of a scenario's judged impacts: its walls by name, other particles, other; E_cs from
+/// 0.1 to 1000 J/kg in 16 log bins (4 per decade; the thesis's sinter breaks from about 1 J/kg up).
+plant::ImpactSpectrum impact_spectrum(const dem::System& sys, std::size_t classes) {
+  std::vector<std::string> parts;
+  for (std::size_t w = 0; w < sys.wall_count(); ++w) parts.push_back(sys.wall(static_cast<int>(w)).name);
+  parts.push_back("particles");
+  parts.push_back("other");
+  return plant::ImpactSpectrum::log_bins(parts, classes, 0.1, 1000.0, 16);
+}
+
 /// One replicate's books (the matrix's assembly reads them in replicate order).
 struct Replicate {
   Outcomes out;
@@ -218,6 +228,7 @@ struct Replicate {
   std::size_t fed = 0, collected = 0, in_scene = 0, breakages = 0, retained_particles = 0;
   double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
   bool running = false, finished = false;
+  plant::ImpactSpectrum spectrum;  // judged impacts on the feed bodies
   std::exception_ptr error;       // a local failure
   std::string error_text;         // its message (a failure on another rank: only this)
   std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
@@ -304,6 +315,12 @@ void append_replicate(std::string& b, int id, const Replicate& q) {
   for (std::size_t v : {q.fed, q.collected, q.breakages, q.retained_particles}) put(b, static_cast<std::uint64_t>(v));
   put(b, q.particle_steps);
   put(b, q.retained_mass);
+  put(b, q.spectrum.edges);
+  put(b, static_cast<std::uint64_t>(q.spectrum.parts.size()));
+  for (const auto& p : q.spectrum.parts) put(b, p);
+  put(b, static_cast<std::uint64_t>(q.spectrum.classes));
+  put(b, q.spectrum.counts);
+  put(b, q.spectrum.particles);
   put(b, q.error_text);
   put(b, q.expected);
   put(b, q.found);
@@ -334,6 +351,12 @@ void read_replicates(const std::string& b, std::deque<Replicate>& reps, std::siz
     q.retained_particles = static_cast<std::size_t>(in.u64());
     q.particle_steps = in.real();
     q.retained_mass = in.real();
+    q.spectrum.edges = in.reals();
+    q.spectrum.parts.assign(in.u64(), {});
+    for (auto& p : q.spectrum.parts) p = in.text();
+    q.spectrum.classes = static_cast<std::size_t>(in.u64());
+    q.spectrum.counts = in.reals();
+    q.spectrum.particles = in.reals();
     q.error_text = in.text();
     q.expected = in.text();
     q.found = in.text();
@@ -538,6 +561,16 @@ void write_matrix_file(const std::string& path, const std::string& key, const De
            "kg of each fed particle collected per class (bootstrap draws resample these)");
   h5.write("/stop_rule", {static_cast<double>(m.report.rounds), m.report.precision, m.report.precise ? 1.0 : 0.0}, {3},
            "rounds of replicates, relative precision target, 1 if every fed class reached it");
+  if (!m.spectrum.edges.empty()) {
+    const plant::ImpactSpectrum& sp = m.spectrum;
+    h5.group("/spectrum");
+    h5.write("/spectrum/edges", sp.edges, {static_cast<std::uint64_t>(sp.edges.size())}, "J/kg: E_cs bin edges (the end bins take what lies beyond)");
+    h5.write_strings("/spectrum/parts", sp.parts);
+    h5.write("/spectrum/counts", sp.counts,
+             {static_cast<std::uint64_t>(sp.parts.size()), static_cast<std::uint64_t>(sp.classes), static_cast<std::uint64_t>(sp.bins())},
+             "judged impacts on the feed bodies per (part that gave the peak force, feed class, E_cs bin)");
+    h5.write("/spectrum/particles", sp.particles, {static_cast<std::uint64_t>(sp.particles.size())}, "fed particles per class");
+  }
   h5.attribute("/", "node", m.report.node);
   h5.attribute("/", "device", m.report.device);
   h5.commit();
@@ -588,6 +621,16 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
     m.report.setup_seconds = run[5];
     m.outcomes = pbm::ParticleOutcomes::from_arrays(n, in->u64("/particle_class"), in->doubles("/particle_mass"), in->doubles("/particle_outcome"));
     if ((m.outcomes.matrix().matrix() - b).cwiseAbs().maxCoeff() > 1e-9) throw std::runtime_error("its particle outcomes do not give its matrix");
+    if (in->exists("/spectrum/edges")) {
+      plant::ImpactSpectrum& sp = m.spectrum;
+      sp.edges = in->doubles("/spectrum/edges");
+      sp.parts = in->strings("/spectrum/parts");
+      sp.classes = n;
+      sp.counts = in->doubles("/spectrum/counts");
+      sp.particles = in->doubles("/spectrum/particles");
+      if (sp.edges.size() < 2 || sp.counts.size() != sp.parts.size() * n * sp.bins() || sp.particles.size() != n)
+        throw std::runtime_error("its impact spectrum does not match its classes");
+    }
     const std::vector<double> stop = in->doubles("/stop_rule");
     if (stop.size() != 3) throw std::runtime_error("'stop_rule' has the wrong size");
     m.report.rounds = static_cast<int>(stop[0]);
@@ -772,6 +815,24 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     me.energy_sum.assign(n, 0.0);
     me.firsts.assign(n, 0);
     me.first_sum.assign(n, 0.0);
+    me.spectrum = impact_spectrum(sys, n);
+    for (std::size_t cls : me.out.cls) me.spectrum.particles[cls] += 1.0;
+    if (const dem::BreakageModel* model = sim.breakage()) {
+      // the judged impacts on the feed bodies by what gave the peak force (eq. 10.3: E_cs from maxCF)
+      std::vector<int> feed_class(sys.template_count(), -1);
+      for (const auto& f : t.feed) feed_class[static_cast<std::size_t>(sys.find_template(f.tmpl))] = static_cast<int>(f.cls);
+      const std::size_t particles_part = sys.wall_count(), other_part = particles_part + 1;
+      for (const dem::BreakageEvent& ev : model->events()) {
+        const int j = ev.parent_template >= 0 && static_cast<std::size_t>(ev.parent_template) < feed_class.size()
+                          ? feed_class[static_cast<std::size_t>(ev.parent_template)]
+                          : -1;
+        if (j < 0) continue;
+        const std::size_t part = ev.partner >= 0 ? static_cast<std::size_t>(ev.partner)
+                                 : ev.partner == dem::System::kParticleContact ? particles_part
+                                                                                : other_part;
+        me.spectrum.add(part, static_cast<std::size_t>(j), ev.e_cs);
+      }
+    }
     if (const dem::BreakageModel* model = sim.breakage(); model && !model->settings().damage) {
       std::vector<int> feed_class(sys.template_count(), -1);
       std::unordered_set<std::uint64_t> judged;  // bodies with a decision so far
@@ -894,6 +955,10 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   m.mean_first_energy.assign(n, 0.0);
   std::vector<std::size_t> firsts(n, 0);
   for (Replicate& q : reps) {
+    if (m.spectrum.edges.empty())
+      m.spectrum = q.spectrum;
+    else
+      m.spectrum.merge(q.spectrum);
     if (q.decided.size() > 0) {
       m.decided_expectation += q.decided;
       m.decided_variance += q.decided_var;
@@ -1001,6 +1066,16 @@ class DemSource final : public plant::MatrixSource {
         m_result.report.fines_per_class.push_back({x.classes->label(j), f.mean, f.half_width95(), f.particles});
       }
     m_result.report.rebuilt_for_drift = drift;
+    m_result.report.impacts_by_part.clear();
+    m_result.report.impacts_per_particle = 0.0;
+    if (const plant::ImpactSpectrum& sp = m_result.spectrum; !sp.edges.empty()) {
+      double fed = 0.0, all = 0.0;
+      for (double p : sp.particles) fed += p;
+      for (std::size_t p = 0; p < sp.parts.size(); ++p) all += sp.total(p);
+      m_result.report.impacts_per_particle = fed > 0.0 ? all / fed : 0.0;
+      for (std::size_t p = 0; p < sp.parts.size(); ++p)
+        if (sp.total(p) > 0.0) m_result.report.impacts_by_part.emplace_back(sp.parts[p], sp.total(p) / all);
+    }
     m_ctx->reports.push_back(m_result.report);
     m_design_psd = x.inflow_psd;
     m_built = true;
@@ -1009,6 +1084,7 @@ class DemSource final : public plant::MatrixSource {
  public:
 
   bool uncertain() const override { return m_built && m_result.outcomes.size() > 0; }
+  const plant::ImpactSpectrum* spectrum() const override { return m_built && !m_result.spectrum.edges.empty() ? &m_result.spectrum : nullptr; }
   void draw(std::mt19937* rng) override {
     if (!rng || !uncertain())
       m_draw.reset();

@@ -66,6 +66,8 @@ struct NodeReport {
   int rounds = 1;                      ///< rounds of replicates the stop rule ran [-]
   double precision = 0.0;              ///< the stop rule's relative target (0: one round) [-]
   bool precise = true;                 ///< every fed class's interval within the target; false: the particle cap stopped it
+  double impacts_per_particle = 0.0;   ///< judged impacts per fed breakable particle [-]
+  std::vector<std::pair<std::string, double>> impacts_by_part;  ///< share of the judged impacts by what gave the peak [-]
   double rebuilt_for_drift = 0.0;      ///< a rebuild of the two-way coupling: the inflow drift that made it (0: the first matrix) [-]
 };
 
@@ -105,6 +107,7 @@ extern const char* const kDemEngineVersion;
 struct DemMatrix {
   pbm::BreakageMatrix matrix;              ///< with standard errors
   pbm::ParticleOutcomes outcomes;          ///< every fed particle's outcome (bootstrap draws resample them)
+  plant::ImpactSpectrum spectrum;          ///< the judged impacts on the feed bodies by part, class and E_cs
   Eigen::VectorXd fed;                     ///< mass fed per class (0: not fed, identity column) [kg]
   Eigen::MatrixXd collected;               ///< mass collected per (class, feed class) [kg]
   std::vector<std::size_t> particles;      ///< fed particles per class [-]

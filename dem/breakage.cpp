@@ -7,9 +7,10 @@
 
 namespace st::dem {
 
-double advance(BreakageState& s, double cf, const BreakageRule& rule) {
+double advance(BreakageState& s, double cf, const BreakageRule& rule, int partner) {
   double due = 0.0;
   if (s.cf_2 < s.cf_1 && cf < s.cf_1 && s.cf_1 >= rule.min_force) {  // forces >= 0: a peak is > 0
+    if (s.cf_1 > s.max_cf) s.max_partner = s.partner_1;
     s.max_cf = std::max(s.max_cf, s.cf_1);
     s.timer = std::max(1, rule.delay);
   }
@@ -22,6 +23,7 @@ double advance(BreakageState& s, double cf, const BreakageRule& rule) {
   }
   s.cf_2 = s.cf_1;
   s.cf_1 = cf;
+  s.partner_1 = partner;
   return due;
 }
 

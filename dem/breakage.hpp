@@ -23,6 +23,8 @@ struct BreakageState {
   double cf_1 = 0.0;    ///< compressive force one step ago, CF(t-1) [N]
   double max_cf = 0.0;  ///< the peak force of the current impact, maxCF [N]
   int timer = 0;        ///< steps until the replacement is decided (0: idle) [-]
+  int partner_1 = -2;   ///< what exerted the strongest normal force one step ago (System::compressive_partner) [-]
+  int max_partner = -2; ///< the same at the peak maxCF: what the impact is attributed to [-]
 };
 
 /// The thresholds of the replacement algorithm.
@@ -39,8 +41,9 @@ struct BreakageRule {
 /// previous time step"). On a peak the timer is (re)set to the delay and maxCF keeps the largest
 /// peak of the impact (the thesis sets maxCF = CF(t-1); with several peaks in one impact, as polyhedra
 /// give, the largest is the impact's). Returns maxCF [N] on the step the timer reaches 1 (the decision
-/// is due; maxCF is then reset), else 0.
-double advance(BreakageState& state, double cf, const BreakageRule& rule);
+/// is due; maxCF is then reset), else 0. `partner`: what exerted the strongest normal force this step
+/// (a wall index, -1 a particle, -2 none); the partner of the largest peak is kept in max_partner.
+double advance(BreakageState& state, double cf, const BreakageRule& rule, int partner = -2);
 
 /// Index k of the class drawn by `u` in [0, 1) against `probabilities` (summing to 1): the first k
 /// whose cumulative probability exceeds u.

@@ -180,9 +180,9 @@ void BreakageModel::after_step(System& system) {
       system.set_state_slot(i, slot);
     }
     Record& r = m_records[static_cast<std::size_t>(slot)];
-    const double due = advance(r.state, cf, BreakageRule{law.min_force, m_settings.delay});
+    const double due = advance(r.state, cf, BreakageRule{law.min_force, m_settings.delay}, system.compressive_partner(i));
     if (due > 0.0) {
-      m_due.emplace_back(system.id(i), due);
+      m_due.push_back({system.id(i), due, r.state.max_partner});
     } else if (r.state.timer == 0 && r.state.max_cf == 0.0 && r.state.cf_1 < law.min_force && r.damage == 0.0 &&
                law.min_force > 0.0) {
       // idle below the minimum force: no peak can follow from this history (a new record starting
@@ -190,7 +190,7 @@ void BreakageModel::after_step(System& system) {
       free_record(system, i);
     }
   }
-  for (const auto& [id, cf] : m_due) decide(system, id, cf);
+  for (const Due& d : m_due) decide(system, d.id, d.max_cf, d.partner);
   if (system.steps() % 10000 == 0) collect(system);
 }
 
@@ -202,7 +202,7 @@ void BreakageModel::collect(System& system) {
     }
 }
 
-void BreakageModel::decide(System& system, std::uint64_t id, double max_cf) {
+void BreakageModel::decide(System& system, std::uint64_t id, double max_cf, int partner) {
   std::size_t i = system.index_of(id);
   const int tmpl = system.template_of(i);
   const int b = m_library.body_of_template()[static_cast<std::size_t>(tmpl)];
@@ -215,6 +215,7 @@ void BreakageModel::decide(System& system, std::uint64_t id, double max_cf) {
   ev.parent = id;
   ev.parent_template = tmpl;
   ev.max_cf = max_cf;
+  ev.partner = partner;
   const double v = max_cf / law.a;  // eq. 10.3
   ev.e_cs = 0.5 * v * v;            // eq. 2.13
   ev.damage = rec.damage;
@@ -271,8 +272,9 @@ void BreakageModel::write_events(core::Hdf5Writer& out, const std::string& g) co
   const std::uint64_t n = m_events.size();
   std::vector<double> time, cf, e, u, me, pe, le, er, ed, dmg;
   std::vector<std::uint64_t> step, parent, first, count;
-  std::vector<std::int64_t> tmpl, pattern;
+  std::vector<std::int64_t> tmpl, pattern, partner;
   for (const auto& ev : m_events) {
+    partner.push_back(ev.partner);
     time.push_back(ev.time);
     cf.push_back(ev.max_cf);
     e.push_back(ev.e_cs);
@@ -296,6 +298,8 @@ void BreakageModel::write_events(core::Hdf5Writer& out, const std::string& g) co
   out.write(g + "/parent_template", tmpl, {n});
   out.write(g + "/pattern", pattern, {n});
   out.write(g + "/max_compressive_force", cf, {n}, "N");
+  out.write(g + "/partner", partner, {n});
+  out.attribute(g + "/partner", "meaning", "strongest normal force at the peak: wall index (scenario order), -1 a particle, -2 unknown");
   out.write(g + "/specific_energy", e, {n}, "J/kg (E_cs = (maxCF / a)^2 / 2)");
   out.write(g + "/draw", u, {n}, "uniform [0, 1)");
   out.write(g + "/first_fragment", first, {n});
@@ -333,10 +337,11 @@ void BreakageModel::save_state(core::Hdf5Writer& out, const std::string& g) cons
   std::vector<std::uint64_t> ids;
   for (const auto& r : m_records) {
     rec.insert(rec.end(), {r.state.cf_2, r.state.cf_1, r.state.max_cf, static_cast<double>(r.state.timer), r.damage,
-                           r.used ? 1.0 : 0.0});
+                           r.used ? 1.0 : 0.0, static_cast<double>(r.state.partner_1), static_cast<double>(r.state.max_partner)});
     ids.push_back(r.id);
   }
-  out.write(g + "/records", rec, {m_records.size(), 6}, "CF(t-2) N, CF(t-1) N, maxCF N, timer, damage, used");
+  out.write(g + "/records", rec, {m_records.size(), 8},
+            "CF(t-2) N, CF(t-1) N, maxCF N, timer, damage, used, partner at t-1, partner at maxCF");
   out.write(g + "/record_ids", ids, {ids.size()});
   out.write(g + "/free", m_free, {m_free.size()});
   std::ostringstream rng;
@@ -347,16 +352,22 @@ void BreakageModel::save_state(core::Hdf5Writer& out, const std::string& g) cons
 void BreakageModel::load_state(const core::Hdf5Reader& in, const std::string& g) {
   const std::vector<double> rec = in.doubles(g + "/records");
   const std::vector<std::uint64_t> ids = in.u64(g + "/record_ids");
-  if (rec.size() != 6 * ids.size()) throw std::runtime_error("checkpoint: breakage records do not match");
+  // 8 numbers per record; checkpoints before the partners held 6
+  const std::size_t w = !ids.empty() && rec.size() == 6 * ids.size() ? 6 : 8;
+  if (rec.size() != w * ids.size()) throw std::runtime_error("checkpoint: breakage records do not match");
   m_records.assign(ids.size(), Record{});
   for (std::size_t k = 0; k < ids.size(); ++k) {
     Record& r = m_records[k];
-    r.state.cf_2 = rec[6 * k];
-    r.state.cf_1 = rec[6 * k + 1];
-    r.state.max_cf = rec[6 * k + 2];
-    r.state.timer = static_cast<int>(rec[6 * k + 3]);
-    r.damage = rec[6 * k + 4];
-    r.used = rec[6 * k + 5] != 0.0;
+    r.state.cf_2 = rec[w * k];
+    r.state.cf_1 = rec[w * k + 1];
+    r.state.max_cf = rec[w * k + 2];
+    r.state.timer = static_cast<int>(rec[w * k + 3]);
+    r.damage = rec[w * k + 4];
+    r.used = rec[w * k + 5] != 0.0;
+    if (w == 8) {
+      r.state.partner_1 = static_cast<int>(rec[w * k + 6]);
+      r.state.max_partner = static_cast<int>(rec[w * k + 7]);
+    }
     r.id = ids[k];
   }
   m_free = in.i64(g + "/free");
@@ -375,9 +386,10 @@ void BreakageModel::load_events(const core::Hdf5Reader& in, const std::string& g
   const auto step = in.u64(g + "/step"), parent = in.u64(g + "/parent"), first = in.u64(g + "/first_fragment"),
              count = in.u64(g + "/fragments");
   const auto tmpl = in.i64(g + "/parent_template"), pattern = in.i64(g + "/pattern");
+  const auto partner = in.exists(g + "/partner") ? in.i64(g + "/partner") : std::vector<std::int64_t>(time.size(), -2);
   const std::size_t n = time.size();
   for (const std::size_t m : {cf.size(), e.size(), u.size(), me.size(), pe.size(), le.size(), er.size(), ed.size(), dmg.size(),
-                              step.size(), parent.size(), first.size(), count.size(), tmpl.size(), pattern.size()})
+                              step.size(), parent.size(), first.size(), count.size(), tmpl.size(), pattern.size(), partner.size()})
     if (m != n) throw std::runtime_error("results file: the breakage events under " + g + " differ in length");
   for (std::size_t k = 0; k < n; ++k) {
     BreakageEvent ev;
@@ -386,6 +398,7 @@ void BreakageModel::load_events(const core::Hdf5Reader& in, const std::string& g
     ev.parent = parent[k];
     ev.parent_template = static_cast<int>(tmpl[k]);
     ev.pattern = static_cast<int>(pattern[k]);
+    ev.partner = static_cast<int>(partner[k]);
     ev.max_cf = cf[k];
     ev.e_cs = e[k];
     ev.u = u[k];

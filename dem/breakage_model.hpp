@@ -86,6 +86,9 @@ struct BreakageEvent {
   double energy_requested = 0.0;   ///< the fracture energy model's [J]
   double energy_removed = 0.0;     ///< taken from the fragments' kinetic energy [J]
   double damage = 0.0;             ///< the parent's damage before the decision [-]
+  /// What exerted the strongest normal force at the peak: a wall index (the scenario's walls in order),
+  /// -1 another particle, -2 unknown (an event of an older results file) [-]
+  int partner = -2;
 };
 
 class BreakageModel {
@@ -122,7 +125,7 @@ class BreakageModel {
   };
   std::int64_t new_record(std::uint64_t id);
   void free_record(System& system, std::size_t i);
-  void decide(System& system, std::uint64_t id, double max_cf);
+  void decide(System& system, std::uint64_t id, double max_cf, int partner);
   void collect(System& system);
 
   PatternLibrary m_library;
@@ -133,7 +136,12 @@ class BreakageModel {
   std::vector<std::int64_t> m_free;
   std::mt19937 m_rng;
   std::vector<BreakageEvent> m_events;
-  std::vector<std::pair<std::uint64_t, double>> m_due;  ///< this step's decisions (id, maxCF)
+  struct Due {
+    std::uint64_t id;
+    double max_cf;  // [N]
+    int partner;    // BreakageEvent::partner
+  };
+  std::vector<Due> m_due;  ///< this step's decisions
 };
 
 }  // namespace st::dem

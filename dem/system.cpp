@@ -198,6 +198,8 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
   m_f.push_back(Vec3::Zero());
   m_t.push_back(Vec3::Zero());
   m_cf.push_back(0.0);
+  m_cf_peak.push_back(0.0);
+  m_cf_partner.push_back(kNoContact);
   m_slot.push_back(-1);
   m_tag.push_back(tag);
   m_x_at_build.push_back(x);
@@ -228,6 +230,8 @@ bool System::remove_particle(std::uint64_t id, bool replaced) {
   move(m_f);
   move(m_t);
   move(m_cf);
+  move(m_cf_peak);
+  move(m_cf_partner);
   move(m_slot);
   move(m_tag);
   move(m_x_at_build);
@@ -504,8 +508,17 @@ void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp,
   m_f[i] += f;
   m_t[i] += ri.cross(f) + m_roll;
   m_cf[i] += fn;
+  // the partner of the strongest single normal force (what an impact's E_cs is attributed to)
+  if (fn > m_cf_peak[i]) {
+    m_cf_peak[i] = fn;
+    m_cf_partner[i] = j >= 0 ? kParticleContact : w;
+  }
   if (j >= 0) {
     const auto ju = static_cast<std::size_t>(j);
+    if (fn > m_cf_peak[ju]) {
+      m_cf_peak[ju] = fn;
+      m_cf_partner[ju] = kParticleContact;
+    }
     m_f[ju] -= f;
     m_t[ju] -= rj.cross(f) + m_roll;
     m_cf[ju] += fn;
@@ -526,6 +539,8 @@ void System::compute_forces() {
     m_f[i] = t.mass * m_gravity;
     m_t[i].setZero();
     m_cf[i] = 0.0;
+    m_cf_peak[i] = 0.0;
+    m_cf_partner[i] = kNoContact;
   }
   for (auto& w : m_walls) {
     w.force.setZero();
@@ -914,6 +929,8 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   out.write(g + "/force", vec3(m_f), {n, 3}, "N");
   out.write(g + "/torque", vec3(m_t), {n, 3}, "N m");
   out.write(g + "/compressive_force", m_cf, {n}, "N");
+  out.write(g + "/compressive_partner", std::vector<std::int64_t>(m_cf_partner.begin(), m_cf_partner.end()), {n});
+  out.write(g + "/compressive_peak", m_cf_peak, {n}, "N");
   out.write(g + "/state_slot", m_slot, {n});
   out.write(g + "/tag", m_tag, {n});
   out.write(g + "/position_at_build", vec3(m_x_at_build), {n, 3}, "m");
@@ -981,6 +998,16 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_t = vec3("torque");
   m_x_at_build = vec3("position_at_build");
   m_cf = in.doubles(g + "/compressive_force");
+  if (in.exists(g + "/compressive_partner")) {
+    const std::vector<std::int64_t> partner = in.i64(g + "/compressive_partner");
+    m_cf_partner.assign(partner.begin(), partner.end());
+    m_cf_peak = in.doubles(g + "/compressive_peak");
+  } else {
+    m_cf_partner.assign(m_cf.size(), kNoContact);
+    m_cf_peak.assign(m_cf.size(), 0.0);
+  }
+  if (m_cf_partner.size() != m_cf.size() || m_cf_peak.size() != m_cf.size())
+    throw std::runtime_error("checkpoint: the compressive force's partners do not match the particle count");
   m_slot = in.i64(g + "/state_slot");
   m_tag = in.exists(g + "/tag") ? in.i64(g + "/tag") : std::vector<std::int64_t>(n, -1);
   if (m_cf.size() != n || m_slot.size() != n || m_tag.size() != n) throw std::runtime_error("checkpoint: per-particle data do not match the particle count");

@@ -222,6 +222,11 @@ class System {
   /// Compressive force of this step: the sum of the normal contact forces on the particle [N]
   /// (the quantity the breakage model watches, section 10.8).
   double compressive_force(std::size_t i) const { return m_cf[i]; }
+  /// What exerted the strongest single normal force on the particle this step: a wall index (>= 0),
+  /// kParticleContact (another particle) or kNoContact [-]
+  int compressive_partner(std::size_t i) const { return m_cf_partner[i]; }
+  static constexpr int kParticleContact = -1;
+  static constexpr int kNoContact = -2;
   std::size_t index_of(std::uint64_t id) const;  ///< throws if unknown
 
   // ---- hooks of the breakage model (section 10.8): between steps only ----
@@ -307,6 +312,8 @@ class System {
   std::vector<Quat> m_q;
   std::vector<Vec3> m_w;  // angular velocity of this step, for the contacts (compute_forces) [rad/s]
   std::vector<double> m_cf;
+  std::vector<double> m_cf_peak;    // the strongest single normal force of this step [N]
+  std::vector<int> m_cf_partner;    // its partner (compressive_partner)
   std::vector<std::int64_t> m_slot;
   std::vector<std::int64_t> m_tag;
   std::vector<std::vector<Vec3>> m_world_v;  // polyhedra: world vertices of this step

@@ -79,6 +79,8 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
     const Eigen::VectorXd psd = shown.psd();
     uf.psd.assign(psd.data(), psd.data() + psd.size());
     uf.details = unit.details();
+    if (const MatrixSource* m = unit.matrix_source())
+      if (const ImpactSpectrum* sp = m->spectrum()) uf.spectrum = *sp;
     f.units.push_back(std::move(uf));
   }
   const double out = f.charged + f.return_fines + f.spilled;
@@ -292,6 +294,19 @@ void write_forecast_json(const std::string& path, const Forecast& f) {
       if (f.intervals)
         o << fmt::format("\"fines_made_interval_t_per_h\": [{}, {}], \"returned_interval_t_per_h\": [{}, {}], ", tph(f.intervals->fines_made[k].lo),
                          tph(f.intervals->fines_made[k].hi), tph(f.intervals->returned[k].lo), tph(f.intervals->returned[k].hi));
+      if (u.spectrum) {
+        const ImpactSpectrum& sp = *u.spectrum;
+        auto list = [&](const std::vector<double>& v) {
+          std::string t;
+          for (std::size_t i = 0; i < v.size(); ++i) t += fmt::format("{}{}", i ? ", " : "", v[i]);
+          return "[" + t + "]";
+        };
+        std::string parts;
+        for (std::size_t i = 0; i < sp.parts.size(); ++i) parts += (i ? ", \"" : "\"") + json_escape(sp.parts[i]) + "\"";
+        o << fmt::format("\"impact_spectrum\": {{\"edges_j_per_kg\": {}, \"parts\": [{}], \"particles_per_class\": {}, "
+                         "\"counts_part_class_bin\": {}}}, ",
+                         list(sp.edges), parts, list(sp.particles), list(sp.counts));
+      }
       o << "\"psd\": [";
       for (std::size_t i = 0; i < u.psd.size(); ++i) o << (i ? ", " : "") << fmt::format("{}", u.psd[i]);
       o << "], \"details\": {";
@@ -302,6 +317,70 @@ void write_forecast_json(const std::string& path, const Forecast& f) {
     o << "  ]\n}\n";
   });
 }
+
+namespace {
+/// Where the damage happens: per DEM transfer point, the judged impacts per fed particle by E_cs (one
+/// line per part that gave the peak force) and, per feed class, the impacts per particle by part.
+void write_spectra_html(std::ostream& o, const Forecast& f) {
+  bool any = false;
+  for (const auto& u : f.units) any = any || u.spectrum.has_value();
+  if (!any) return;
+  o << "<h2>Impact energy spectra of the DEM transfer points</h2>\n<p>The breakage model's judged impacts on the feed bodies "
+       "(every decision, E_cs from its peak force, eq. 10.3), per fed particle, by what gave the peak force.</p>\n";
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"};
+  for (const auto& u : f.units) {
+    if (!u.spectrum) continue;
+    const ImpactSpectrum& sp = *u.spectrum;
+    double fed = 0.0;
+    for (double p : sp.particles) fed += p;
+    if (fed <= 0.0 || sp.bins() == 0) continue;
+    std::vector<std::vector<double>> per_bin(sp.parts.size(), std::vector<double>(sp.bins(), 0.0));
+    double ymax = 0.0;
+    for (std::size_t p = 0; p < sp.parts.size(); ++p)
+      for (std::size_t b = 0; b < sp.bins(); ++b) {
+        for (std::size_t c = 0; c < sp.classes; ++c) per_bin[p][b] += sp.at(p, c, b) / fed;
+        ymax = std::max(ymax, per_bin[p][b]);
+      }
+    o << "<h3>" << html_escape(u.name) << "</h3>\n";
+    const int W = 520, H = 200, L = 50, B = 36;
+    o << fmt::format("<svg class=\"spectrum\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\">\n", W + 170, H + B + 10);
+    o << fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#000\"/><line x1=\"{0}\" y1=\"10\" x2=\"{0}\" y2=\"{1}\" stroke=\"#000\"/>", L, H, W);
+    const double lo = std::log10(sp.edges.front()), hi = std::log10(sp.edges.back());
+    auto xpos = [&](double e) { return L + (W - L) * (std::log10(e) - lo) / (hi - lo); };
+    for (double e = std::pow(10.0, std::ceil(lo)); e <= sp.edges.back() * 1.0001; e *= 10.0)
+      o << fmt::format("<text x=\"{:.0f}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{:g}</text>", xpos(e), H + 14, e);
+    o << fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">E_cs (J/kg)</text>", (L + W) / 2, H + 30);
+    o << fmt::format("<text x=\"{}\" y=\"20\" text-anchor=\"end\" font-size=\"11\">{:.3g}</text>", L - 4, ymax);
+    std::size_t shown = 0;
+    for (std::size_t p = 0; p < sp.parts.size(); ++p) {
+      if (sp.total(p) <= 0.0) continue;
+      std::string pts;
+      for (std::size_t b = 0; b < sp.bins(); ++b)
+        pts += fmt::format("{:.1f},{:.1f} ", xpos(std::sqrt(sp.edges[b] * sp.edges[b + 1])), H - (H - 10) * (ymax > 0 ? per_bin[p][b] / ymax : 0.0));
+      o << fmt::format("<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"2\" points=\"{}\"/>", colors[shown % 8], pts);
+      o << fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\" fill=\"{}\">{} ({:.2f} per particle)</text>\n", W + 10,
+                       20 + 16 * static_cast<int>(shown), colors[shown % 8], html_escape(sp.parts[p]), sp.total(p) / fed);
+      ++shown;
+    }
+    o << "</svg>\n<table><tr><th>feed class</th><th>fed particles</th>";
+    for (std::size_t p = 0; p < sp.parts.size(); ++p)
+      if (sp.total(p) > 0.0) o << "<th>" << html_escape(sp.parts[p]) << "</th>";
+    o << "</tr>\n";
+    for (std::size_t c = 0; c < sp.classes; ++c) {
+      if (sp.particles[c] <= 0.0) continue;
+      o << fmt::format("<tr><td>{}</td><td>{:.0f}</td>", c < f.class_labels.size() ? html_escape(f.class_labels[c]) : std::to_string(c), sp.particles[c]);
+      for (std::size_t p = 0; p < sp.parts.size(); ++p) {
+        if (sp.total(p) <= 0.0) continue;
+        double k = 0.0;
+        for (std::size_t b = 0; b < sp.bins(); ++b) k += sp.at(p, c, b);
+        o << fmt::format("<td>{:.2f}</td>", k / sp.particles[c]);
+      }
+      o << "</tr>\n";
+    }
+    o << "</table><p>impacts per fed particle of the class, by part</p>\n";
+  }
+}
+}  // namespace
 
 void write_forecast_html(const std::string& path, const Forecast& f) {
   core::write_file_atomically(path, [&](std::ostream& o) {
@@ -391,7 +470,9 @@ void write_forecast_html(const std::string& path, const Forecast& f) {
       o << fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"12\" fill=\"{}\">{}</text>\n", W + 10, 20 + 16 * static_cast<int>(k),
                        colors[k % 8], html_escape(shown[k]->name));
     }
-    o << "</svg>\n<h2>Units</h2>\n<table><tr><th>unit</th><th>type</th><th>in t/h</th><th>out t/h</th><th>fines made t/h</th>"
+    o << "</svg>\n";
+    write_spectra_html(o, f);
+    o << "<h2>Units</h2>\n<table><tr><th>unit</th><th>type</th><th>in t/h</th><th>out t/h</th><th>fines made t/h</th>"
          "<th>returned t/h</th><th>share %</th></tr>\n";
     for (const auto& u : f.units)
       o << fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.1f}</td></tr>\n",

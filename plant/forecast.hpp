@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "plant/flowsheet.hpp"
+#include "plant/transfer.hpp"
 
 namespace st::plant {
 
@@ -21,6 +22,7 @@ struct UnitForecast {
                                 ///< its undersize (a sink: coarse that reached it unscreened) [kg/s]
   std::vector<double> psd;      ///< mass fractions of the first outlet (inlet for sinks)
   std::vector<std::pair<std::string, std::string>> details;
+  std::optional<ImpactSpectrum> spectrum;  ///< the impacts behind a DEM matrix, by part, class and E_cs
 };
 
 /// A two-sided interval of a forecast figure (a percentile bootstrap interval).

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -375,6 +376,7 @@ class TransferPoint final : public Unit {
 
   std::vector<std::string> outlets() const override { return {"out"}; }
   MatrixSource* matrix_source() override { return m_source.get(); }
+  const MatrixSource* matrix_source() const override { return m_source.get(); }
 
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
     Stream s = mix(inlets);
@@ -434,6 +436,35 @@ void print_device_schemas(std::ostream& out) {
     out << "  device ";
     e.schema.print(out);
   }
+}
+
+ImpactSpectrum ImpactSpectrum::log_bins(std::vector<std::string> parts, std::size_t classes, double lo, double hi, std::size_t bins) {
+  if (!(lo > 0.0) || !(hi > lo) || bins == 0) throw std::invalid_argument("ImpactSpectrum: bins need 0 < lo < hi");
+  ImpactSpectrum s;
+  for (std::size_t k = 0; k <= bins; ++k) s.edges.push_back(lo * std::pow(hi / lo, static_cast<double>(k) / static_cast<double>(bins)));
+  s.parts = std::move(parts);
+  s.classes = classes;
+  s.counts.assign(s.parts.size() * classes * bins, 0.0);
+  s.particles.assign(classes, 0.0);
+  return s;
+}
+
+std::size_t ImpactSpectrum::bin_of(double e) const {
+  const auto it = std::upper_bound(edges.begin(), edges.end(), e);
+  if (it == edges.begin()) return 0;
+  return std::min(bins() - 1, static_cast<std::size_t>(it - edges.begin()) - 1);
+}
+
+double ImpactSpectrum::total(std::size_t part) const {
+  double t = 0.0;
+  for (std::size_t k = part * classes * bins(); k < (part + 1) * classes * bins(); ++k) t += counts[k];
+  return t;
+}
+
+void ImpactSpectrum::merge(const ImpactSpectrum& o) {
+  if (o.edges != edges || o.parts != parts || o.classes != classes) throw std::invalid_argument("ImpactSpectrum: merging spectra of other parts or bins");
+  for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += o.counts[k];
+  for (std::size_t k = 0; k < particles.size(); ++k) particles[k] += o.particles[k];
 }
 
 MatrixSourceRegistry& matrix_sources() {

@@ -47,6 +47,29 @@ struct Impact {
   std::string surface;           ///< material surface name
 };
 
+/// The impacts that damaged a transfer point's feed: counts by what gave the impact (a device part, the
+/// receiving surface, other particles), by feed class and by specific impact energy E_cs; a DEM matrix
+/// carries the breakage model's judged impacts (every decision on a feed body, E_cs from its peak force).
+struct ImpactSpectrum {
+  std::vector<double> edges;       ///< E_cs bin edges, increasing [J/kg]; the end bins also take what lies beyond
+  std::vector<std::string> parts;  ///< what gave the peak force: wall names, then "particles"
+  std::size_t classes = 0;         ///< feed classes (the flowsheet's) [-]
+  std::vector<double> counts;      ///< impacts per (part, class, bin), row major [-]
+  std::vector<double> particles;   ///< fed particles per class (impacts per particle = counts / particles) [-]
+
+  /// Empty spectrum of `parts` over `classes` with `bins` log-spaced bins from `lo` to `hi` [J/kg].
+  static ImpactSpectrum log_bins(std::vector<std::string> parts, std::size_t classes, double lo, double hi, std::size_t bins);
+  std::size_t bins() const { return edges.empty() ? 0 : edges.size() - 1; }
+  std::size_t bin_of(double e_cs) const;
+  double& at(std::size_t part, std::size_t cls, std::size_t bin) { return counts[(part * classes + cls) * bins() + bin]; }
+  double at(std::size_t part, std::size_t cls, std::size_t bin) const { return counts[(part * classes + cls) * bins() + bin]; }
+  void add(std::size_t part, std::size_t cls, double e_cs) { at(part, cls, bin_of(e_cs)) += 1.0; }
+  /// Impacts of a part, all classes and bins [-].
+  double total(std::size_t part) const;
+  /// Adds another spectrum of the same parts, classes and bins (replicates); throws std::invalid_argument otherwise.
+  void merge(const ImpactSpectrum& other);
+};
+
 /// A transfer device (registered strategy, selector key `model`): its impacts for the analytic matrix.
 class TransferDevice {
  public:
@@ -107,6 +130,8 @@ class MatrixSource {
   virtual double drift_tolerance() const { return 1.0; }
   /// Rebuilds the matrix for the inflow of the last matrix() call.
   virtual void rebuild() {}
+  /// The impacts behind the matrix (a DEM matrix's judged impacts), or null.
+  virtual const ImpactSpectrum* spectrum() const { return nullptr; }
 };
 
 using MatrixSourceRegistry = core::Registry<MatrixSource, const TransferSpec&>;

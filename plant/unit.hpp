@@ -96,6 +96,7 @@ class Unit {
   /// The unit's breakage-matrix source, if it has one (transfer points): the forecast's intervals draw
   /// from the uncertain ones.
   virtual MatrixSource* matrix_source() { return nullptr; }
+  virtual const MatrixSource* matrix_source() const { return nullptr; }
   /// Bunkers: follow this demand unless a discharge rate is given.
   virtual void follow_demand(const DemandSource* /*demand*/) {}
 

@@ -112,7 +112,12 @@ set_tests_properties(cli_run_reads_dem_cache PROPERTIES PASS_REGULAR_EXPRESSION 
 add_test(NAME cli_run_dem_intervals COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache --out ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run_intervals)
 set_tests_properties(cli_run_dem_intervals PROPERTIES PASS_REGULAR_EXPRESSION "95 % intervals \\(400 bootstrap draws of the DEM matrices of tp, seed 1\\)\n  return fines +[0-9.]+ t/h  \\[[0-9.]+, [0-9.]+\\]"
-                     FIXTURES_REQUIRED dem_cache)
+                     FIXTURES_REQUIRED dem_cache FIXTURES_SETUP dem_run_intervals)
+# its report: the impact spectra of the DEM node (chart and table), error bars; forecast.json carries both
+add_test(NAME cli_run_dem_report COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run_intervals/report.html
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_run_intervals/forecast.json)
+set_tests_properties(cli_run_dem_report PROPERTIES FIXTURES_REQUIRED dem_run_intervals PASS_REGULAR_EXPRESSION
+                     "class=\"error-bar\".*Impact energy spectra.*<svg class=\"spectrum\".*receiving_steel \\([0-9.]+ per particle\\).*\"intervals\": \\{.*\"impact_spectrum\": \\{\"edges_j_per_kg\": \\[0.1, ")
 # the device comparison at a node: every option in the table with its interval and a verdict; the DEM one
 # builds each device's matrix (test-sized); usage errors exit with 2 before any DEM run
 add_test(NAME cli_compare_devices_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml --node tp

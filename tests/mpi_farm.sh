@@ -20,8 +20,13 @@ files = sorted(os.path.basename(f) for f in glob.glob(a_dir + "/tp-*.h5"))
 assert files and files == sorted(os.path.basename(f) for f in glob.glob(b_dir + "/tp-*.h5")), (files, os.listdir(b_dir))
 for name in files:
     a, b = h5py.File(os.path.join(a_dir, name)), h5py.File(os.path.join(b_dir, name))
-    assert set(a) == set(b), (set(a), set(b))
-    for k in a:
+    names = []
+    a.visititems(lambda k, o: names.append(k) if isinstance(o, h5py.Dataset) else None)
+    other = []
+    b.visititems(lambda k, o: other.append(k) if isinstance(o, h5py.Dataset) else None)
+    assert names == other, (names, other)
+    assert "spectrum/counts" in names, names
+    for k in names:
         x, y = a[k][()], b[k][()]
         if k == "run":  # breakages, replicates, wall time, time step, particle steps, set-up time
             assert np.array_equal(x[[0, 1, 3, 4]], y[[0, 1, 3, 4]]), (x, y)

@@ -5,6 +5,8 @@
 // feed, a blockage reported, and the flowsheet running on DEM matrices.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -260,6 +262,45 @@ TEST(DemMatrix, DevicesPassASmallFeed) {
   EXPECT_NE(t.yaml.find("gravity: [-1.70"), std::string::npos) << t.yaml;
   const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, small(12, 1), work_dir("devices"));
   expect_valid(m, s.classes);
+}
+
+// the energy spectrum beside the matrix: every judged impact on a feed body, attributed to what gave its
+// peak force; the chute's baffle takes impacts of a 0.8 m fall, the receiving belt the rest; kept in the cache
+TEST(DemMatrix, ImpactSpectrumCountsEveryDecisionByDevicePart) {
+  Spec s("chute_baffle", "{model: chute_baffle, baffle_drop: 0.8 m}", 2.5, "conveyor_belt", {{2, 0.5}, {3, 0.5}});
+  coupling::DemOptions o = small(40, 2);
+  const std::string dir = work_dir("spectrum");
+  const coupling::DemMatrix m = coupling::build_dem_matrix(s.x, o, dir);
+  const plant::ImpactSpectrum& sp = m.spectrum;
+  ASSERT_EQ(sp.bins(), 16u);
+  ASSERT_EQ(sp.classes, s.classes.size());
+  const auto part = [&](const std::string& name) {
+    const auto it = std::find(sp.parts.begin(), sp.parts.end(), name);
+    EXPECT_NE(it, sp.parts.end()) << name;
+    return static_cast<std::size_t>(it - sp.parts.begin());
+  };
+  const std::size_t baffle = part("baffle"), particles = part("particles");
+  double all = 0.0;
+  for (std::size_t p = 0; p < sp.parts.size(); ++p) all += sp.total(p);
+  std::size_t decisions = 0;
+  for (std::size_t d : m.decisions) decisions += d;
+  EXPECT_EQ(all, static_cast<double>(decisions));  // every decision on a feed body, once
+  EXPECT_GT(sp.total(baffle), 0.0);
+  EXPECT_GE(sp.total(particles), 0.0);
+  EXPECT_EQ(sp.total(part("other")), 0.0);  // every peak has a partner
+  for (std::size_t j = 0; j < s.classes.size(); ++j) EXPECT_EQ(sp.particles[j], static_cast<double>(m.particles[j])) << j;
+  // the baffle's impacts: a 0.8 m fall is 7.8 J/kg; the plate's 20 deg take the normal part to 6.9: most above 1 J/kg
+  double above = 0.0;
+  for (std::size_t c = 0; c < sp.classes; ++c)
+    for (std::size_t b = 0; b < sp.bins(); ++b)
+      if (sp.edges[b] >= 1.0) above += sp.at(baffle, c, b);
+  EXPECT_GT(above, 0.5 * sp.total(baffle));
+  // the cache keeps it
+  coupling::write_matrix_file(dir + "/m.h5", "key", m);
+  const coupling::DemMatrix r = coupling::read_matrix_file(dir + "/m.h5", "key", s.classes.size());
+  EXPECT_EQ(r.spectrum.counts, sp.counts);
+  EXPECT_EQ(r.spectrum.parts, sp.parts);
+  EXPECT_EQ(r.spectrum.edges, sp.edges);
 }
 
 TEST(DemMatrix, ABlockedDeviceIsReportedNotMatrixed) {
