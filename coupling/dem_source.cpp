@@ -147,8 +147,9 @@ class TransferRun final : public dem::StepObserver {
       const Vec3& v = sys.velocity(i);
       const double r = sys.particle_template(sys.template_of(i)).shape.bounding_radius();
       const double land = r + 0.005;
-      if (!(x.z() > land + 0.01) || x.z() >= m_t.scene.collect_below) continue;
-      if (v.z() > 0.0 && x.z() + v.z() * v.z() / (2.0 * g) >= m_t.scene.collect_below) continue;
+      const double below = m_t.scene.fast_forward_below();
+      if (!(x.z() > land + 0.01) || x.z() >= below) continue;
+      if (v.z() > 0.0 && x.z() + v.z() * v.z() / (2.0 * g) >= below) continue;
       const double t = (v.z() + std::sqrt(v.z() * v.z() + 2.0 * g * (x.z() - land))) / g;
       if (t < 20.0 * dt) continue;
       const Vec3 to(x.x() + v.x() * t + 0.5 * a.x() * t * t, x.y() + v.y() * t + 0.5 * a.y() * t * t, land);
@@ -528,11 +529,14 @@ std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double 
                      o.mass_flow, o.hold_time, o.retained_limit, o.calibration_impacts, o.calibration_bodies, o.bulk_material, o.precision,
                      o.precision_floor, o.max_particles);
   for (int r = 0; r < o.replicates; ++r) {
-    std::string y = make_transfer_scenario(x, o, r, time_step, "", "").yaml;
+    const TransferScenario t = make_transfer_scenario(x, o, r, time_step, "", "");
+    std::string y = t.yaml;
     y = replace_all(replace_all(y, x.material_file, "<material file>"), o.parameters, "<DEM parameter file>");
     y = replace_all(y, x.flowsheet, "<flowsheet>");
     y = replace_all(y, fmt::format("threads: {}\n", o.threads), "");  // the matrix does not depend on it
     key += "--- replicate " + std::to_string(r) + "\n" + y;
+    // what the run itself reads of the scene
+    key += fmt::format("collect_below {:.17g} fast_forward_below {:.17g}\n", t.scene.collect_below, t.scene.fast_forward_below());
   }
   if (x.device == "stl_geometry")
     key += "--- device mesh\n" + read_text(stl_path(x));  // the geometry itself, not only its name

@@ -134,6 +134,7 @@ Scene bunker_drop(const plant::TransferSpec& x, const DemOptions& o, double body
   const Vec3 n(std::sin(beta), 0, std::cos(beta));
   release_towards(s, mid + body * n, v, clearance_for(body), body, o.stream_width);
   s.max_speed = std::max(s.max_speed, fall(h) + x.geometry.feed_speed + 1.0);
+  s.free_flight_below = 0.0;  // the heap lies over the plane where a flight would be fast-forwarded to
   return s;
 }
 

@@ -13,7 +13,9 @@
 /// Frame: x along the discharging belt, z up; the receiving surface is the plane z = 0. An inclined
 /// receiving belt (free_drop) is the plane z = 0 of its own frame (x along the belt, z normal to it), with
 /// gravity tilted by the incline.
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -68,6 +70,11 @@ struct Scene {
   /// largest possible next impact (its speed relative to the receiving surface and its fall onto it) stays
   /// below its class's breakage threshold is collected [m].
   double collect_below = 1e9;
+  /// Below this height a contact-free flight ends on the receiving plane z = 0 with nothing in between, so
+  /// it is fast-forwarded there; NaN: collect_below. A scene with walls over the plane's whole landing
+  /// region (a bunker's heap) sets 0: no fast-forward [m]
+  double free_flight_below = std::numeric_limits<double>::quiet_NaN();
+  double fast_forward_below() const { return std::isnan(free_flight_below) ? collect_below : free_flight_below; }
   std::string description;         ///< one line for the scenario file
 };
 

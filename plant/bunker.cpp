@@ -7,6 +7,8 @@
 #include <limits>
 
 #include "pbm/degradation.hpp"
+#include "plant/matrix_grid.hpp"
+#include "plant/transfer.hpp"
 #include "plant/units.hpp"
 
 namespace st::plant {
@@ -30,6 +32,55 @@ class Bunker final : public Unit {
     m_rate_given = p.given("discharge_rate") || p.given("discharge_schedule");
     m_rate = Schedule::read(p.node("discharge_schedule"), "discharge_rate", "mass_flow", "t/h", p.number("discharge_rate"));
     m_height = m_capacity / (m_rho * m_area);
+    if (p.given("inlet_matrix")) make_inlet_sources(p, node, ctx);
+  }
+
+  /// The inlet drop's matrix from a matrix source (`inlet_matrix`, e.g. the DEM) at each of the grid's fill
+  /// levels: a `bunker_drop` transfer point of this bunker's depth and rim drop filled to that level, onto
+  /// its bed surface. Interpolated linearly in the level between them (MatrixGrid: stochastic, lower
+  /// triangular, no overshoot); below the lowest and above the highest level, the end matrices.
+  void make_inlet_sources(const core::Params& p, const core::ConfigNode& node, const BuildContext& ctx) {
+    m_levels = p.given("inlet_levels") ? p.number_list("inlet_levels") : std::vector<double>{0.05, 0.5, 0.95};
+    if (m_levels.empty()) p.node("inlet_levels").fail("at least one fill level", "an empty list");
+    for (std::size_t k = 1; k < m_levels.size(); ++k)
+      if (!(m_levels[k] > m_levels[k - 1])) p.node("inlet_levels").fail("fill levels increasing", fmt::format("{} after {}", m_levels[k], m_levels[k - 1]));
+    for (double level : m_levels) {
+      TransferSpec x;
+      x.node = fmt::format("{}_inlet_{:.0f}", name(), 100.0 * level);
+      x.flowsheet = node.file();
+      x.unit_node = node;
+      x.device = "bunker_drop";
+      const std::string device = fmt::format("{{model: bunker_drop, depth: {:.17g} m, fill_level: {:.17g}, bed_surface: {}}}", m_height, level,
+                                             p.text("bed_surface"));
+      const core::ConfigNode dn = core::load_yaml_string(device, node.file());
+      x.device_params = core::read_params(dn, transfer_devices().find("bunker_drop")->schema, {"model"});
+      m_inlet_devices.push_back(transfer_devices().create(dn, {}));
+      x.device_model = m_inlet_devices.back().get();
+      x.geometry.drop_height = m_height + m_above_rim;
+      x.geometry.surface = p.text("bed_surface");
+      x.classes = ctx.classes;
+      x.material = ctx.material;
+      x.material_file = ctx.material ? ctx.material->file() : std::string();
+      m_inlet_specs.push_back(x);
+      m_inlet_sources.push_back(matrix_sources().create(p.node("inlet_matrix"), {}, m_inlet_specs.back()));
+    }
+  }
+  std::vector<MatrixSource*> breakage_sources() const override {
+    std::vector<MatrixSource*> s;
+    for (const auto& m : m_inlet_sources) s.push_back(m.get());
+    return s;
+  }
+  /// The grid of inlet matrices for the inflow `in` (asked of every source: built or read once, kept).
+  void update_inlet_grid(const Stream& in) {
+    MatrixGrid grid;
+    for (std::size_t k = 0; k < m_inlet_sources.size(); ++k) {
+      TransferSpec& x = m_inlet_specs[k];
+      x.inflow_psd = in.psd();
+      x.mass_flow = in.total();
+      x.temperature = in.temperature;
+      grid.add(m_levels[k], m_inlet_sources[k]->matrix(x));
+    }
+    m_grid = std::move(grid);
   }
 
   void follow_demand(const DemandSource* d) override { m_demand = d; }
@@ -47,6 +98,11 @@ class Bunker final : public Unit {
   Stream broken_inlet(const std::vector<Stream>& inlets, double holdup) const {
     Stream s = mix(inlets);
     if (s.total() <= 0.0) return s;
+    if (!m_inlet_sources.empty()) {
+      if (m_grid.size() == 0) throw std::logic_error(name() + ": the inlet matrices are made in the steady state first");
+      s.apply(m_grid.at(std::min(1.0, level_height(holdup) / m_height)), classes(), index());
+      return s;
+    }
     const double e = g * drop_height(holdup);  // E_cs = v^2 / 2 with v^2 = 2 g h
     s.apply(m_material->impact_matrix(classes(), e, surface_factor_at(holdup), s.temperature), classes(), index());
     return s;
@@ -56,6 +112,7 @@ class Bunker final : public Unit {
     const double holdup = m_initial_level * m_capacity;
     Stream in = mix(inlets);
     const double before = in.fines();
+    if (!m_inlet_sources.empty() && in.total() > 0.0) update_inlet_grid(in);
     Stream s = broken_inlet(inlets, holdup);
     const double tau = in.total() > 0.0 ? holdup / in.total() : 0.0;
     m_steady_e = g * drop_height(holdup);
@@ -70,10 +127,26 @@ class Bunker final : public Unit {
   }
   std::vector<std::pair<std::string, std::string>> details() const override {
     const double holdup = m_initial_level * m_capacity;
-    return {{"level", fmt::format("{:.0f} t of {:.0f} t ({:.1f} m of {:.1f} m)", holdup / 1e3, m_capacity / 1e3,
-                                  level_height(holdup), m_height)},
-            {"inlet drop", fmt::format("{:.1f} m, E_cs {:.1f} J/kg", drop_height(holdup), m_steady_e)},
-            {"mean residence time", fmt::format("{:.1f} h", m_tau / 3600.0)}};
+    std::vector<std::pair<std::string, std::string>> d = {
+        {"level", fmt::format("{:.0f} t of {:.0f} t ({:.1f} m of {:.1f} m)", holdup / 1e3, m_capacity / 1e3, level_height(holdup), m_height)},
+        {"inlet drop", fmt::format("{:.1f} m, E_cs {:.1f} J/kg", drop_height(holdup), m_steady_e)},
+        {"mean residence time", fmt::format("{:.1f} h", m_tau / 3600.0)}};
+    if (!m_inlet_sources.empty() && m_grid.size() == m_levels.size()) {
+      std::string grid;
+      for (std::size_t k = 0; k < m_levels.size(); ++k) {
+        double fines = 0.0, fed = 0.0;  // fines made per unit of coarse inflow at that level
+        for (std::size_t j = 0; j < classes().n_coarse(); ++j) {
+          const double w = m_inlet_specs[k].inflow_psd.size() > 0 ? m_inlet_specs[k].inflow_psd(static_cast<Eigen::Index>(j)) : 0.0;
+          fines += w * MatrixGrid::fines(m_grid.matrix(k), j, classes().first_fines());
+          fed += w;
+        }
+        grid += fmt::format("{}{:.0f} %: {:.3f} %", grid.empty() ? "" : ", ", 100.0 * m_levels[k], fed > 0.0 ? 100.0 * fines / fed : 0.0);
+      }
+      d.emplace_back("inlet matrices (fines made of the coarse inflow, by fill level)", grid + "; linear in the level between them");
+      for (std::size_t k = 0; k < m_inlet_sources.size(); ++k)
+        for (auto& line : m_inlet_sources[k]->details(m_inlet_specs[k])) d.emplace_back(fmt::format("inlet at {:.0f} %: {}", 100.0 * m_levels[k], line.first), line.second);
+    }
+    return d;
   }
 
   // ----- dynamic -----
@@ -185,6 +258,12 @@ class Bunker final : public Unit {
   double m_steady_inflow = 0.0, m_temperature = 298.15, m_tau = 0.0, m_steady_e = 0.0;
   Mode m_mode = Mode::normal;
   double m_empty_at = 0.0;  ///< holdup that counts as empty [kg]
+  // the inlet matrices over fill levels (inlet_matrix)
+  std::vector<double> m_levels;                             ///< fill-level fractions [-]
+  std::vector<TransferSpec> m_inlet_specs;                  ///< one bunker_drop point per level
+  std::vector<std::unique_ptr<TransferDevice>> m_inlet_devices;
+  std::vector<std::unique_ptr<MatrixSource>> m_inlet_sources;
+  MatrixGrid m_grid;                                        ///< the matrices at the levels, for the last inflow
 };
 
 }  // namespace
@@ -204,7 +283,11 @@ void register_bunkers(UnitRegistry& r) {
                     "storage degradation rate relative to belt conveying")
             .number("discharge_rate", "mass_flow", "t/h", 0.0, 0.0, 1e5,
                     "dynamic runs: discharge (default: the demand of the blast furnace it feeds, else the steady inflow)")
-            .node("discharge_schedule", false, "dynamic runs: list of {at: TIME, discharge_rate: FLOW}"),
+            .node("discharge_schedule", false, "dynamic runs: list of {at: TIME, discharge_rate: FLOW}")
+            .node("inlet_matrix", false, "matrix source of the inlet drop at the fill levels of inlet_levels (e.g. {source: dem, ...}: "
+                                         "a bunker_drop DEM run per level); default: the material's impact model at the current drop")
+            .number_list("inlet_levels", "fraction", "%", false, 0.0, 100.0,
+                         "with inlet_matrix: fill levels of the inlet matrices, increasing (default 5 %, 50 %, 95 %); linear between them"),
         [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
           return std::make_unique<Bunker>(p, n, c);
         });

@@ -466,17 +466,17 @@ SteadyState Flowsheet::solve_steady() {
     SteadyState s = solve_once();
     s.coupling_iterations = k;
     std::vector<MatrixSource*> due;
-    for (const auto& u : m_units) {
-      MatrixSource* m = u->matrix_source();
-      if (!m || !m->depends_on_inflow()) continue;
-      s.inflow_dependent = true;
-      const double d = m->drift();
-      if (d >= s.coupling_drift) {
-        s.coupling_drift = d;
-        s.coupling_node = u->name();
+    for (const auto& u : m_units)
+      for (MatrixSource* m : u->breakage_sources()) {
+        if (!m->depends_on_inflow()) continue;
+        s.inflow_dependent = true;
+        const double d = m->drift();
+        if (d >= s.coupling_drift) {
+          s.coupling_drift = d;
+          s.coupling_node = u->name();
+        }
+        if (d > m->drift_tolerance()) due.push_back(m);
       }
-      if (d > m->drift_tolerance()) due.push_back(m);
-    }
     s.coupling_converged = due.empty();
     if (due.empty() || k >= m_steady.coupling_iterations) return s;
     for (MatrixSource* m : due) m->rebuild();  // for the inflow of this solve

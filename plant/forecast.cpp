@@ -79,8 +79,8 @@ Forecast make_forecast(const Flowsheet& fs, const SteadyState& s) {
     const Eigen::VectorXd psd = shown.psd();
     uf.psd.assign(psd.data(), psd.data() + psd.size());
     uf.details = unit.details();
-    if (const MatrixSource* m = unit.matrix_source())
-      if (const ImpactSpectrum* sp = m->spectrum()) uf.spectrum = *sp;
+    if (const auto sources = unit.breakage_sources(); sources.size() == 1)  // one matrix: its impacts
+      if (const ImpactSpectrum* sp = sources.front()->spectrum()) uf.spectrum = *sp;
     f.units.push_back(std::move(uf));
   }
   const double out = f.charged + f.return_fines + f.spilled;
@@ -106,7 +106,8 @@ Interval percentile_interval(std::vector<double> d, double level) {
 void add_intervals(Flowsheet& fs, Forecast& f, const IntervalOptions& o) {
   std::vector<std::pair<std::size_t, MatrixSource*>> sources;
   for (std::size_t u = 0; u < fs.units().size(); ++u)
-    if (MatrixSource* m = fs.units()[u]->matrix_source(); m && m->uncertain()) sources.emplace_back(u, m);
+    for (MatrixSource* m : fs.units()[u]->breakage_sources())
+      if (m->uncertain()) sources.emplace_back(u, m);
   if (sources.empty() || o.samples <= 0) return;
   // the estimates come back whatever happens (a draw that fails to solve is an error of the whole forecast)
   struct Restore {
@@ -119,15 +120,19 @@ void add_intervals(Flowsheet& fs, Forecast& f, const IntervalOptions& o) {
   iv.samples = o.samples;
   iv.level = o.level;
   iv.seed = o.seed;
-  for (const auto& [u, m] : sources) iv.sources.push_back(fs.units()[u]->name());
+  for (const auto& [u, m] : sources)
+    if (iv.sources.empty() || iv.sources.back() != fs.units()[u]->name()) iv.sources.push_back(fs.units()[u]->name());
   const std::size_t n = f.units.size();
   std::vector<double> degradation, fines_charged;
   std::vector<std::vector<double>> returned(n);
   iv.fines_made_draws.assign(n, {});
   for (int k = 0; k < o.samples; ++k) {
-    for (const auto& [u, m] : sources) {
-      // one stream per (draw, unit): a draw does not depend on which other units are uncertain
-      std::seed_seq seq{o.seed, static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(u)};
+    std::uint32_t own = 0;  // the source's place among its unit's
+    for (std::size_t q = 0; q < sources.size(); ++q) {
+      const auto& [u, m] = sources[q];
+      own = q > 0 && sources[q - 1].first == u ? own + 1 : 0;
+      // one stream per (draw, unit, the unit's source): a draw does not depend on which other units are uncertain
+      std::seed_seq seq{o.seed, static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(u), own};
       std::mt19937 rng(seq);
       m->draw(&rng);
     }

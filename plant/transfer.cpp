@@ -375,8 +375,7 @@ class TransferPoint final : public Unit {
   }
 
   std::vector<std::string> outlets() const override { return {"out"}; }
-  MatrixSource* matrix_source() override { return m_source.get(); }
-  const MatrixSource* matrix_source() const override { return m_source.get(); }
+  std::vector<MatrixSource*> breakage_sources() const override { return {m_source.get()}; }
 
   std::vector<Stream> steady(const std::vector<Stream>& inlets) override {
     Stream s = mix(inlets);

@@ -93,10 +93,9 @@ class Unit {
   virtual double belt_incline() const { return 0.0; }
   /// The demand this unit sets for the bunkers upstream of it.
   virtual const DemandSource* demand_source() const { return nullptr; }
-  /// The unit's breakage-matrix source, if it has one (transfer points): the forecast's intervals draw
-  /// from the uncertain ones.
-  virtual MatrixSource* matrix_source() { return nullptr; }
-  virtual const MatrixSource* matrix_source() const { return nullptr; }
+  /// The unit's breakage-matrix sources (a transfer point's, a bunker's inlet matrices over its fill
+  /// levels): the forecast's intervals draw from the uncertain ones, the two-way coupling rebuilds them.
+  virtual std::vector<MatrixSource*> breakage_sources() const { return {}; }
   /// Bunkers: follow this demand unless a discharge rate is given.
   virtual void follow_demand(const DemandSource* /*demand*/) {}
 

@@ -10,6 +10,7 @@
 #include "plant/flowsheet.hpp"
 #include "plant/forecast.hpp"
 #include "plant/transfer.hpp"
+#include "dem_source_util.hpp"
 #include "test_util.hpp"
 
 using namespace st;
@@ -107,10 +108,7 @@ TEST(TwoWayCoupling, RebuildsUntilTheInflowIsTheOneItsMatrixWasMadeFor) {
 }
 
 TEST(TwoWayCoupling, DemMatrixIsRebuiltForTheConvergedInflow) {
-  auto ctx = std::make_shared<coupling::DemContext>();
-  ctx->cache_dir = (std::filesystem::temp_directory_path() / "sintertwin_two_way" / "cache").string();
-  std::filesystem::remove_all(ctx->cache_dir);
-  coupling::register_dem_source(plant::matrix_sources(), ctx);
+  const auto ctx = test::fresh_dem_source("sintertwin_two_way");
   plant::Flowsheet fs = plant::Flowsheet::load(test::write_temp(
       "sintertwin_two_way", "dem.yaml",
       recycle_flowsheet("{source: dem, particles: 16, replicates: 2, precision: 0, calibration_impacts: 20, rebuild_drift: 0.01 %}", 2)));
