@@ -24,6 +24,7 @@
 #include "core/hdf5.hpp"
 #include "dem/force_calibration.hpp"
 #include "dem/simulation.hpp"
+#include "plant/matrix_grid.hpp"
 
 namespace st::coupling {
 
@@ -458,6 +459,17 @@ DemOptions read_options(const core::Params& p, const plant::TransferSpec& x) {
   o.precision_floor = p.number("precision_floor");
   o.max_particles = static_cast<int>(p.integer("max_particles"));
   o.rebuild_drift = p.number("rebuild_drift");
+  o.range_points = static_cast<int>(p.integer("range_points"));
+  for (const char* key : {"feed_speed_range", "receiving_speed_range", "mass_flow_range"}) {
+    if (!p.given(key)) continue;
+    const std::string k(key);
+    if (!o.range_parameter.empty()) p.node(key).fail("one operating range", "'" + k + "' beside '" + o.range_parameter + "_range'");
+    const std::vector<double>& r = p.number_list(key);
+    if (r.size() != 2 || !(r[1] > r[0])) p.node(key).fail("[lowest, highest], increasing", fmt::format("{} values", r.size()));
+    o.range_parameter = k.substr(0, k.size() - 6);
+    o.range_lo = r[0];
+    o.range_hi = r[1];
+  }
   if (o.max_particles == 0) o.max_particles = 4 * o.particles;
   if (o.max_particles < o.particles)
     p.node("max_particles").fail(fmt::format("at least 'particles' ({}): the cap of all rounds", o.particles), std::to_string(o.max_particles));
@@ -507,6 +519,12 @@ const core::Schema& dem_source_schema() {
           .number("rebuild_drift", "fraction", "%", 2.0, 0.0, 100.0,
                   "two-way coupling: the matrix is rebuilt for the converged inflow when its PSD differs from the one the "
                   "matrix was built with by more than this in any class (mass fraction); 100 %: never")
+          .number_list("feed_speed_range", "speed", "m/s", false, 0.0, 100.0,
+                       "operating range: matrices at feed belt speeds from the first to the second value, refined where "
+                       "the interpolation misses by more than the matrices' standard errors, interpolated at the point's speed")
+          .number_list("receiving_speed_range", "speed", "m/s", false, 0.0, 100.0, "the same over the receiving belt's speed")
+          .number_list("mass_flow_range", "mass_flow", "t/h", false, 0.0, 1e5, "the same over the point's mass flow (a schedule moves it)")
+          .integer("range_points", 5, 2, 33, "operating range: most grid points (each a DEM matrix)")
           .integer("threads", 0, 0, 1024, "threads (0: all cores): replicates run side by side, each on its share; the matrix does not depend on it");
   return s;
 }
@@ -1019,15 +1037,18 @@ class DemSource final : public plant::MatrixSource {
   }
 
   const pbm::BreakageMatrix& matrix(const plant::TransferSpec& x) override {
-    if (!m_draw) m_last = x;  // the inflow the flowsheet asks with (two-way coupling compares it)
-    if (m_built) return m_draw ? *m_draw : m_result.matrix;
-    resolve(x, 0.0);
-    return m_result.matrix;
+    if (!drawing()) m_last = x;  // the inflow the flowsheet asks with (two-way coupling compares it)
+    if (!m_built) resolve(x, 0.0);
+    if (m_grid) {  // an operating range: the matrix at the point's value of the parameter
+      m_current = (m_draw_grid ? *m_draw_grid : *m_grid).at(parameter(x));
+      return m_current;
+    }
+    return m_draw ? *m_draw : m_result.matrix;
   }
 
-  bool depends_on_inflow() const override { return m_built && !m_draw; }
+  bool depends_on_inflow() const override { return m_built && !drawing(); }
   double drift() const override {
-    if (!m_built || m_draw || m_last.inflow_psd.size() != m_design_psd.size()) return 0.0;
+    if (!m_built || drawing() || m_last.inflow_psd.size() != m_design_psd.size()) return 0.0;
     return (m_last.inflow_psd - m_design_psd).cwiseAbs().maxCoeff();
   }
   double drift_tolerance() const override { return m_options.rebuild_drift; }
@@ -1036,9 +1057,39 @@ class DemSource final : public plant::MatrixSource {
   }
 
  private:
-  /// The matrix for the inflow of `x`: read from the cache or built (and written); `drift`: the inflow
-  /// drift that made it a rebuild (0: the first).
+  bool drawing() const { return m_draw.has_value() || m_draw_grid.has_value(); }
+  double parameter(const plant::TransferSpec& x) const {
+    if (m_options.range_parameter == "feed_speed") return x.geometry.feed_speed;
+    if (m_options.range_parameter == "receiving_speed") return x.geometry.receiving_speed;
+    return x.mass_flow;
+  }
+  static void set_parameter(plant::TransferSpec& x, const std::string& which, double v) {
+    if (which == "feed_speed") x.geometry.feed_speed = v;
+    else if (which == "receiving_speed") x.geometry.receiving_speed = v;
+    else x.mass_flow = v;
+  }
+
+  /// The matrix (or, over an operating range, the grid of matrices) for the inflow of `x`; `drift`: the
+  /// inflow drift that made it a rebuild (0: the first).
   void resolve(const plant::TransferSpec& x, double drift) {
+    if (m_options.range_parameter.empty()) {
+      resolve_one(x, drift);
+      return;
+    }
+    m_points.clear();
+    m_grid = plant::MatrixGrid::refine(
+        [&](double v) {
+          plant::TransferSpec y = x;
+          set_parameter(y, m_options.range_parameter, v);
+          resolve_one(y, drift);
+          m_points.emplace_back(v, m_result);
+          return m_result.matrix;
+        },
+        m_options.range_lo, m_options.range_hi, x.classes->first_fines(), static_cast<std::size_t>(m_options.range_points));
+  }
+
+  /// One matrix for `x`: read from the cache or built (and written).
+  void resolve_one(const plant::TransferSpec& x, double drift) {
     std::string key;
     try {
       key = cache_key(x, m_options, m_options.time_step);
@@ -1090,15 +1141,31 @@ class DemSource final : public plant::MatrixSource {
   bool uncertain() const override { return m_built && m_result.outcomes.size() > 0; }
   const plant::ImpactSpectrum* spectrum() const override { return m_built && !m_result.spectrum.edges.empty() ? &m_result.spectrum : nullptr; }
   void draw(std::mt19937* rng) override {
-    if (!rng || !uncertain())
-      m_draw.reset();
-    else
+    m_draw.reset();
+    m_draw_grid.reset();
+    if (!rng || !uncertain()) return;
+    if (m_grid) {  // every grid point drawn, then interpolated
+      plant::MatrixGrid g;
+      for (const auto& [v, point] : m_points) g.add(v, point.outcomes.resample(*rng));
+      m_draw_grid = std::move(g);
+    } else {
       m_draw = m_result.outcomes.resample(*rng);
+    }
   }
 
   std::vector<std::pair<std::string, std::string>> details(const plant::TransferSpec& x) const override {
     std::vector<std::pair<std::string, std::string>> d;
     if (!m_built) return d;
+    if (m_grid) {
+      const bool speed = m_options.range_parameter != "mass_flow";
+      const double unit = speed ? 1.0 : 3.6;  // m/s, t/h
+      std::string pts;
+      for (double v : m_grid->points()) pts += fmt::format("{}{:.3g}", pts.empty() ? "" : ", ", v * unit);
+      d.emplace_back("operating range", fmt::format("{} from {:.3g} to {:.3g} {}: DEM matrices at {} ({} points, refined where the "
+                                                    "interpolation missed by more than 2 standard errors); here {:.3g} {}, interpolated",
+                                                    m_options.range_parameter, m_options.range_lo * unit, m_options.range_hi * unit,
+                                                    speed ? "m/s" : "t/h", pts, m_grid->size(), parameter(x) * unit, speed ? "m/s" : "t/h"));
+    }
     const NodeReport& r = m_result.report;
     d.emplace_back("DEM matrix", fmt::format("{} breakable particles in {} replicates, {} breakages, time step {:.3g} s, {}", r.particles,
                                              r.replicates, r.breakages, r.time_step,
@@ -1127,6 +1194,10 @@ class DemSource final : public plant::MatrixSource {
   DemMatrix m_result;
   std::optional<pbm::BreakageMatrix> m_draw;  // a bootstrap draw in place of the estimate
   plant::TransferSpec m_last;                 // the spec of the last matrix() call outside draws
+  // an operating range: the grid points' matrices, their grid, a draw of it, the matrix of the last call
+  std::vector<std::pair<double, DemMatrix>> m_points;
+  std::optional<plant::MatrixGrid> m_grid, m_draw_grid;
+  pbm::BreakageMatrix m_current;
   std::string m_file;
   Eigen::VectorXd m_design_psd;
 };

@@ -36,6 +36,12 @@ struct DemOptions {
   int max_particles = 0;           ///< cap of breakable particles over all rounds; 0: 4 x particles [-]
   /// Two-way coupling: rebuilt when the inflow PSD drifts from the design one by more than this in a class [-]
   double rebuild_drift = 0.02;
+  /// Operating range: matrices at grid points of one parameter of the point ("feed_speed",
+  /// "receiving_speed" or "mass_flow"; empty: none), from range_lo to range_hi, refined adaptively up to
+  /// range_points, interpolated at the parameter's value [m/s or kg/s]
+  std::string range_parameter;
+  double range_lo = 0.0, range_hi = 0.0;
+  int range_points = 5;              ///< most grid points [-]
   std::uint32_t seed = 1;          ///< seed of the first replicate (replicate r uses seed + r) [-]
   std::string parameters;          ///< DEM materials and pairs file (absolute)
   std::string bulk_material;       ///< the particles' material in that file

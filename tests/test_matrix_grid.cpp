@@ -152,3 +152,40 @@ TEST(BunkerInletMatrices, DemMatricesAtEachLevel) {
   ASSERT_TRUE(g.intervals.has_value());
   EXPECT_EQ(g.intervals->sources, std::vector<std::string>{"bunker"});
 }
+
+// a transfer point over a range of feed belt speeds: DEM matrices at grid points, the point's speed
+// interpolated; a what-if at another speed in the range reads the same grid from the cache, builds nothing
+TEST(OperatingRange, FeedSpeedGridIsBuiltOnceAndInterpolated) {
+  const auto ctx = test::fresh_dem_source("sintertwin_range");
+  auto flowsheet = [](const std::string& speed) {
+    return "name: range\n"
+           "materials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+           "units:\n"
+           "  - {name: src, type: sinter_plant, mass_flow: 100 t/h, psd: {40 mm: 50 %, 25 mm: 50 %}}\n"
+           "  - {name: tp, type: transfer, feed: src, device: free_drop, drop_height: 3 m, surface: steel, feed_speed: " + speed + ", "
+           "matrix: {source: dem, particles: 12, replicates: 2, precision: 0, calibration_impacts: 20, feed_speed_range: [1 m/s, 3 m/s], range_points: 3}}\n"
+           "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
+           "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+  };
+  plant::Flowsheet a = plant::Flowsheet::load(test::write_temp("sintertwin_range", "a.yaml", flowsheet("2 m/s")));
+  const plant::Forecast fa = plant::make_forecast(a, a.solve_steady());
+  ASSERT_EQ(ctx->reports.size(), 3u);  // 1, 3 and the midpoint 2 m/s
+  for (const auto& r : ctx->reports) EXPECT_FALSE(r.from_cache);
+  bool said = false;
+  for (const auto& [k, v] : fa.units[1].details) said = said || (k == "operating range" && v.find("DEM matrices at 1, 2, 3") != std::string::npos);
+  EXPECT_TRUE(said);
+  // 1.5 m/s: the same three matrices from the cache, the mean of the 1 and 2 m/s ones
+  plant::Flowsheet b = plant::Flowsheet::load(test::write_temp("sintertwin_range", "b.yaml", flowsheet("1.5 m/s")));
+  const plant::Forecast fb = plant::make_forecast(b, b.solve_steady());
+  ASSERT_EQ(ctx->reports.size(), 6u);
+  for (std::size_t k = 3; k < 6; ++k) EXPECT_TRUE(ctx->reports[k].from_cache) << k;
+  plant::Flowsheet lo = plant::Flowsheet::load(test::write_temp("sintertwin_range", "lo.yaml", flowsheet("1 m/s")));
+  const plant::Forecast flo = plant::make_forecast(lo, lo.solve_steady());
+  EXPECT_NEAR(fb.units[1].fines_made, 0.5 * (flo.units[1].fines_made + fa.units[1].fines_made), 1e-12);
+  // draws resample every grid point
+  plant::Forecast g = fb;
+  plant::add_intervals(b, g, b.interval_options());
+  ASSERT_TRUE(g.intervals.has_value());
+  EXPECT_LE(g.intervals->fines_made[1].lo, fb.units[1].fines_made);
+  EXPECT_GE(g.intervals->fines_made[1].hi, fb.units[1].fines_made);
+}
