@@ -2,8 +2,9 @@
 # description of the path of the sinter (section 2.3, Figure 2.4) and its 300 t/h, 600 t bunker plant
 # (section 12.2). The feed PSD is the sinter-plant sample of Table 6.4.
 # Every transfer point is resolved by the DEM (transfer_matrix: dem): short polyhedral-breakage runs of
-# its device give its breakage matrix (3000 breakable particles in 4 replicates, section 11.1), cached in
-# default.dem-cache/ beside this file. Cold, the five matrices take about 4 minutes on 2 cores; warm, the
+# its device give its breakage matrix (rounds of 3000 breakable particles in 4 replicates, section 11.1,
+# until the fines of every class are known to +- 10 % or 12000 particles), cached in
+# default.dem-cache/ beside this file. Cold, the five matrices take about 12 minutes on 2 cores; warm, the
 # run takes a second. The analytic impact model instead:  --set transfer_matrix=analytic
 # Run:  sintertwin run configs/plant/default.yaml        (or: make run)
 name: Default sinter path (300 t/h, sinter A)
