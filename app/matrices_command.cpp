@@ -51,7 +51,10 @@ void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeRep
   for (const auto& r : reports) {
     std::string parts;
     for (const auto& [part, share] : r.impacts_by_part) parts += fmt::format("{}{} {:.0f} %", parts.empty() ? "" : ", ", part, 100.0 * share);
-    out << fmt::format("  {}: {:.2f} judged impacts per fed particle{}{}\n", r.node, r.impacts_per_particle, parts.empty() ? "" : ": ", parts);
+    out << fmt::format("  {}: {:.2f} judged impacts per fed particle{}{}{}\n", r.node, r.impacts_per_particle, parts.empty() ? "" : ": ", parts,
+                       r.retained_particles > 0 ? fmt::format("; {} particles ({:.3g} kg) retained in the device, collected as they were",
+                                                              r.retained_particles, r.retained_mass)
+                                                : std::string());
   }
   for (const auto& r : reports) out << fmt::format("  {}: {}\n", r.node, r.cache_file);
   for (const auto& r : reports)

@@ -554,7 +554,8 @@ std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double 
     y = replace_all(y, fmt::format("threads: {}\n", o.threads), "");  // the matrix does not depend on it
     key += "--- replicate " + std::to_string(r) + "\n" + y;
     // what the run itself reads of the scene
-    key += fmt::format("collect_below {:.17g} fast_forward_below {:.17g}\n", t.scene.collect_below, t.scene.fast_forward_below());
+    key += fmt::format("collect_below {:.17g} fast_forward_below {:.17g} retains_all {}\n", t.scene.collect_below, t.scene.fast_forward_below(),
+                       t.scene.retains_all);
   }
   if (x.device == "stl_geometry")
     key += "--- device mesh\n" + read_text(stl_path(x));  // the geometry itself, not only its name
@@ -816,7 +817,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
         where += sys.position(i) / static_cast<double>(sys.size());
       }
       for (const auto& f : t.feed) fed += f.count * f.body_mass;
-      if (run.fed_all() && held <= o.retained_limit * fed) {
+      if (run.fed_all() && (held <= o.retained_limit * fed || t.scene.retains_all)) {
         // a few particles at rest in the device (on a rock box's bed, a chute's corner): collected as they are
         me.retained_particles = sys.size();
         me.retained_mass = held;

@@ -110,8 +110,9 @@ Scene stl_geometry(const plant::TransferSpec& x, const DemOptions& o, double bod
 /// Drop into a bunker at a fill level: the stream falls onto the flank of the heap under the inlet, a
 /// slope of the bulk material at its angle of repose (38 deg) that runs down in the stream's direction
 /// from 0.3 m above the flat material surface z = 0 (the heap's far side and apex are not modelled: a
-/// convex crest of one-sided mesh faces would catch particles from behind), between the bunker's steel
-/// side walls and in front of a steel back wall.
+/// convex crest of one-sided mesh faces would catch particles from behind), in a steel box (back, sides
+/// and front, 3.5 m by the stream's width, as high as 0.3 of the fall and at least 1 m) so that the
+/// rebounds of a tall bunker's fall settle in it.
 Scene bunker_drop(const plant::TransferSpec& x, const DemOptions& o, double body) {
   Scene s;
   const double depth = x.device_params.number("depth"), level = x.device_params.number("fill_level");
@@ -126,15 +127,20 @@ Scene bunker_drop(const plant::TransferSpec& x, const DemOptions& o, double body
   const Vec3 top(-0.5 * run, 0, crest), mid(0, 0, 0.5 * crest);  // the slope runs from top to x = 0.5 run
   // the face normal (e1 x e2) points up, out of the heap; the back wall's towards +x
   s.walls += quads_wall("heap", bed, {quad(mid, 0.5 * slope * down, half * kAcross)});
+  // a closed box around the landing: a fall of h rebounds off the heap at up to e sqrt(2 g h) (e ~ 0.5:
+  // a quarter of h high); the walls stand that high and close the front, so rebounds settle inside
+  const double wall = std::max(1.0, 0.3 * h);
   s.walls += quads_wall("bunker_walls", "steel",
-                        {quad(top + Vec3(0, 0, 0.4), half * kAcross, Vec3(0, 0, 0.4)),
-                         quad(Vec3(0.5, -half, 0.5), Vec3(0, 0, 0.5), Vec3(1.5, 0, 0)),
-                         quad(Vec3(0.5, half, 0.5), Vec3(1.5, 0, 0), Vec3(0, 0, 0.5))});
+                        {quad(top + Vec3(0, 0, 0.5 * wall), half * kAcross, Vec3(0, 0, 0.5 * wall)),
+                         quad(Vec3(0.5, -half, 0.5 * wall), Vec3(0, 0, 0.5 * wall), Vec3(1.5, 0, 0)),
+                         quad(Vec3(0.5, half, 0.5 * wall), Vec3(1.5, 0, 0), Vec3(0, 0, 0.5 * wall)),
+                         quad(Vec3(2.0, 0, 0.5 * wall), Vec3(0, 0, 0.5 * wall), half * kAcross)});
   const Vec3 v(x.geometry.feed_speed, 0, -fall(std::max(0.0, h - 0.5 * crest)));
   const Vec3 n(std::sin(beta), 0, std::cos(beta));
   release_towards(s, mid + body * n, v, clearance_for(body), body, o.stream_width);
   s.max_speed = std::max(s.max_speed, fall(h) + x.geometry.feed_speed + 1.0);
   s.free_flight_below = 0.0;  // the heap lies over the plane where a flight would be fast-forwarded to
+  s.retains_all = true;       // what rests on the heap or in the box is the bunker's content
   return s;
 }
 

@@ -81,6 +81,9 @@ struct Scene {
   /// region (a bunker's heap) sets 0: no fast-forward [m]
   double free_flight_below = std::numeric_limits<double>::quiet_NaN();
   double fast_forward_below() const { return std::isnan(free_flight_below) ? collect_below : free_flight_below; }
+  /// What is still held hold_time after the last feed is retained (collected as it is) whatever its share:
+  /// a bunker keeps what lands in it, nothing there is a blockage
+  bool retains_all = false;
   std::string description;         ///< one line for the scenario file
 };
 
