@@ -105,6 +105,8 @@ class Flowsheet {
   /// The steady state; with inflow-dependent matrices (two-way coupling) solved again after rebuilding every
   /// matrix whose inflow drifted beyond its tolerance, until none did or steady.coupling_iterations.
   SteadyState solve_steady();
+  /// The steady state with the matrices as they are: no two-way rebuilds (the forecast's resampled solves).
+  SteadyState solve_current() { return solve_once(); }
   const SteadyOptions& steady_options() const { return m_steady; }
   /// The recycle loop that torn edge `e` closes, as unit names from its consumer back to it
   /// ("a -> b -> c -> a").

@@ -136,7 +136,7 @@ void add_intervals(Flowsheet& fs, Forecast& f, const IntervalOptions& o) {
       std::mt19937 rng(seq);
       m->draw(&rng);
     }
-    const Forecast d = make_forecast(fs, fs.solve_steady());
+    const Forecast d = make_forecast(fs, fs.solve_current());
     iv.return_fines_draws.push_back(d.return_fines);
     degradation.push_back(d.degradation_fines);
     fines_charged.push_back(d.fines_charged);
@@ -146,7 +146,7 @@ void add_intervals(Flowsheet& fs, Forecast& f, const IntervalOptions& o) {
     }
   }
   for (auto& [u, m] : sources) m->draw(nullptr);
-  fs.solve_steady();  // the units' state back at the estimate
+  fs.solve_current();  // the units' state back at the estimates (no rebuilds: they were decided before the draws)
   iv.return_fines = percentile_interval(iv.return_fines_draws, o.level);
   iv.degradation_fines = percentile_interval(degradation, o.level);
   iv.fines_charged = percentile_interval(fines_charged, o.level);
