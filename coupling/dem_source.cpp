@@ -841,8 +841,8 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     me.spectrum = impact_spectrum(sys, n);
     for (std::size_t cls : me.out.cls) me.spectrum.particles[cls] += 1.0;
     if (const dem::BreakageModel* model = sim.breakage()) {
-      // the judged impacts on the feed bodies by what gave the peak force (eq. 10.3: E_cs from maxCF)
       std::vector<int> feed_class(sys.template_count(), -1);
+      std::unordered_set<std::uint64_t> judged;  // bodies with a decision so far
       for (const auto& f : t.feed) feed_class[static_cast<std::size_t>(sys.find_template(f.tmpl))] = static_cast<int>(f.cls);
       const std::size_t particles_part = sys.wall_count(), other_part = particles_part + 1;
       for (const dem::BreakageEvent& ev : model->events()) {
@@ -850,21 +850,12 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
                           ? feed_class[static_cast<std::size_t>(ev.parent_template)]
                           : -1;
         if (j < 0) continue;
+        // the judged impact by what gave its peak force (eq. 10.3: E_cs from maxCF)
         const std::size_t part = ev.partner >= 0 ? static_cast<std::size_t>(ev.partner)
                                  : ev.partner == dem::System::kParticleContact ? particles_part
                                                                                 : other_part;
         me.spectrum.add(part, static_cast<std::size_t>(j), ev.e_cs);
-      }
-    }
-    if (const dem::BreakageModel* model = sim.breakage(); model && !model->settings().damage) {
-      std::vector<int> feed_class(sys.template_count(), -1);
-      std::unordered_set<std::uint64_t> judged;  // bodies with a decision so far
-      for (const auto& f : t.feed) feed_class[static_cast<std::size_t>(sys.find_template(f.tmpl))] = static_cast<int>(f.cls);
-      for (const dem::BreakageEvent& ev : model->events()) {
-        const int j = ev.parent_template >= 0 && static_cast<std::size_t>(ev.parent_template) < feed_class.size()
-                          ? feed_class[static_cast<std::size_t>(ev.parent_template)]
-                          : -1;
-        if (j < 0) continue;
+        if (model->settings().damage) continue;  // the expectation below holds for the undamaged model only
         const int body = model->library().body_of_template()[static_cast<std::size_t>(ev.parent_template)];
         const dem::BodyLaw& law = model->laws()[static_cast<std::size_t>(body)];
         const Eigen::VectorXd p = law.table.at(ev.e_cs);

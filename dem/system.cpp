@@ -929,8 +929,6 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   out.write(g + "/force", vec3(m_f), {n, 3}, "N");
   out.write(g + "/torque", vec3(m_t), {n, 3}, "N m");
   out.write(g + "/compressive_force", m_cf, {n}, "N");
-  out.write(g + "/compressive_partner", std::vector<std::int64_t>(m_cf_partner.begin(), m_cf_partner.end()), {n});
-  out.write(g + "/compressive_peak", m_cf_peak, {n}, "N");
   out.write(g + "/state_slot", m_slot, {n});
   out.write(g + "/tag", m_tag, {n});
   out.write(g + "/position_at_build", vec3(m_x_at_build), {n, 3}, "m");
@@ -998,16 +996,9 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   m_t = vec3("torque");
   m_x_at_build = vec3("position_at_build");
   m_cf = in.doubles(g + "/compressive_force");
-  if (in.exists(g + "/compressive_partner")) {
-    const std::vector<std::int64_t> partner = in.i64(g + "/compressive_partner");
-    m_cf_partner.assign(partner.begin(), partner.end());
-    m_cf_peak = in.doubles(g + "/compressive_peak");
-  } else {
-    m_cf_partner.assign(m_cf.size(), kNoContact);
-    m_cf_peak.assign(m_cf.size(), 0.0);
-  }
-  if (m_cf_partner.size() != m_cf.size() || m_cf_peak.size() != m_cf.size())
-    throw std::runtime_error("checkpoint: the compressive force's partners do not match the particle count");
+  // the strongest contact's force and partner are recomputed by every step before anything reads them
+  m_cf_partner.assign(m_cf.size(), kNoContact);
+  m_cf_peak.assign(m_cf.size(), 0.0);
   m_slot = in.i64(g + "/state_slot");
   m_tag = in.exists(g + "/tag") ? in.i64(g + "/tag") : std::vector<std::int64_t>(n, -1);
   if (m_cf.size() != n || m_slot.size() != n || m_tag.size() != n) throw std::runtime_error("checkpoint: per-particle data do not match the particle count");
