@@ -229,7 +229,7 @@ Scene cross_flow_turbine(const plant::TransferSpec& x, const DemOptions& o, doub
   receiving(s, x, o);
   const Vec3 centre(0, 0, below + 0.5 * d);
   s.walls += fmt::format("  - {{name: turbine, type: blades, material: {}, centre: {}, count: 10, inner_diameter: {:.9g} mm, "
-                         "outer_diameter: {:.9g} mm, width: {:.9g} mm, curvature: 30 deg, segments: 3, "
+                         "outer_diameter: {:.9g} mm, width: {:.9g} mm, curvature: 30 deg, segments: 3, thickness: 15 mm, "
                          "motion: {{type: rotation, axis_point: {}, axis: [0, 1, 0], speed: {:.9g} rpm}}}}\n",
                          blade, v3(centre), 0.5 * d * 1e3, d * 1e3, (o.stream_width + 0.2) * 1e3, v3(centre), omega * 30 / M_PI);
   const Vec3 p = centre + Vec3(0, 0, 0.5 * d + 0.5 * body);

@@ -517,6 +517,12 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& 
                          FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj}, &pj, c, separating);
 }
 
+bool polyhedron_convex_solid(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
+                             const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c) {
+  return polyhedron_pair(vi, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi}, &pi, vj, FaceFrame{vj, mj, nj}, nullptr, c,
+                         nullptr);
+}
+
 namespace {
 
 bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,

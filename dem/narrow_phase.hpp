@@ -31,7 +31,13 @@
 ///   sphere-polyhedron  closest point of the polyhedron's surface to the sphere's centre (or, for a
 ///                      centre inside, the face of least depth).
 ///   polyhedron-triangle the same per triangle for the vertices whose projection falls inside it, with
-///                      coplanar triangles of one mesh merged into one plane contact.
+///                      coplanar triangles of one mesh merged into one plane contact. At an open edge of
+///                      a surface (a plate's rim, a blade's tip) that test jumps: a vertex behind the
+///                      plane counts with its whole depth once its projection enters the triangle
+///                      (measured: a turbine blade's tip sweeping into a 50-100 mm body put 95 J into one
+///                      contact within 1000 steps and stopped the run). Walls whose thin parts matter
+///                      are therefore made of convex solids (Wall::pieces: `thickness` of the blades and
+///                      quads walls), each met like a particle (polyhedron_convex_solid).
 #include <vector>
 
 #include "dem/geometry.hpp"
@@ -100,6 +106,14 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
                            const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c,
                            Vec3* separating = nullptr);
+
+/// A particle (as in the overload above) against a convex solid given in the world frame: its vertices,
+/// outward triangles and their normals (a convex piece of a wall, Wall::pieces). The normal points from
+/// the solid to the particle. The same contact as between two particles (EPA's depth and the smooth
+/// maximum over the vertices inside the other body): an edge of the solid pressing into the particle
+/// starts from zero depth, where a surface mesh's vertex test would jump to the depth behind its plane.
+bool polyhedron_convex_solid(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
+                             const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c);
 
 /// Sphere (centre, radius) against a polyhedron (world vertices, triangles, face normals); the normal
 /// points from the polyhedron to the sphere.

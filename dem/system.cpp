@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -164,6 +165,52 @@ Wall System::mesh_wall(std::string name, int material, TriMesh mesh) {
                &c = w.mesh.vertices[static_cast<std::size_t>(t[2])];
     w.normals.push_back((b - a).cross(c - a).normalized());
   }
+  return w;
+}
+
+Wall System::solid_wall(std::string name, int material, const std::vector<TriMesh>& solids) {
+  TriMesh all;
+  std::vector<WallPiece> pieces;
+  for (std::size_t k = 0; k < solids.size(); ++k) {
+    const TriMesh& m = solids[k];
+    auto fail = [&](const std::string& why) { throw std::invalid_argument(fmt::format("solid {} of the wall: {}", k, why)); };
+    if (m.vertices.size() < 4 || m.triangles.size() < 4) fail("fewer than 4 vertices or triangles");
+    // closed: every directed edge has its reverse exactly once
+    std::map<std::pair<int, int>, int> edges;
+    for (const auto& t : m.triangles)
+      for (int e = 0; e < 3; ++e) ++edges[{t[static_cast<std::size_t>(e)], t[static_cast<std::size_t>((e + 1) % 3)]}];
+    for (const auto& [e, count] : edges)
+      if (count != 1 || edges.count({e.second, e.first}) == 0 || edges.at({e.second, e.first}) != 1)
+        fail(fmt::format("not closed (edge {}-{})", e.first, e.second));
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& v : m.vertices) mean += v;
+    mean /= static_cast<double>(m.vertices.size());
+    double radius = 0.0;
+    for (const Vec3& v : m.vertices) radius = std::max(radius, (v - mean).norm());
+    // convex with outward triangles: every vertex on or behind every face's plane, the mean strictly behind
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      const auto& tri = m.triangles[t];
+      const Vec3 &a = m.vertices[static_cast<std::size_t>(tri[0])], &b = m.vertices[static_cast<std::size_t>(tri[1])],
+                 &c = m.vertices[static_cast<std::size_t>(tri[2])];
+      const Vec3 cr = (b - a).cross(c - a);
+      if (!(cr.norm() > 1e-12 * radius * radius)) fail(fmt::format("triangle {} is degenerate", t));
+      const Vec3 n = cr.normalized();
+      if (!(n.dot(mean - a) < -1e-9 * radius)) fail(fmt::format("triangle {} does not face outward (or the solid is flat)", t));
+      for (const Vec3& v : m.vertices)
+        if (n.dot(v - a) > 1e-9 * radius) fail(fmt::format("not convex (a vertex in front of triangle {})", t));
+    }
+    WallPiece p;
+    p.radius = radius;
+    const int v0 = static_cast<int>(all.vertices.size()), t0 = static_cast<int>(all.triangles.size());
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) p.vertices.push_back(v0 + static_cast<int>(v));
+    p.faces.triangles = m.triangles;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) p.triangles.push_back(t0 + static_cast<int>(t));
+    for (const auto& t : m.triangles) all.triangles.push_back({t[0] + v0, t[1] + v0, t[2] + v0});
+    all.vertices.insert(all.vertices.end(), m.vertices.begin(), m.vertices.end());
+    pieces.push_back(std::move(p));
+  }
+  Wall w = mesh_wall(std::move(name), material, std::move(all));
+  w.pieces = std::move(pieces);
   return w;
 }
 
@@ -573,10 +620,36 @@ void System::compute_forces() {
       m_wall_lo[w] = m_wall_lo[w].cwiseMin(v);
       m_wall_hi[w] = m_wall_hi[w].cwiseMax(v);
     }
+  m_piece_pose.resize(nw);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wall = m_walls[w];
+    m_piece_pose[w].resize(wall.pieces.size());
+    for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
+      const WallPiece& piece = wall.pieces[k];
+      PiecePose& pose = m_piece_pose[w][k];
+      pose.v.clear();
+      pose.n.clear();
+      pose.d.clear();
+      pose.lo = pose.hi = wall.mesh.vertices[static_cast<std::size_t>(piece.vertices[0])];
+      for (int v : piece.vertices) {
+        pose.v.push_back(wall.mesh.vertices[static_cast<std::size_t>(v)]);
+        pose.lo = pose.lo.cwiseMin(pose.v.back());
+        pose.hi = pose.hi.cwiseMax(pose.v.back());
+      }
+      for (std::size_t f = 0; f < piece.triangles.size(); ++f) {
+        pose.n.push_back(wall.normals[static_cast<std::size_t>(piece.triangles[f])]);
+        pose.d.push_back(pose.n.back().dot(pose.v[static_cast<std::size_t>(piece.faces.triangles[f][0])]));
+      }
+    }
+  }
   auto near_wall = [&](std::size_t i, std::size_t w, double r) {
     const Wall& wall = m_walls[w];
     if (wall.is_plane) return wall.plane_normal.dot(m_x[i]) - wall.plane_offset < r;
-    return (m_x[i] - m_wall_lo[w]).minCoeff() > -r && (m_wall_hi[w] - m_x[i]).minCoeff() > -r;
+    if (!((m_x[i] - m_wall_lo[w]).minCoeff() > -r && (m_wall_hi[w] - m_x[i]).minCoeff() > -r)) return false;
+    if (wall.pieces.empty()) return true;
+    for (const PiecePose& pose : m_piece_pose[w])
+      if (pose.within(m_x[i], r)) return true;
+    return false;
   };
   for (std::size_t i = 0; i < n; ++i) {
     if (m_needs_world[i]) continue;
@@ -668,6 +741,20 @@ void System::compute_forces() {
         } else if (polyhedron_plane(m_world_v[i], wall.plane_normal, wall.plane_offset, cp)) {
           cps.push_back(cp);
         }
+      } else if (!wall.pieces.empty()) {
+        // convex solids: each met as a particle would meet it (the piece index keys the history)
+        for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
+          const PiecePose& pose = m_piece_pose[w][k];
+          if (!pose.within(m_x[i], rb)) continue;
+          ContactPoint cp;
+          const TriMesh& faces = wall.pieces[k].faces;
+          const bool touch = t.shape.is_sphere()
+                                 ? sphere_polyhedron(m_x[i], rb, pose.v, faces, pose.n, cp)
+                                 : polyhedron_convex_solid(m_world_v[i], *t.shape.polyhedron, m_world_r[i], m_x[i], pose.v, faces, pose.n, cp);
+          if (!touch) continue;
+          cp.feature = static_cast<int>(k);
+          cps.push_back(cp);
+        }
       } else if (t.shape.is_sphere()) {
         sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
       } else {
@@ -679,9 +766,17 @@ void System::compute_forces() {
     for (std::size_t i = 0; i < n; ++i) {
       const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
       for (std::size_t k = 0; k < cps.size(); ++k)
-        apply_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(cps.size() == 1 ? 0 : cps[k].feature));
+        apply_contact(i, -1, static_cast<int>(w), cps[k],
+                      static_cast<std::uint32_t>(cps.size() == 1 && m_walls[w].pieces.empty() ? 0 : cps[k].feature));
     }
   for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
+}
+
+bool System::PiecePose::within(const Vec3& x, double r) const {
+  if ((x - lo).minCoeff() <= -r || (hi - x).minCoeff() <= -r) return false;
+  for (std::size_t f = 0; f < n.size(); ++f)
+    if (n[f].dot(x) - d[f] >= r) return false;  // in front of a face's plane by more than r: apart
+  return true;
 }
 
 std::vector<System::Overlap> System::overlaps(double fraction) const {

@@ -106,6 +106,16 @@ struct WallMotion {
   Vec3 velocity_at_time(double t) const;
 };
 
+/// A convex solid part of a mesh wall (a blade, a plate with its thickness): which of the wall's vertices
+/// and triangles form it. A particle meets each piece as it meets another particle (GJK/EPA and the
+/// smooth maximum depth), so the piece's edges and rims are exact contacts.
+struct WallPiece {
+  std::vector<int> vertices;   ///< indices into Wall::mesh.vertices
+  TriMesh faces;               ///< the piece's outward triangles, indices into `vertices` (no vertex list of its own)
+  std::vector<int> triangles;  ///< the same triangles' indices in Wall::mesh (their normals: Wall::normals)
+  double radius = 0.0;         ///< largest distance of a vertex from the vertices' mean [m]
+};
+
 /// A wall: an infinite plane or a triangle mesh, with a material and a motion. Forces and torques the
 /// particles exert on it are recorded every step (turbine torque and power).
 struct Wall {
@@ -116,6 +126,7 @@ struct Wall {
   double plane_offset = 0.0;          ///< n.x = d on the surface [m]
   TriMesh mesh;                       ///< world frame, current pose
   std::vector<Vec3> normals;          ///< per triangle
+  std::vector<WallPiece> pieces;      ///< convex solids the mesh consists of; empty: a surface (one-sided triangles)
   WallMotion motion;
   Vec3 force = Vec3::Zero();          ///< force on the wall this step [N]
   Vec3 torque = Vec3::Zero();         ///< about motion.axis_point [N m]
@@ -175,6 +186,9 @@ class System {
   static Wall plane(std::string name, int material, const Vec3& point, const Vec3& n);
   /// A mesh wall (normals computed).
   static Wall mesh_wall(std::string name, int material, TriMesh mesh);
+  /// A wall of convex solids (each closed, outward triangles); throws std::invalid_argument naming the
+  /// solid that is open, not convex or flat.
+  static Wall solid_wall(std::string name, int material, const std::vector<TriMesh>& solids);
 
   void set_gravity(const Vec3& g) { m_gravity = g; }
   /// Time step [s]; checked against the stiffest contact and the Rayleigh step: returns warnings,
@@ -323,6 +337,15 @@ class System {
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
   std::vector<Vec3> m_wall_lo, m_wall_hi;                // bounding boxes of the mesh walls this step
+  /// A wall piece in its pose of this step: world vertices, their mean, face normals and offsets (n.x = d).
+  struct PiecePose {
+    std::vector<Vec3> v, n;
+    std::vector<double> d;
+    Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // bounding box [m]
+    /// Whether a body of bounding radius r at x can touch it (bounding box, then every face plane).
+    bool within(const Vec3& x, double r) const;
+  };
+  std::vector<std::vector<PiecePose>> m_piece_pose;       // [wall][piece], this step
   int m_threads = 1;
   std::size_t m_parallel_min = 256;
   std::unordered_map<std::uint64_t, std::size_t> m_index;

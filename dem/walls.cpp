@@ -105,6 +105,46 @@ TriMesh blades_mesh(const Blades& b) {
   return mesh;
 }
 
+TriMesh slab_mesh(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double front, double back) {
+  const Vec3 n = ((c - a).cross(d - b));
+  const double size = std::max((c - a).norm(), (d - b).norm());
+  if (!(n.norm() > 1e-9 * size * size) || !(front + back > 0.0)) throw std::invalid_argument("a slab: a quadrilateral with an area and a thickness");
+  const Vec3 u = n.normalized();
+  const Vec3 q[4] = {a, b, c, d};
+  for (int k = 0; k < 4; ++k) {
+    if (std::abs(u.dot(q[k] - a)) > 1e-6 * size) throw std::invalid_argument("a slab: a planar quadrilateral");
+    const Vec3 e = q[(k + 1) % 4] - q[k], f = q[(k + 2) % 4] - q[(k + 1) % 4];
+    if (!(u.dot(e.cross(f)) > 0.0)) throw std::invalid_argument("a slab: a convex quadrilateral, corners counter-clockwise");
+  }
+  TriMesh m;
+  for (int k = 0; k < 4; ++k) m.vertices.push_back(q[k] + front * u);
+  for (int k = 0; k < 4; ++k) m.vertices.push_back(q[k] - back * u);
+  m.triangles = {{0, 1, 2}, {0, 2, 3},   // front
+                 {4, 6, 5}, {4, 7, 6}};  // back
+  for (int k = 0; k < 4; ++k) {
+    const int j = (k + 1) % 4;  // side k: front edge k-j, back edge below it
+    m.triangles.push_back({k, k + 4, j + 4});
+    m.triangles.push_back({k, j + 4, j});
+  }
+  return m;
+}
+
+std::vector<TriMesh> blades_solids(const Blades& b) {
+  const double ri = 0.5 * b.inner_diameter, ro = 0.5 * b.outer_diameter, w = 0.5 * b.width;
+  if (!(ri >= 0.0 && ro > ri && w > 0.0 && b.count >= 1 && b.segments >= 1 && b.thickness > 0.0))
+    throw std::invalid_argument("blades: outer_diameter above inner_diameter, positive width and thickness, a blade and a segment at least");
+  std::vector<TriMesh> out;
+  for (int k = 0; k < b.count; ++k)
+    for (int s = 0; s < b.segments; ++s) {
+      auto pt = [&](int j, double y) -> Vec3 {
+        const double f = static_cast<double>(j) / b.segments, r = ri + f * (ro - ri), phi = 2 * M_PI * k / b.count + f * b.curvature;
+        return b.centre + Vec3(r * std::cos(phi), y, r * std::sin(phi));
+      };
+      out.push_back(slab_mesh(pt(s, -w), pt(s + 1, -w), pt(s + 1, w), pt(s, w), 0.5 * b.thickness, 0.5 * b.thickness));
+    }
+  return out;
+}
+
 WallMotion conveyor_motion(const Vec3& v) {
   WallMotion m;
   m.kind = WallMotion::Kind::conveyor;
@@ -244,19 +284,33 @@ const WallRegistry& wall_types() {
                 .number("outer_diameter", "length", "mm", std::nullopt, 1.0, 1e5, "outer blade diameter")
                 .number("width", "length", "mm", std::nullopt, 1.0, 1e5, "rotor width along y")
                 .number("curvature", "angle", "deg", 30.0, -90.0, 90.0, "angle the blade turns from inner to outer edge")
-                .integer("segments", 4, 1, 64, "flat segments per blade"),
+                .integer("segments", 4, 1, 64, "flat segments per blade")
+                .number("thickness", "length", "mm", 0.0, 0.0, 1e3,
+                        "blade thickness: convex solids with exact tips; 0: two-sided surfaces (a tip sweeping into a "
+                        "particle meets it with a jump in depth)"),
             [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
               if (!(p.number("outer_diameter") > p.number("inner_diameter"))) n.fail("outer_diameter above inner_diameter");
-              return mesh_from(n, [&] {
-                return blades_mesh({vec3(p, "centre"), static_cast<int>(p.integer("count")), p.number("inner_diameter"),
-                                    p.number("outer_diameter"), p.number("width"), p.number("curvature"),
-                                    static_cast<int>(p.integer("segments"))});
-              });
+              const Blades b{vec3(p, "centre"),      static_cast<int>(p.integer("count")),    p.number("inner_diameter"),
+                             p.number("outer_diameter"), p.number("width"), p.number("curvature"),
+                             static_cast<int>(p.integer("segments")), p.number("thickness")};
+              if (b.thickness > 0.0) {
+                try {
+                  return std::unique_ptr<WallBuilder>(std::make_unique<FixedWall>(System::solid_wall("", 0, blades_solids(b))));
+                } catch (const std::invalid_argument& e) {
+                  n.fail(e.what());
+                }
+              }
+              return mesh_from(n, [&] { return blades_mesh(b); });
             });
     reg.add("quads",
             core::Schema("quads", "any wall from quadrilaterals, each four corners counter-clockwise seen from the particles")
-                .node("quads", true, "list of [[x,y,z], [x,y,z], [x,y,z], [x,y,z]] in m"),
+                .node("quads", true, "list of [[x,y,z], [x,y,z], [x,y,z], [x,y,z]] in m")
+                .number("thickness", "length", "mm", 0.0, 0.0, 1e4,
+                        "each quadrilateral a convex plate this thick behind its face (exact rims and edges); 0: one-sided "
+                        "surfaces"),
             [](const core::Params& p, const core::ConfigNode&, const std::string&) {
+              const double thickness = p.number("thickness");
+              std::vector<TriMesh> solids;
               TriMesh mesh;
               const core::ConfigNode list = p.node("quads");
               list.require_list("a list of quadrilaterals");
@@ -271,8 +325,17 @@ const WallRegistry& wall_types() {
                   c[k] = Vec3(core::read_quantity(e.at(0), "length", "m"), core::read_quantity(e.at(1), "length", "m"),
                               core::read_quantity(e.at(2), "length", "m"));
                 }
-                append_mesh(mesh, quad_mesh(c[0], c[1], c[2], c[3]));
+                if (thickness > 0.0) {
+                  try {
+                    solids.push_back(slab_mesh(c[0], c[1], c[2], c[3], 0.0, thickness));
+                  } catch (const std::invalid_argument& e) {
+                    q.fail(e.what() + 8);  // past "a slab: "
+                  }
+                } else {
+                  append_mesh(mesh, quad_mesh(c[0], c[1], c[2], c[3]));
+                }
               }
+              if (thickness > 0.0) return std::make_unique<FixedWall>(System::solid_wall("", 0, solids));
               return std::make_unique<FixedWall>(System::mesh_wall("", 0, mesh));
             });
     reg.add("stl",

@@ -58,8 +58,15 @@ struct Blades {
   double width = 0.6;           ///< rotor width along y [m]
   double curvature = 0.5235987755982988;  ///< angle a blade turns from inner to outer edge [rad] (30 deg)
   int segments = 4;             ///< flat segments per blade [-]
+  double thickness = 0.0;       ///< blade thickness [m]; 0: both faces of a surface at the blade's middle
 };
 TriMesh blades_mesh(const Blades& blades);
+/// The blades as convex solids, one per segment, `thickness` about the blade's middle surface (> 0).
+std::vector<TriMesh> blades_solids(const Blades& blades);
+/// The convex solid between a planar quadrilateral a-b-c-d (counter-clockwise seen from the front) moved
+/// `front` along its normal and `back` against it [m]; outward triangles. Throws std::invalid_argument for a
+/// quadrilateral that is not planar and convex.
+TriMesh slab_mesh(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, double front, double back);
 
 /// Motions (WallMotion::offset_at and velocity_at_time define them).
 WallMotion conveyor_motion(const Vec3& surface_velocity);            ///< [m/s]; the mesh stays (section 10.5)
