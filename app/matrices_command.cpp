@@ -58,6 +58,10 @@ void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeRep
   }
   for (const auto& r : reports) out << fmt::format("  {}: {}\n", r.node, r.cache_file);
   for (const auto& r : reports)
+    if (r.reused_within >= 0.0)
+      out << fmt::format("  {}: not cached for this inflow; read the matrix of an inflow within {:.3g} % of it (rebuild_drift)\n", r.node,
+                         100.0 * r.reused_within);
+  for (const auto& r : reports)
     if (!r.precise)
       out << fmt::format("  {}: the particle cap (max_particles) stopped the stop rule before every interval was within +- {:.3g} %\n", r.node,
                          100.0 * r.precision);

@@ -518,7 +518,9 @@ const core::Schema& dem_source_schema() {
           .integer("max_particles", 0, 0, 100000000, "cap of breakable particles over all rounds of the stop rule; 0: 4 x particles")
           .number("rebuild_drift", "fraction", "%", 2.0, 0.0, 100.0,
                   "two-way coupling: the matrix is rebuilt for the converged inflow when its PSD differs from the one the "
-                  "matrix was built with by more than this in any class (mass fraction); 100 %: never")
+                  "matrix was built with by more than this in any class (mass fraction); 100 %: never. A node not cached "
+                  "for its inflow reads a matrix of the same node and options built for an inflow within this (PSD, and "
+                  "mass flow relative); 0: never")
           .number_list("feed_speed_range", "speed", "m/s", false, 0.0, 100.0,
                        "operating range: matrices at feed belt speeds from the first to the second value, refined where "
                        "the interpolation misses by more than the matrices' standard errors, interpolated at the point's speed")
@@ -564,6 +566,50 @@ std::string cache_key(const plant::TransferSpec& x, const DemOptions& o, double 
   return key;
 }
 
+std::string cache_family(const plant::TransferSpec& x, const DemOptions& o, double time_step) {
+  plant::TransferSpec y = x;
+  y.inflow_psd = Eigen::VectorXd::Constant(x.inflow_psd.size(), 1.0 / static_cast<double>(std::max<Eigen::Index>(1, x.inflow_psd.size())));
+  y.mass_flow = 1.0;
+  DemOptions p = o;
+  p.mass_flow = 0.0;
+  return content_hash("family of inflows\n" + cache_key(y, p, time_step));
+}
+
+std::string find_reusable_matrix(const std::string& dir, const std::string& node, const std::string& family, const plant::TransferSpec& x,
+                                 double tolerance, double* within) {
+  std::string best;
+  double best_d = std::numeric_limits<double>::infinity();
+  std::error_code ec;
+  if (family.empty() || !(tolerance > 0.0) || !fs::is_directory(dir, ec)) return best;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".h5" && name.rfind(node + "-", 0) == 0 && name.size() == node.size() + 1 + 16 + 3) files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());  // the same choice on every machine and rank
+  H5E_auto2_t old_fn = nullptr;
+  void* old_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &old_fn, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  for (const std::string& f : files) {
+    try {
+      core::Hdf5Reader in(f);
+      if (!in.exists("/design/family") || in.strings("/design/family").at(0) != family) continue;
+      const std::vector<double> psd = in.doubles("/design/inflow_psd");
+      const std::vector<double> flow = in.doubles("/design/mass_flow");
+      if (psd.size() != static_cast<std::size_t>(x.inflow_psd.size()) || flow.size() != 1) continue;
+      double d = std::abs(flow[0] - x.mass_flow) / std::max(1e-300, x.mass_flow);
+      for (std::size_t k = 0; k < psd.size(); ++k) d = std::max(d, std::abs(psd[k] - x.inflow_psd(static_cast<Eigen::Index>(k))));
+      if (d <= tolerance && d < best_d) best_d = d, best = f;
+    } catch (const std::exception&) {
+      // not a readable matrix file: not a candidate (reading it for its own key reports what is wrong)
+    }
+  }
+  H5Eset_auto2(H5E_DEFAULT, old_fn, old_data);
+  if (within) *within = best.empty() ? -1.0 : best_d;
+  return best;
+}
+
 void write_matrix_file(const std::string& path, const std::string& key, const DemMatrix& m) {
   fs::create_directories(fs::path(path).parent_path());
   core::Hdf5Writer h5(path);
@@ -593,6 +639,13 @@ void write_matrix_file(const std::string& path, const std::string& key, const De
              {static_cast<std::uint64_t>(sp.parts.size()), static_cast<std::uint64_t>(sp.classes), static_cast<std::uint64_t>(sp.bins())},
              "judged impacts on the feed bodies per (part that gave the peak force, feed class, E_cs bin)");
     h5.write("/spectrum/particles", sp.particles, {static_cast<std::uint64_t>(sp.particles.size())}, "fed particles per class");
+  }
+  if (!m.family.empty()) {
+    h5.group("/design");
+    h5.write_strings("/design/family", {m.family});
+    h5.write("/design/inflow_psd", std::vector<double>(m.design_psd.data(), m.design_psd.data() + m.design_psd.size()),
+             {static_cast<std::uint64_t>(m.design_psd.size())}, "mass fraction per class of the inflow the matrix was built for");
+    h5.write("/design/mass_flow", {m.design_mass_flow}, {1}, "kg/s of that inflow");
   }
   h5.attribute("/", "node", m.report.node);
   h5.attribute("/", "device", m.report.device);
@@ -653,6 +706,13 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
       sp.particles = in->doubles("/spectrum/particles");
       if (sp.edges.size() < 2 || sp.counts.size() != sp.parts.size() * n * sp.bins() || sp.particles.size() != n)
         throw std::runtime_error("its impact spectrum does not match its classes");
+    }
+    if (in->exists("/design/family")) {
+      m.family = in->strings("/design/family").at(0);
+      const std::vector<double> psd = in->doubles("/design/inflow_psd");
+      if (psd.size() != n || in->doubles("/design/mass_flow").size() != 1) throw std::runtime_error("its design inflow does not match its classes");
+      m.design_psd = Eigen::Map<const Eigen::VectorXd>(psd.data(), static_cast<Eigen::Index>(n));
+      m.design_mass_flow = in->doubles("/design/mass_flow").at(0);
     }
     const std::vector<double> stop = in->doubles("/stop_rule");
     if (stop.size() != 3) throw std::runtime_error("'stop_rule' has the wrong size");
@@ -1094,13 +1154,42 @@ class DemSource final : public plant::MatrixSource {
                                 .lexically_normal()
                                 .string();
     m_file = (fs::path(dir) / (x.node + "-" + content_hash(key) + ".h5")).string();
-    if (fs::exists(m_file)) {
+    const std::string family = cache_family(x, m_options, m_options.time_step);
+    // not cached for this inflow: a matrix of the same family built for an inflow within rebuild_drift is
+    // as valid here as the two-way coupling holds it for its own inflow (rank 0 decides for the farm)
+    std::string reuse;
+    double within = -1.0;
+    if (!fs::exists(m_file) && drift == 0.0) {
+      reuse = find_reusable_matrix(dir, x.node, family, x, m_options.rebuild_drift, &within);
+      if (m_ctx->farm) {
+        const std::vector<std::string> all =
+            m_ctx->farm->all_gather(m_ctx->farm->rank() == 0 ? fmt::format("{:.17g} {}", within, reuse) : std::string());
+        const std::string& first = all.at(0);
+        const std::size_t at = first.find(' ');
+        within = std::stod(first.substr(0, at));
+        reuse = first.substr(at + 1);
+      }
+    }
+    if (!reuse.empty()) {
+      m_file = reuse;
+      std::string stored;
+      try {
+        stored = core::Hdf5Reader(reuse).strings("/key").at(0);
+      } catch (const std::exception&) {
+        stored.clear();
+      }
+      m_result = read_matrix_file(m_file, stored, x.classes->size());
+      m_result.report.from_cache = true;
+    } else if (fs::exists(m_file)) {
       m_result = read_matrix_file(m_file, key, x.classes->size());
       m_result.report.from_cache = true;
     } else {
       if (m_ctx->read_only)
         throw std::runtime_error("node '" + x.node + "': no DEM matrix in the cache (" + m_file + "); build it with 'sintertwin matrices'");
       m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir, m_ctx->farm.get());
+      m_result.family = family;
+      m_result.design_psd = x.inflow_psd;
+      m_result.design_mass_flow = x.mass_flow;
       if (!m_ctx->farm || m_ctx->farm->rank() == 0) write_matrix_file(m_file, key, m_result);  // one writer
     }
     m_result.report.node = x.node;
@@ -1113,6 +1202,7 @@ class DemSource final : public plant::MatrixSource {
         m_result.report.fines_per_class.push_back({x.classes->label(j), f.mean, f.half_width95(), f.particles});
       }
     m_result.report.rebuilt_for_drift = drift;
+    m_result.report.reused_within = within;
     m_result.report.impacts_by_part.clear();
     m_result.report.impacts_per_particle = 0.0;
     if (const plant::ImpactSpectrum& sp = m_result.spectrum; !sp.edges.empty()) {
@@ -1124,7 +1214,7 @@ class DemSource final : public plant::MatrixSource {
         if (sp.total(p) > 0.0) m_result.report.impacts_by_part.emplace_back(sp.parts[p], sp.total(p) / all);
     }
     m_ctx->reports.push_back(m_result.report);
-    m_design_psd = x.inflow_psd;
+    m_design_psd = reuse.empty() ? x.inflow_psd : m_result.design_psd;  // the two-way coupling measures drift from what it was built for
     m_built = true;
   }
 
@@ -1171,6 +1261,9 @@ class DemSource final : public plant::MatrixSource {
       d.emplace_back("stop rule", fmt::format("{} round{} of replicates: {}", r.rounds, r.rounds == 1 ? "" : "s",
                                               r.precise ? fmt::format("every interval within +- {:.3g} % relative", 100.0 * r.precision)
                                                         : fmt::format("stopped by the particle cap before +- {:.3g} % relative", 100.0 * r.precision)));
+    if (r.reused_within >= 0.0)
+      d.emplace_back("reused", fmt::format("the matrix of an inflow within {:.3g} % of this one (rebuild_drift {:.3g} %)", 100.0 * r.reused_within,
+                                           100.0 * m_options.rebuild_drift));
     if (r.rebuilt_for_drift > 0.0)
       d.emplace_back("two-way coupling", fmt::format("rebuilt for the converged inflow (it had drifted {:.3g} % from the first)", 100.0 * r.rebuilt_for_drift));
     if (x.inflow_psd.size() == m_design_psd.size() && m_design_psd.size() > 0)

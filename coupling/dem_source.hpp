@@ -69,6 +69,9 @@ struct NodeReport {
   double impacts_per_particle = 0.0;   ///< judged impacts per fed breakable particle [-]
   std::vector<std::pair<std::string, double>> impacts_by_part;  ///< share of the judged impacts by what gave the peak [-]
   double rebuilt_for_drift = 0.0;      ///< a rebuild of the two-way coupling: the inflow drift that made it (0: the first matrix) [-]
+  /// Read from a cached matrix built for another inflow within `rebuild_drift` of this one: that inflow's
+  /// largest class difference (mass flow: relative) [-]; -1: built or read for exactly this inflow.
+  double reused_within = -1.0;
 };
 
 /// The ranks of a distributed job (an MPI farm; the program implements it, the coupling knows only this):
@@ -121,8 +124,23 @@ struct DemMatrix {
   std::vector<std::size_t> decisions;      ///< per feed class: decisions on its feed bodies [-]
   std::vector<double> mean_decided_energy; ///< per feed class: mean judged E_cs of those decisions [J/kg]
   std::vector<double> mean_first_energy;   ///< per feed class: mean judged E_cs of each body's first decision [J/kg]
+  /// What the matrix was built for, beyond its key: the hash of the key with the inflow left out (matrices
+  /// of one family differ only in their inflow), the inflow's PSD and mass flow [-], [kg/s]. Empty family:
+  /// unknown (a file of an earlier version), never reused for another inflow.
+  std::string family;
+  Eigen::VectorXd design_psd;
+  double design_mass_flow = 0.0;
   NodeReport report;
 };
+
+/// The hash of a node's cache key with the inflow left out (its PSD and mass flow replaced by fixed ones):
+/// equal for two inflows of the same node, device and options.
+std::string cache_family(const plant::TransferSpec& spec, const DemOptions& options, double time_step);
+/// Among the matrix files of `node` in `dir`, the one of `family` whose inflow is nearest `spec`'s, if
+/// within `tolerance` (PSD: largest class difference; mass flow: relative difference); empty otherwise.
+/// `within` receives that inflow's difference.
+std::string find_reusable_matrix(const std::string& dir, const std::string& node, const std::string& family,
+                                 const plant::TransferSpec& spec, double tolerance, double* within);
 
 /// The cache key of a node: the text every matrix input is written into (scenario files of all replicates
 /// with the file contents they name, the options, the engine version).

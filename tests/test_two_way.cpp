@@ -125,3 +125,59 @@ TEST(TwoWayCoupling, DemMatrixIsRebuiltForTheConvergedInflow) {
   EXPECT_TRUE(said);
   EXPECT_LT(fc.mass_balance_error, 1e-12);
 }
+
+namespace {
+std::string drop_flowsheet(const std::string& psd, const std::string& flow) {
+  return "name: reuse\n"
+         "materials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+         "units:\n"
+         "  - {name: src, type: sinter_plant, mass_flow: " + flow + ", psd: " + psd + "}\n"
+         "  - {name: tp, type: transfer, feed: src, device: free_drop, drop_height: 3 m, surface: steel, "
+         "matrix: {source: dem, particles: 16, replicates: 2, precision: 0, calibration_impacts: 20}}\n"
+         "  - {name: bf, type: blast_furnace, feed: tp, partition: sharp, aperture: 6.3 mm, residence_time: 0 s}\n"
+         "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+}
+}  // namespace
+
+TEST(MatrixReuse, NodeNotCachedForItsInflowReadsTheMatrixOfAnInflowWithinRebuildDrift) {
+  // a compared device changes what reaches the nodes downstream a little: within rebuild_drift (2 %) they
+  // read the matrix already made (the comparison's paired draws then share it), beyond it they build.
+  // (Two inflows whose scenarios are the same, as a PSD change that leaves the fed counts at their floors,
+  // share one key: an exact hit, not a reuse.)
+  const auto ctx = test::fresh_dem_source("sintertwin_reuse");
+  auto solve = [&](const std::string& psd, const std::string& flow) {
+    plant::Flowsheet fs = plant::Flowsheet::load(test::write_temp("sintertwin_reuse", "f.yaml", drop_flowsheet(psd, flow)));
+    const plant::SteadyState s = fs.solve_steady();
+    return plant::make_forecast(fs, s);
+  };
+  solve("{50 mm: 30 %, 40 mm: 30 %, 25 mm: 40 %}", "100 t/h");
+  solve("{50 mm: 31 %, 40 mm: 29 %, 25 mm: 40 %}", "101 t/h");  // 1 % in two classes and in mass flow
+  solve("{50 mm: 30 %, 40 mm: 30 %, 25 mm: 40 %}", "105 t/h");  // the mass flow 5 % off
+  const plant::Forecast near = solve("{50 mm: 30 %, 40 mm: 30 %, 25 mm: 40 %}", "100.5 t/h");
+  ASSERT_EQ(ctx->reports.size(), 4u);
+  EXPECT_FALSE(ctx->reports[0].from_cache);
+  EXPECT_LT(ctx->reports[0].reused_within, 0.0);
+  EXPECT_TRUE(ctx->reports[1].from_cache);
+  EXPECT_NEAR(ctx->reports[1].reused_within, 0.01, 1e-9);
+  EXPECT_EQ(ctx->reports[1].cache_file, ctx->reports[0].cache_file);
+  EXPECT_FALSE(ctx->reports[2].from_cache);  // beyond the tolerance: its own matrix
+  EXPECT_NE(ctx->reports[2].cache_file, ctx->reports[0].cache_file);
+  EXPECT_LT(ctx->reports[2].reused_within, 0.0);
+  // the nearest of the family: the first (0.5 %), not the second (1 %) or the third (4.5 %)
+  EXPECT_EQ(ctx->reports[3].cache_file, ctx->reports[0].cache_file);
+  EXPECT_NEAR(ctx->reports[3].reused_within, 0.5 / 100.5, 1e-9);
+  bool said = false;
+  for (const auto& u : near.units)
+    for (const auto& [k, v] : u.details) said = said || (k == "reused" && v.find("rebuild_drift 2 %") != std::string::npos);
+  EXPECT_TRUE(said);
+  // rebuild_drift 0: never reused
+  const auto off = test::fresh_dem_source("sintertwin_reuse_off");
+  for (const char* flow : {"100 t/h", "101 t/h"}) {
+    std::string y = drop_flowsheet("{50 mm: 30 %, 40 mm: 30 %, 25 mm: 40 %}", flow);
+    y.replace(y.find("calibration_impacts: 20"), 23, "calibration_impacts: 20, rebuild_drift: 0 %");
+    plant::Flowsheet fs = plant::Flowsheet::load(test::write_temp("sintertwin_reuse_off", "f.yaml", y));
+    fs.solve_steady();
+  }
+  ASSERT_EQ(off->reports.size(), 2u);
+  EXPECT_FALSE(off->reports[1].from_cache);
+}
