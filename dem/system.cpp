@@ -200,7 +200,6 @@ Wall System::solid_wall(std::string name, int material, const std::vector<TriMes
         if (n.dot(v - a) > 1e-9 * radius) fail(fmt::format("not convex (a vertex in front of triangle {})", t));
     }
     WallPiece p;
-    p.radius = radius;
     const int v0 = static_cast<int>(all.vertices.size()), t0 = static_cast<int>(all.triangles.size());
     for (std::size_t v = 0; v < m.vertices.size(); ++v) p.vertices.push_back(v0 + static_cast<int>(v));
     p.faces.triangles = m.triangles;

@@ -113,7 +113,6 @@ struct WallPiece {
   std::vector<int> vertices;   ///< indices into Wall::mesh.vertices
   TriMesh faces;               ///< the piece's outward triangles, indices into `vertices` (no vertex list of its own)
   std::vector<int> triangles;  ///< the same triangles' indices in Wall::mesh (their normals: Wall::normals)
-  double radius = 0.0;         ///< largest distance of a vertex from the vertices' mean [m]
 };
 
 /// A wall: an infinite plane or a triangle mesh, with a material and a motion. Forces and torques the
