@@ -29,7 +29,8 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 4 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
+    "sintertwin-dem 5 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
+    "particle pairs in the body frames (distinct face planes, the contact's vertices by a walk over the cap), "
     "velocity Verlet + free-rotor splitting, exact rotation of isotropic bodies, "
     "pattern library 1, "
     "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";

@@ -87,6 +87,21 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
       if (p.m_normals[f].dot(v) > d + tol) throw std::invalid_argument("polyhedron mesh is not convex");
   }
   for (const auto& e : edges) p.m_edges.push_back({e.first, e.second});
+  // the distinct planes: a triangle whose plane is already there (normals within 1e-12, offsets within
+  // 1e-12 of the radius) adds nothing to the half-space intersection the body is
+  for (std::size_t f = 0; f < p.m_normals.size(); ++f) {
+    const Vec3& n = p.m_normals[f];
+    const double d = n.dot(p.m_mesh.vertices[static_cast<std::size_t>(p.m_mesh.triangles[f][0])]);
+    bool known = false;
+    for (std::size_t k = 0; k < p.m_planes.size() && !known; ++k)
+      known = std::abs(p.m_planes.nx[k] - n.x()) < 1e-12 && std::abs(p.m_planes.ny[k] - n.y()) < 1e-12 &&
+              std::abs(p.m_planes.nz[k] - n.z()) < 1e-12 && std::abs(p.m_planes.offset[k] - d) < 1e-12 * p.m_radius;
+    if (known) continue;
+    p.m_planes.nx.push_back(n.x());
+    p.m_planes.ny.push_back(n.y());
+    p.m_planes.nz.push_back(n.z());
+    p.m_planes.offset.push_back(d);
+  }
   // neighbours for the hill-climbing support, and its start vertices
   const std::size_t nv = p.m_mesh.vertices.size();
   std::vector<std::vector<int>> nb(nv);
@@ -151,6 +166,35 @@ int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int 
     }
   }
   return best;
+}
+
+void ConvexPolyhedron::cap(const std::vector<Vec3>& v, const Vec3& d, double limit, int start, std::vector<int>& out) const {
+  out.clear();
+  const auto s = static_cast<std::size_t>(start);
+  if (m_adj_start.size() != v.size() + 1) {  // no mesh of this size: a scan
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (d.dot(v[k]) >= limit) out.push_back(static_cast<int>(k));
+    return;
+  }
+  if (!(d.dot(v[s]) >= limit)) return;
+  thread_local std::vector<std::uint32_t> mark;  // visit stamps: no clearing per call
+  thread_local std::uint32_t stamp = 0;
+  if (mark.size() < v.size()) mark.assign(v.size(), 0);
+  if (++stamp == 0) {
+    std::fill(mark.begin(), mark.end(), 0);
+    stamp = 1;
+  }
+  out.push_back(start);
+  mark[s] = stamp;
+  for (std::size_t q = 0; q < out.size(); ++q) {
+    const auto b = static_cast<std::size_t>(out[q]);
+    for (int e = m_adj_start[b]; e < m_adj_start[b + 1]; ++e) {
+      const auto u = static_cast<std::size_t>(m_adj[static_cast<std::size_t>(e)]);
+      if (mark[u] == stamp) continue;
+      mark[u] = stamp;
+      if (d.dot(v[u]) >= limit) out.push_back(static_cast<int>(u));
+    }
+  }
 }
 
 int ConvexPolyhedron::support(const Vec3& d) const { return farthest_along(m_mesh.vertices, d); }

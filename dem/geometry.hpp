@@ -67,10 +67,25 @@ class ConvexPolyhedron {
   /// The same climb from vertex `start` (a previous support point of a sequence of queries, as GJK and
   /// EPA make); a negative `start` climbs from the fixed starts.
   int support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const;
+  /// The cap of `v` (this body's vertices in any frame, as for support_in) in direction `d`: every vertex
+  /// k with d . v[k] >= limit, into `out` (cleared). It is connected on the mesh's edges (a half-space
+  /// cuts a convex body's vertex graph into two connected parts), so a walk from `start`, a vertex of the
+  /// cap such as the support along d, visits only the cap and its rim: the vertices of a shallow contact
+  /// without a scan of all of them.
+  void cap(const std::vector<Vec3>& v, const Vec3& d, double limit, int start, std::vector<int>& out) const;
+  /// The body's distinct face planes n . x = offset (body frame; coplanar triangles, as the two halves of
+  /// a UV sphere's quad, give one plane), as structure of arrays for the narrow phase's depth loops.
+  struct Planes {
+    std::vector<double> nx, ny, nz;  ///< outward unit normals [-]
+    std::vector<double> offset;      ///< n . x of the plane's points [m]
+    std::size_t size() const { return offset.size(); }
+  };
+  const Planes& planes() const { return m_planes; }
 
  private:
   TriMesh m_mesh;
   std::vector<Vec3> m_normals;
+  Planes m_planes;
   std::vector<std::array<int, 2>> m_edges;
   std::vector<int> m_adj_start, m_adj;  // vertex neighbours (CSR): of k, m_adj[m_adj_start[k] .. m_adj_start[k + 1])
   std::vector<int> m_climb_starts;      // the 14 start vertices of support_in

@@ -265,12 +265,19 @@ namespace {
 struct Body {
   const std::vector<Vec3>& v;
   const ConvexPolyhedron* shape = nullptr;
+  /// A particle's pose (world = r v + x): `v` are then its body-frame vertices, shared by every particle
+  /// of the shape (a few kB that stay in cache), and the queries turn into the body frame; null: `v` are
+  /// world points.
+  const Mat3* r = nullptr;
+  const Vec3* x = nullptr;
   mutable int last = -1;
+  /// Vertex k in the world frame (for a particle exactly as System computes its world vertices).
+  Vec3 point(std::size_t k) const { return r ? Vec3(*x + *r * v[k]) : v[k]; }
 };
 
 std::size_t support_index(const Body& body, const Vec3& d) {
   if (body.shape) {
-    body.last = body.shape->support_in(body.v, d, body.last);
+    body.last = body.shape->support_in(body.v, body.r ? Vec3(body.r->transpose() * d) : d, body.last);
     return static_cast<std::size_t>(body.last);
   }
   return static_cast<std::size_t>(farthest_along(body.v, d));
@@ -282,8 +289,8 @@ struct MVertex {
 };
 
 MVertex support(const Body& a, const Body& b, const Vec3& d) {
-  const Vec3& pa = a.v[support_index(a, d)];
-  const Vec3& pb = b.v[support_index(b, -d)];
+  const Vec3 pa = a.point(support_index(a, d));
+  const Vec3 pb = b.point(support_index(b, -d));
   return MVertex{pa - pb, pa, pb};
 }
 
@@ -347,7 +354,7 @@ bool do_simplex(std::vector<MVertex>& s, Vec3& d) {
 /// GJK; on intersection `simplex` holds the enclosing tetrahedron (or fewer points when touching); when
 /// the bodies are apart, `separating` (if given) receives the direction that proved it.
 bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s, Vec3* separating = nullptr) {
-  Vec3 d = a.v[0] - b.v[0];
+  Vec3 d = a.point(0) - b.point(0);
   if (d.squaredNorm() < 1e-300) d = Vec3::UnitX();
   s = {support(a, b, d)};
   d = -s[0].p;
@@ -479,6 +486,7 @@ struct FaceFrame {
   const std::vector<Vec3>& n;
   Mat3 r = Mat3::Identity();
   Vec3 x = Vec3::Zero();
+  const ConvexPolyhedron::Planes* planes = nullptr;  // a particle's distinct planes (body frame), else the triangles
 };
 
 /// Depth of the world point `pw` inside the convex polyhedron `f` measured along the world direction
@@ -491,6 +499,19 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
   constexpr double c = 0.2;
   const Vec3 p = f.r.transpose() * (pw - f.x), out = f.r.transpose() * outw;
   double least = std::numeric_limits<double>::infinity();
+  if (f.planes) {
+    // a particle: its distinct planes as arrays (half the triangles of a UV sphere), and a division only
+    // where the face may lower the least
+    const ConvexPolyhedron::Planes& pl = *f.planes;
+    const double *nx = pl.nx.data(), *ny = pl.ny.data(), *nz = pl.nz.data(), *off = pl.offset.data();
+    for (std::size_t k = 0; k < pl.size(); ++k) {
+      const double dist = off[k] - (nx[k] * p.x() + ny[k] * p.y() + nz[k] * p.z());
+      if (dist <= 0.0) return dist;
+      const double den = std::max(nx[k] * out.x() + ny[k] * out.y() + nz[k] * out.z(), c);
+      if (dist < least * den) least = dist / den;
+    }
+    return least;
+  }
   for (std::size_t k = 0; k < f.n.size(); ++k) {
     const double dist = f.n[k].dot(f.v[static_cast<std::size_t>(f.m.triangles[k][0])] - p);
     if (dist <= 0.0) return dist;
@@ -499,41 +520,42 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
   return least;
 }
 
-bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
-                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c, Vec3* separating);
+/// `body_i` and `body_j` are the point sets GJK and EPA read (a particle's in its body frame with its
+/// pose), `fi` and `fj` the faces the patch's depths read.
+bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, Vec3* separating);
 
 }  // namespace
 
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
                            const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
                            const ConvexPolyhedron* shape_i, const ConvexPolyhedron* shape_j) {
-  return polyhedron_pair(vi, FaceFrame{vi, mi, ni}, shape_i, vj, FaceFrame{vj, mj, nj}, shape_j, c, nullptr);
+  return polyhedron_pair(Body{vi, shape_i}, FaceFrame{vi, mi, ni}, Body{vj, shape_j}, FaceFrame{vj, mj, nj}, c, nullptr);
 }
 
-bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c,
-                           Vec3* separating) {
-  return polyhedron_pair(vi, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi}, &pi, vj,
-                         FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj}, &pj, c, separating);
+bool polyhedron_polyhedron(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const ConvexPolyhedron& pj, const Mat3& rj,
+                           const Vec3& xj, ContactPoint& c, Vec3* separating) {
+  return polyhedron_pair(Body{pi.vertices(), &pi, &ri, &xi}, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi, &pi.planes()},
+                         Body{pj.vertices(), &pj, &rj, &xj}, FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj, &pj.planes()}, c,
+                         separating);
 }
 
-bool polyhedron_convex_solid(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                             const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c) {
-  return polyhedron_pair(vi, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi}, &pi, vj, FaceFrame{vj, mj, nj}, nullptr, c,
-                         nullptr);
+bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const std::vector<Vec3>& vj, const TriMesh& mj,
+                             const std::vector<Vec3>& nj, ContactPoint& c) {
+  return polyhedron_pair(Body{pi.vertices(), &pi, &ri, &xi}, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi, &pi.planes()},
+                         Body{vj}, FaceFrame{vj, mj, nj}, c, nullptr);
 }
 
 namespace {
 
-bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const ConvexPolyhedron* shape_i, const std::vector<Vec3>& vj,
-                     const FaceFrame& fj, const ConvexPolyhedron* shape_j, ContactPoint& c, Vec3* separating) {
+bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, Vec3* separating) {
   thread_local std::vector<MVertex> s;
   if (separating && !separating->isZero()) {
     // last step's separating direction still separates: no contact, proved by one support point per body
-    const MVertex p = support(Body{vi, shape_i}, Body{vj, shape_j}, *separating);
+    const MVertex p = support(Body{body_i.v, body_i.shape, body_i.r, body_i.x}, Body{body_j.v, body_j.shape, body_j.r, body_j.x}, *separating);
     if (p.p.dot(*separating) < 0.0) return false;
   }
-  const Body bi{vi, shape_i}, bj{vj, shape_j};  // fresh climb starts: GJK from its fixed start, as without the cache
+  // fresh climb starts: GJK from its fixed start, as without the cache
+  const Body bi{body_i.v, body_i.shape, body_i.r, body_i.x}, bj{body_j.v, body_j.shape, body_j.r, body_j.x};
   if (!gjk(bi, bj, s, separating)) return false;
   if (separating) separating->setZero();
   double depth = 0.0;
@@ -562,22 +584,43 @@ bool polyhedron_pair(const std::vector<Vec3>& vi, const FaceFrame& fi, const Con
   // puts the point towards its deeper side (a restoring torque).
   const Vec3 up = c.normal;  // from j to i
   double top_j = -std::numeric_limits<double>::infinity(), bottom_i = std::numeric_limits<double>::infinity();
-  for (const Vec3& q : vj) top_j = std::max(top_j, up.dot(q));
-  for (const Vec3& p : vi) bottom_i = std::min(bottom_i, up.dot(p));
-  std::vector<std::pair<Vec3, double>> hits;
+  // the slab's bounds: the supports along the normal (a climb on a particle, a scan on a bare set)
+  // climbs from EPA's last support points, which were taken along these very directions (its nearest
+  // face's normal): the extremes are then a step or two away
+  const Body ti{bi.v, bi.shape, bi.r, bi.x, bi.last}, tj{bj.v, bj.shape, bj.r, bj.x, bj.last};
+  const std::size_t low_i = support_index(ti, -up), high_j = support_index(tj, up);
+  top_j = up.dot(tj.point(high_j));
+  bottom_i = up.dot(ti.point(low_i));
+  thread_local std::vector<std::pair<Vec3, double>> hits;  // the contact kernel: no allocation per contact and step
+  thread_local std::vector<int> slab;
+  hits.clear();
   std::size_t deepest = 0;
-  auto patch = [&](const std::vector<Vec3>& own, bool lower, const FaceFrame& other) {
-    for (const Vec3& p : own) {
-      const double h = up.dot(p);
-      if (lower ? h < bottom_i : h > top_j) continue;  // outside the slab both bodies share along the normal
+  // the vertices of `own` inside the slab both bodies share along the normal (i: below j's top, j: above
+  // i's bottom), tested for their depth in the other body; found by a walk over a particle's cap from its
+  // support point (heights in its own frame), by a scan of a bare point set
+  auto patch = [&](const Body& own, bool lower, std::size_t extreme, const FaceFrame& other) {
+    const Vec3 up_own = own.r ? Vec3(own.r->transpose() * up) : up;
+    const double lift = own.r ? up.dot(*own.x) : 0.0;
+    slab.clear();
+    if (own.shape) {
+      // lower (j): up . v >= bottom_i - lift; upper (i): -up . v >= lift - top_j
+      own.shape->cap(own.v, lower ? up_own : Vec3(-up_own), lower ? bottom_i - lift : lift - top_j, static_cast<int>(extreme), slab);
+    } else {
+      for (std::size_t k = 0; k < own.v.size(); ++k) {
+        const double h = up_own.dot(own.v[k]) + lift;
+        if (!(lower ? h < bottom_i : h > top_j)) slab.push_back(static_cast<int>(k));
+      }
+    }
+    for (int k : slab) {
+      const Vec3 p = own.point(static_cast<std::size_t>(k));
       const double d = depth_along(p, lower ? Vec3(-up) : up, other);
       if (d <= 0.0) continue;
       if (hits.empty() || d > hits[deepest].second) deepest = hits.size();
       hits.emplace_back(p, d);
     }
   };
-  patch(vi, false, fj);  // vertices of i below j's top
-  patch(vj, true, fi);   // vertices of j above i's bottom
+  patch(bi, false, low_i, fj);  // vertices of i below j's top
+  patch(bj, true, high_j, fi);  // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
   const double d_max = hits[deepest].second;
   // no vertex of one convex body lies deeper in the other along n than the bodies' penetration along

@@ -96,24 +96,23 @@ bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
                            const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
                            const ConvexPolyhedron* shape_i = nullptr, const ConvexPolyhedron* shape_j = nullptr);
-/// The same for two particles: world vertices `vi`, `vj` of the shapes `pi`, `pj` in the poses
-/// (rotation, position) ri, xi and rj, xj. The faces are read in the body frames, so a particle's face
-/// normals need no transformation each step. `separating` (optional, kept per pair from step to step):
+/// The same for two particles: the shapes `pi`, `pj` in the poses (rotation, position) ri, xi and rj, xj.
+/// Vertices and faces are read in the body frames (support queries turn into them), so a particle's
+/// vertices and normals need no transformation each step and the shape's few kB serve every particle. `separating` (optional, kept per pair from step to step):
 /// the direction that last proved the pair apart (zero: none). If it still separates the bodies, there is
 /// no contact, found with one support point per body instead of a GJK run; otherwise GJK runs from its
 /// fixed start as without it, so a contact never depends on the cache. On return it holds the new
 /// separating direction, or zero when the bodies touch.
-bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                           const std::vector<Vec3>& vj, const ConvexPolyhedron& pj, const Mat3& rj, const Vec3& xj, ContactPoint& c,
-                           Vec3* separating = nullptr);
+bool polyhedron_polyhedron(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const ConvexPolyhedron& pj, const Mat3& rj,
+                           const Vec3& xj, ContactPoint& c, Vec3* separating = nullptr);
 
 /// A particle (as in the overload above) against a convex solid given in the world frame: its vertices,
 /// outward triangles and their normals (a convex piece of a wall, Wall::pieces). The normal points from
 /// the solid to the particle. The same contact as between two particles (EPA's depth and the smooth
 /// maximum over the vertices inside the other body): an edge of the solid pressing into the particle
 /// starts from zero depth, where a surface mesh's vertex test would jump to the depth behind its plane.
-bool polyhedron_convex_solid(const std::vector<Vec3>& vi, const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi,
-                             const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c);
+bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const std::vector<Vec3>& vj, const TriMesh& mj,
+                             const std::vector<Vec3>& nj, ContactPoint& c);
 
 /// Sphere (centre, radius) against a polyhedron (world vertices, triangles, face normals); the normal
 /// points from the polyhedron to the sphere.

@@ -489,46 +489,69 @@ void System::rebuild_pairs() {
   m_pairs_valid = true;
 }
 
-void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub) {
+void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub) {
   const ParticleTemplate& ti = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-  const Vec3 ri = cp.point - m_x[i];
-  const Vec3& wi = m_w[i];
-  Vec3 vj = Vec3::Zero(), wj = Vec3::Zero(), rj = Vec3::Zero();
-  ContactGeometry g;
-  g.overlap = cp.overlap;
-  g.normal = cp.normal;
-  int mat_j;
+  double radius;
   Key key;
   if (j >= 0) {
     const auto ju = static_cast<std::size_t>(j);
     const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[ju])];
-    rj = cp.point - m_x[ju];
-    wj = m_w[ju];
-    vj = m_v[ju] + wj.cross(rj);
-    g.radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
-    g.mass = 1.0 / (1.0 / ti.mass + 1.0 / tj.mass);
-    mat_j = tj.material;
+    radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
     key = Key{m_id[i], m_id[ju], sub};
   } else {
-    const Wall& wall = m_walls[static_cast<std::size_t>(w)];
-    vj = wall.velocity_at(cp.point);
-    if (wall.motion.kind == WallMotion::Kind::rotation) wj = wall.motion.omega * wall.motion.axis;
-    g.radius = ti.shape.contact_radius();
-    g.mass = ti.mass;
-    mat_j = wall.material;
+    radius = ti.shape.contact_radius();
     key = Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), sub};
   }
-  if (cp.overlap > m_max_overlap * g.radius * (j >= 0 ? 2.0 : 1.0))
+  if (cp.overlap > m_max_overlap * radius * (j >= 0 ? 2.0 : 1.0))
     throw SimulationError(fmt::format("step {}: overlap {:.3g} m of particle {} ({}) with {} exceeds {:.0f} % of its contact radius "
                                       "{:.3g} m: time step too large or velocities too high",
                                       m_step, cp.overlap, m_id[i], ti.name,
                                       j >= 0 ? fmt::format("particle {}", m_id[static_cast<std::size_t>(j)])
                                              : "wall " + m_walls[static_cast<std::size_t>(w)].name,
-                                      100 * m_max_overlap, g.radius));
+                                      100 * m_max_overlap, radius));
+  ContactJob job;
+  job.i = i;
+  job.j = j;
+  job.w = w;
+  job.cp = &cp;
+  job.c = &m_contacts[key];  // references into the map stay valid when later insertions rehash it
+  if (job.c->touched) m_jobs_shared = true;
+  job.c->touched = true;
+  m_jobs.push_back(job);
+}
+
+void System::evaluate_contact(ContactJob& job) const {
+  const std::size_t i = job.i;
+  const long j = job.j;
+  const ContactPoint& cp = *job.cp;
+  Contact& c = *job.c;
+  const ParticleTemplate& ti = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  const Vec3 ri = cp.point - m_x[i];
+  const Vec3& wi = m_w[i];
+  Vec3 vj = Vec3::Zero(), wj = Vec3::Zero();
+  ContactGeometry g;
+  g.overlap = cp.overlap;
+  g.normal = cp.normal;
+  int mat_j;
+  if (j >= 0) {
+    const auto ju = static_cast<std::size_t>(j);
+    const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[ju])];
+    const Vec3 rj = cp.point - m_x[ju];
+    wj = m_w[ju];
+    vj = m_v[ju] + wj.cross(rj);
+    g.radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
+    g.mass = 1.0 / (1.0 / ti.mass + 1.0 / tj.mass);
+    mat_j = tj.material;
+  } else {
+    const Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
+    vj = wall.velocity_at(cp.point);
+    if (wall.motion.kind == WallMotion::Kind::rotation) wj = wall.motion.omega * wall.motion.axis;
+    g.radius = ti.shape.contact_radius();
+    g.mass = ti.mass;
+    mat_j = wall.material;
+  }
   g.velocity = m_v[i] + wi.cross(ri) - vj;
   const PairParameters& p = m_materials.pair(ti.material, mat_j);
-  Contact& c = m_contacts[key];
-  c.touched = true;
   c.history.max_overlap = std::max(c.history.max_overlap, g.overlap);
   Stiffness s = m_model.elastic->stiffness(g, p);
   if (cp.stiffness_scale != 1.0) {
@@ -543,21 +566,37 @@ void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp,
   const double vn = g.velocity.dot(g.normal);
   const double fn = std::max(0.0, s.normal_force - d.gamma_n * vn);  // a contact never pulls
   const double h = m_dt;
-  m_dissipated += (s.normal_force - fn) * vn * h;
+  job.dissipated_normal = (s.normal_force - fn) * vn * h;
   const TangentialResult tr = m_model.tangential->force(g, p, s, d, h, c.history);
-  m_dissipated += tr.dissipated;
-  const Vec3 f = fn * g.normal + tr.force;
+  job.dissipated_tangential = tr.dissipated;
+  job.force = fn * g.normal + tr.force;
   const Vec3 wrel = wi - wj;
-  const Vec3 m_roll = m_model.rolling->torque(s.normal_force, ri, wrel, p);
-  m_dissipated += -m_roll.dot(wrel) * h;
+  job.roll = m_model.rolling->torque(s.normal_force, ri, wrel, p);
+  job.dissipated_rolling = -job.roll.dot(wrel) * h;
   c.elastic = s.energy + tr.elastic;
+  job.fn = fn;
+  job.vj = vj;
+  job.wj = wj;
+}
+
+void System::accumulate_contact(const ContactJob& job) {
+  const std::size_t i = job.i;
+  const long j = job.j;
+  const ContactPoint& cp = *job.cp;
+  const Vec3& f = job.force;
+  const Vec3& roll = job.roll;
+  const double fn = job.fn;
+  m_dissipated += job.dissipated_normal;
+  m_dissipated += job.dissipated_tangential;
+  m_dissipated += job.dissipated_rolling;
+  const Vec3 ri = cp.point - m_x[i];
   m_f[i] += f;
-  m_t[i] += ri.cross(f) + m_roll;
+  m_t[i] += ri.cross(f) + roll;
   m_cf[i] += fn;
   // the partner of the strongest single normal force (what an impact's E_cs is attributed to)
   if (fn > m_cf_peak[i]) {
     m_cf_peak[i] = fn;
-    m_cf_partner[i] = j >= 0 ? kParticleContact : w;
+    m_cf_partner[i] = j >= 0 ? kParticleContact : job.w;
   }
   if (j >= 0) {
     const auto ju = static_cast<std::size_t>(j);
@@ -565,16 +604,17 @@ void System::apply_contact(std::size_t i, long j, int w, const ContactPoint& cp,
       m_cf_peak[ju] = fn;
       m_cf_partner[ju] = kParticleContact;
     }
+    const Vec3 rj = cp.point - m_x[ju];
     m_f[ju] -= f;
-    m_t[ju] -= rj.cross(f) + m_roll;
+    m_t[ju] -= rj.cross(f) + roll;
     m_cf[ju] += fn;
   } else {
-    Wall& wall = m_walls[static_cast<std::size_t>(w)];
+    Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
     wall.force -= f;
-    wall.torque -= (cp.point - wall.motion.axis_point).cross(f) + m_roll;
-    const double power = f.dot(vj) + m_roll.dot(wj);  // the wall's surface moves: it works on the particle
+    wall.torque -= (cp.point - wall.motion.axis_point).cross(f) + roll;
+    const double power = f.dot(job.vj) + roll.dot(job.wj);  // the wall's surface moves: it works on the particle
     wall.power += power;
-    m_wall_work += power * h;
+    m_wall_work += power * m_dt;
   }
 }
 
@@ -599,8 +639,9 @@ void System::compute_forces() {
   for (std::size_t i = 0; i < n && !rebuild; ++i)
     if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
   if (rebuild) rebuild_pairs();
-  // world vertices and face normals, only of the polyhedra that may touch something this step (their
-  // bounding sphere reaches another one or a wall): falling or flying particles cost nothing here
+  // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
+  // another one or a wall piece: the rotation; 2: a plane or a mesh wall: also the world vertices, which
+  // those contacts read; particle pairs and pieces read the body frame): flying particles cost nothing here
   m_world_v.resize(n);
   m_world_r.resize(n);
   m_needs_world.assign(n, 0);
@@ -651,11 +692,11 @@ void System::compute_forces() {
     return false;
   };
   for (std::size_t i = 0; i < n; ++i) {
-    if (m_needs_world[i]) continue;
+    if (m_needs_world[i] == 2) continue;
     for (std::size_t w = 0; w < nw; ++w)
       if (near_wall(i, w, bound(i))) {
-        m_needs_world[i] = 1;
-        break;
+        m_needs_world[i] = m_walls[w].pieces.empty() ? 2 : std::max<char>(m_needs_world[i], 1);
+        if (m_needs_world[i] == 2) break;
       }
   }
   // angular velocities once per particle (the contacts read them), then the world vertices
@@ -671,6 +712,7 @@ void System::compute_forces() {
     }
     const Mat3 r = m_q[i].toRotationMatrix();
     m_world_r[i] = r;
+    if (m_needs_world[i] < 2) return;
     m_world_v[i].resize(poly->vertices().size());
     for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
   });
@@ -706,17 +748,18 @@ void System::compute_forces() {
         if (sj.is_sphere()) cp.normal = -cp.normal;
       }
     } else {
-      touch = polyhedron_polyhedron(m_world_v[i], *si.polyhedron, m_world_r[i], m_x[i], m_world_v[j], *sj.polyhedron, m_world_r[j],
-                                    m_x[j], cp, &m_pair_sep[k]);
+      touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_sep[k]);
     }
     m_pair_hit[k] = touch ? 1 : 0;
     m_pair_cp[k] = cp;
   });
+  m_jobs.clear();
+  m_jobs_shared = false;
   for (std::size_t k = 0; k < np; ++k) {
     if (!m_pair_hit[k]) continue;
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];
-    apply_contact(swap ? b : a, static_cast<long>(swap ? a : b), -1, m_pair_cp[k], 0);
+    open_contact(swap ? b : a, static_cast<long>(swap ? a : b), -1, m_pair_cp[k], 0);
   }
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
@@ -749,7 +792,7 @@ void System::compute_forces() {
           const TriMesh& faces = wall.pieces[k].faces;
           const bool touch = t.shape.is_sphere()
                                  ? sphere_polyhedron(m_x[i], rb, pose.v, faces, pose.n, cp)
-                                 : polyhedron_convex_solid(m_world_v[i], *t.shape.polyhedron, m_world_r[i], m_x[i], pose.v, faces, pose.n, cp);
+                                 : polyhedron_convex_solid(*t.shape.polyhedron, m_world_r[i], m_x[i], pose.v, faces, pose.n, cp);
           if (!touch) continue;
           cp.feature = static_cast<int>(k);
           cps.push_back(cp);
@@ -765,9 +808,15 @@ void System::compute_forces() {
     for (std::size_t i = 0; i < n; ++i) {
       const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
       for (std::size_t k = 0; k < cps.size(); ++k)
-        apply_contact(i, -1, static_cast<int>(w), cps[k],
-                      static_cast<std::uint32_t>(cps.size() == 1 && m_walls[w].pieces.empty() ? 0 : cps[k].feature));
+        open_contact(i, -1, static_cast<int>(w), cps[k],
+                     static_cast<std::uint32_t>(cps.size() == 1 && m_walls[w].pieces.empty() ? 0 : cps[k].feature));
     }
+  // the laws in parallel (each contact reads the poses and changes only its own history), the sums in
+  // the fixed order; two contacts of one history (a mesh wall's features keyed alike) go one by one
+  const std::size_t nj = m_jobs.size();
+  parallel_for(nj, m_threads, m_threads > 1 && !m_jobs_shared && nj > 2 * m_parallel_min, 64,
+               [&](std::size_t k) { evaluate_contact(m_jobs[k]); });
+  for (std::size_t k = 0; k < nj; ++k) accumulate_contact(m_jobs[k]);
   for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
 }
 

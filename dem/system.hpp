@@ -308,7 +308,23 @@ class System {
   void rebuild_pairs();
   /// The ids of particles a and b (indices), lower first: a pair's identity across index changes.
   Key pair_key(std::size_t a, std::size_t b) const { return Key{std::min(m_id[a], m_id[b]), std::max(m_id[a], m_id[b]), 0}; }
-  void apply_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub);
+  /// One touching contact of this step: particle i with particle j (j >= 0) or wall w, its point, its
+  /// history, and what its law gives (filled by evaluate_contact, summed by accumulate_contact).
+  struct ContactJob {
+    std::size_t i = 0;
+    long j = -1;
+    int w = -1;
+    const ContactPoint* cp = nullptr;
+    Contact* c = nullptr;
+    Vec3 force = Vec3::Zero(), roll = Vec3::Zero(), vj = Vec3::Zero(), wj = Vec3::Zero();
+    double fn = 0.0, dissipated_normal = 0.0, dissipated_tangential = 0.0, dissipated_rolling = 0.0;
+  };
+  /// The history of a contact (made at first touch) and the overlap guard; serial, in the fixed order.
+  void open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub);
+  /// The laws of one contact: a function of the poses and its own history, so contacts run in parallel.
+  void evaluate_contact(ContactJob& job) const;
+  /// Its forces onto the particles and walls; serial, in the fixed order (sums repeatable on any threads).
+  void accumulate_contact(const ContactJob& job);
   void check_guards();
 
   MaterialTable m_materials;
@@ -335,6 +351,8 @@ class System {
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
+  std::vector<ContactJob> m_jobs;                        // the touching contacts of this step, in the fixed order
+  bool m_jobs_shared = false;                            // two jobs of this step share a history: evaluated serially
   std::vector<Vec3> m_wall_lo, m_wall_hi;                // bounding boxes of the mesh walls this step
   /// A wall piece in its pose of this step: world vertices, their mean, face normals and offsets (n.x = d).
   struct PiecePose {

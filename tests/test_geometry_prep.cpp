@@ -332,6 +332,55 @@ TEST(ConvexShape, HillClimbingSupportEqualsTheScan) {
   }
 }
 
+TEST(ConvexShape, CapWalkFindsExactlyTheVerticesTheScanFinds) {
+  // the contact's vertices (those beyond a plane) by a walk from the support point over the edges: the
+  // very set a scan of all vertices gives, for any direction and depth of the cut
+  std::vector<ConvexPolyhedron> shapes = {ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11)),
+                                          ConvexPolyhedron::from_mesh(ellipsoid(0.02, 0.03, 0.05, 12, 10)),
+                                          ConvexPolyhedron::from_mesh(make_convex_shape(sphere_points(3000, 0.02, 9), {.max_faces = 300}).mesh)};
+  std::mt19937 rng(12);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<int> walk;
+  for (const ConvexPolyhedron& p : shapes) {
+    for (int trial = 0; trial < 1000; ++trial) {
+      const Vec3 d = Vec3(g(rng), g(rng), g(rng)).normalized();
+      const int top = p.support_in(p.vertices(), d);
+      const double hi = d.dot(p.vertices()[static_cast<std::size_t>(top)]);
+      const double limit = hi - u(rng) * 2.2 * p.bounding_radius();  // from the tip to past the whole body
+      p.cap(p.vertices(), d, limit, top, walk);
+      std::vector<int> scan;
+      for (std::size_t k = 0; k < p.vertices().size(); ++k)
+        if (d.dot(p.vertices()[k]) >= limit) scan.push_back(static_cast<int>(k));
+      std::sort(walk.begin(), walk.end());
+      ASSERT_EQ(walk, scan) << "trial " << trial;
+    }
+  }
+}
+
+TEST(ConvexShape, DistinctPlanesHoldEveryTriangleOnce) {
+  // a UV sphere's quads are planar: 10 x 11 segments give 200 triangles on 110 planes; every triangle's
+  // vertices lie on one of them, and every vertex is inside all of them
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11));
+  const auto& pl = p.planes();
+  EXPECT_EQ(p.mesh().triangles.size(), 200u);
+  EXPECT_EQ(pl.size(), 110u);
+  for (std::size_t f = 0; f < p.mesh().triangles.size(); ++f) {
+    int on = 0;
+    for (std::size_t k = 0; k < pl.size(); ++k) {
+      bool all = true;
+      for (int c = 0; c < 3; ++c) {
+        const Vec3& v = p.vertices()[static_cast<std::size_t>(p.mesh().triangles[f][static_cast<std::size_t>(c)])];
+        all = all && std::abs(pl.nx[k] * v.x() + pl.ny[k] * v.y() + pl.nz[k] * v.z() - pl.offset[k]) < 1e-12;
+      }
+      on += all ? 1 : 0;
+    }
+    EXPECT_EQ(on, 1) << "triangle " << f;
+  }
+  for (const Vec3& v : p.vertices())
+    for (std::size_t k = 0; k < pl.size(); ++k) EXPECT_LE(pl.nx[k] * v.x() + pl.ny[k] * v.y() + pl.nz[k] * v.z(), pl.offset[k] + 1e-12);
+}
+
 TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
   // a pair of 200-face polyhedra approaching each other: with the per-pair cache of the last separating
   // direction, every answer (contact or not, and the contact itself) is bit for bit the one without it
@@ -350,9 +399,22 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
     const std::vector<Vec3> vi = world(ri, xi), vj = world(rj, xj);
     ContactPoint with, without;
     const Vec3 before = cache;
-    const bool hit_with = polyhedron_polyhedron(vi, p, ri, xi, vj, p, rj, xj, with, &cache);
-    const bool hit_without = polyhedron_polyhedron(vi, p, ri, xi, vj, p, rj, xj, without);
+    const bool hit_with = polyhedron_polyhedron(p, ri, xi, p, rj, xj, with, &cache);
+    const bool hit_without = polyhedron_polyhedron(p, ri, xi, p, rj, xj, without);
     ASSERT_EQ(hit_with, hit_without) << step;
+    // the body-frame particle contact is the world-frame one of the same vertices and faces (round-off)
+    std::vector<Vec3> ni, nj;
+    for (const Vec3& n : p.face_normals()) {
+      ni.push_back(ri * n);
+      nj.push_back(rj * n);
+    }
+    ContactPoint in_world;
+    ASSERT_EQ(polyhedron_polyhedron(vi, p.mesh(), ni, vj, p.mesh(), nj, in_world, &p, &p), hit_without) << step;
+    if (hit_without) {
+      EXPECT_NEAR(in_world.overlap, without.overlap, 1e-9 * without.overlap + 1e-15) << step;
+      EXPECT_LT((in_world.normal - without.normal).norm(), 1e-9) << step;
+      EXPECT_LT((in_world.point - without.point).norm(), 1e-9) << step;
+    }
     if (hit_with) {
       ++touching;
       EXPECT_EQ(with.overlap, without.overlap) << step;
