@@ -158,6 +158,23 @@ bool polyhedron_plane(const std::vector<Vec3>& v, const Vec3& n, double d, Conta
   return combine_vertex_depths(hits, n, c);
 }
 
+bool polyhedron_plane(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, const Vec3& n, double d, ContactPoint& c) {
+  // depth of vertex v: d - n . (x + r v) = (d - n . x) - (r^T n) . v; the cap beyond the plane in -r^T n
+  const Vec3 down = -(r.transpose() * n);
+  const double above = n.dot(x) - d;  // the centre's height over the plane [m]
+  thread_local std::vector<int> below;
+  thread_local std::vector<std::pair<Vec3, double>> hits;
+  hits.clear();
+  const std::vector<Vec3>& v = p.vertices();
+  p.cap(v, down, above, p.support_in(v, down), below);
+  std::sort(below.begin(), below.end());  // the sums in vertex order, as the world-vertex overload makes them
+  for (int k : below) {
+    const double depth = down.dot(v[static_cast<std::size_t>(k)]) - above;
+    if (depth > 0.0) hits.emplace_back(Vec3(x + r * v[static_cast<std::size_t>(k)]) + depth * n, depth);  // projected onto the plane
+  }
+  return combine_vertex_depths(hits, n, c);
+}
+
 void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
                      std::vector<ContactPoint>& out) {
   Vec3 centre = Vec3::Zero();

@@ -82,6 +82,9 @@ void sphere_mesh(const Vec3& x, double r, const TriMesh& mesh, const std::vector
 /// Vertices (world) of a polyhedron against the plane n.x = d (n outward from the wall). False if no
 /// vertex is below the plane.
 bool polyhedron_plane(const std::vector<Vec3>& vertices, const Vec3& n, double d, ContactPoint& c);
+/// The same for a particle: the shape `p` in the pose (rotation r, position x); the vertices below the
+/// plane are found by a walk over the shape's cap from its lowest vertex, in the body frame.
+bool polyhedron_plane(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, const Vec3& n, double d, ContactPoint& c);
 
 /// A polyhedron (world vertices, bounding radius) against the triangles of a mesh; appends contacts.
 void polyhedron_mesh(const std::vector<Vec3>& vertices, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,

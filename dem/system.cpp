@@ -640,8 +640,8 @@ void System::compute_forces() {
     if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
   if (rebuild) rebuild_pairs();
   // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
-  // another one or a wall piece: the rotation; 2: a plane or a mesh wall: also the world vertices, which
-  // those contacts read; particle pairs and pieces read the body frame): flying particles cost nothing here
+  // another one, a plane or a wall piece: the rotation, as those contacts read the body frame; 2: a mesh
+  // wall: also the world vertices, which its contacts read): flying particles cost nothing here
   m_world_v.resize(n);
   m_world_r.resize(n);
   m_needs_world.assign(n, 0);
@@ -695,7 +695,7 @@ void System::compute_forces() {
     if (m_needs_world[i] == 2) continue;
     for (std::size_t w = 0; w < nw; ++w)
       if (near_wall(i, w, bound(i))) {
-        m_needs_world[i] = m_walls[w].pieces.empty() ? 2 : std::max<char>(m_needs_world[i], 1);
+        m_needs_world[i] = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(m_needs_world[i], 1);
         if (m_needs_world[i] == 2) break;
       }
   }
@@ -780,7 +780,7 @@ void System::compute_forces() {
           cp.normal = wall.plane_normal;
           cp.point = m_x[i] - dist * wall.plane_normal;
           cps.push_back(cp);
-        } else if (polyhedron_plane(m_world_v[i], wall.plane_normal, wall.plane_offset, cp)) {
+        } else if (polyhedron_plane(*t.shape.polyhedron, m_world_r[i], m_x[i], wall.plane_normal, wall.plane_offset, cp)) {
           cps.push_back(cp);
         }
       } else if (!wall.pieces.empty()) {
@@ -915,14 +915,16 @@ void System::step() {
   const double h = m_dt;
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
-  for (std::size_t i = 0; i < n; ++i) {
+  // per particle, so on any threads the same numbers
+  const bool parallel = m_threads > 1 && n > m_parallel_min;
+  parallel_for(n, m_threads, parallel, 0, [&](std::size_t i) {
     const auto t = static_cast<std::size_t>(m_tmpl[i]);
     m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
     m_x[i] += h * m_v[i];
     if (m_isotropic[t]) rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
     else rotate(m_q[i], m_l[i], m_inv_inertia[t], h);
-  }
+  });
   for (auto& w : m_walls) {
     const auto kind = w.motion.kind;
     if (kind == WallMotion::Kind::translation || kind == WallMotion::Kind::oscillation || kind == WallMotion::Kind::path) {
@@ -944,10 +946,10 @@ void System::step() {
     w.angular_impulse += h * w.torque;
     w.energy += h * w.power;
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, m_threads, parallel, 0, [&](std::size_t i) {
     m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
-  }
+  });
   m_time += h;
   ++m_step;
   m_have_last = true;

@@ -381,6 +381,36 @@ TEST(ConvexShape, DistinctPlanesHoldEveryTriangleOnce) {
     for (std::size_t k = 0; k < pl.size(); ++k) EXPECT_LE(pl.nx[k] * v.x() + pl.ny[k] * v.y() + pl.nz[k] * v.z(), pl.offset[k] + 1e-12);
 }
 
+TEST(ConvexShape, PlaneContactInTheBodyFrameIsTheWorldVertexOne) {
+  // a particle on a plane: the body-frame contact (the cap walk from the lowest vertex) against the one
+  // of its world vertices, over random poses from apart to 3 mm deep, tilted planes included
+  const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11));
+  std::mt19937 rng(13);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-0.003, 0.002);
+  int touching = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Mat3 r = random_orientation(rng).toRotationMatrix();
+    const Vec3 n = trial % 2 ? Vec3::UnitZ() : Vec3(g(rng), g(rng), g(rng)).normalized();
+    const Vec3 x(g(rng), g(rng), g(rng));
+    std::vector<Vec3> v;
+    for (const Vec3& b : p.vertices()) v.push_back(x + r * b);
+    double lowest = 1e300;
+    for (const Vec3& w : v) lowest = std::min(lowest, n.dot(w));
+    const double d = lowest - u(rng);  // the plane from 2 mm below the lowest vertex to 3 mm above it
+    ContactPoint in_world, in_body;
+    const bool a = polyhedron_plane(v, n, d, in_world), b = polyhedron_plane(p, r, x, n, d, in_body);
+    ASSERT_EQ(a, b) << trial;
+    if (!a) continue;
+    ++touching;
+    EXPECT_NEAR(in_body.overlap, in_world.overlap, 1e-12) << trial;
+    EXPECT_NEAR(in_body.stiffness_scale, in_world.stiffness_scale, 1e-9 * in_world.stiffness_scale) << trial;
+    EXPECT_LT((in_body.point - in_world.point).norm(), 1e-12) << trial;
+    EXPECT_EQ(in_body.normal, in_world.normal) << trial;
+  }
+  EXPECT_GT(touching, 1000);
+}
+
 TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
   // a pair of 200-face polyhedra approaching each other: with the per-pair cache of the last separating
   // direction, every answer (contact or not, and the contact itself) is bit for bit the one without it
