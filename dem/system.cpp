@@ -646,9 +646,13 @@ void System::compute_forces() {
   m_world_r.resize(n);
   m_needs_world.assign(n, 0);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
+  std::size_t close_pairs = 0, near_walls = 0;  // the narrow phases' work this step
   for (const auto& [a, b] : m_pairs) {
     const double r = bound(a) + bound(b);
-    if ((m_x[a] - m_x[b]).squaredNorm() < r * r) m_needs_world[a] = m_needs_world[b] = 1;
+    if ((m_x[a] - m_x[b]).squaredNorm() < r * r) {
+      m_needs_world[a] = m_needs_world[b] = 1;
+      ++close_pairs;
+    }
   }
   // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
   // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
@@ -692,16 +696,21 @@ void System::compute_forces() {
     return false;
   };
   for (std::size_t i = 0; i < n; ++i) {
-    if (m_needs_world[i] == 2) continue;
-    for (std::size_t w = 0; w < nw; ++w)
+    bool near = false;
+    for (std::size_t w = 0; w < nw && m_needs_world[i] < 2; ++w)
       if (near_wall(i, w, bound(i))) {
+        near = true;
         m_needs_world[i] = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(m_needs_world[i], 1);
         if (m_needs_world[i] == 2) break;
       }
+    if (near) ++near_walls;
   }
   // angular velocities once per particle (the contacts read them), then the world vertices
   m_w.resize(n);
-  parallel_for(n, m_threads, m_threads > 1 && n > m_parallel_min, 0, [&](std::size_t i) {
+  // a parallel region's fork and join cost several microseconds on a VM: regions run on the threads only
+  // when their work is worth it (cheap per-particle loops: 2 x the threshold; the narrow phases: that many
+  // close pairs or particles near a wall)
+  parallel_for(n, m_threads, m_threads > 1 && n > 2 * m_parallel_min, 0, [&](std::size_t i) {
     m_w[i] = angular_velocity(i);
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
     if (!poly) return;
@@ -721,7 +730,7 @@ void System::compute_forces() {
   const std::size_t np = m_pairs.size();
   m_pair_hit.resize(np);
   m_pair_cp.resize(np);
-  parallel_for(np, m_threads, m_threads > 1 && np > 2 * m_parallel_min, 64, [&](std::size_t k) {
+  parallel_for(np, m_threads, m_threads > 1 && close_pairs > m_parallel_min, 64, [&](std::size_t k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
@@ -763,7 +772,7 @@ void System::compute_forces() {
   }
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
-  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads > 1 && n > m_parallel_min, 16, [&](std::size_t i) {
+  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads > 1 && near_walls > m_parallel_min, 16, [&](std::size_t i) {
     const double rb = m_rb[i];
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
     for (std::size_t w = 0; w < nw; ++w) {
@@ -916,7 +925,7 @@ void System::step() {
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
   // per particle, so on any threads the same numbers
-  const bool parallel = m_threads > 1 && n > m_parallel_min;
+  const bool parallel = m_threads > 1 && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
   parallel_for(n, m_threads, parallel, 0, [&](std::size_t i) {
     const auto t = static_cast<std::size_t>(m_tmpl[i]);
     m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
