@@ -10,13 +10,16 @@
 // settled, then the cylinder is lifted. The cone angle is the slope of the pile's surface height over
 // the radius between 20 % and 80 % of the pile's radius. A small bulk for a quick run: scale `count` up.
 //
-// Run:  ./build/examples/angle_of_repose [count] [rolling_friction]
+// Run:  ./build/examples/angle_of_repose [count] [rolling_friction] [seed]
 //       (a few minutes for the default 130 particles; rolling_friction is the sinter-sinter and sinter-steel
-//       mu_r of the cdt rolling law, default 0.5 as Table 10.2)
+//       mu_r of the cdt rolling law, default 0.5 as Table 10.2; seed: the orientations and jitter of the pour,
+//       default 7: a small bulk's angle scatters by several degrees from seed to seed, so average seeds)
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -44,6 +47,7 @@ TriMesh cylinder(double r, double h, int n) {
 int main(int argc, char** argv) {
   const int count = argc > 1 ? std::max(10, std::atoi(argv[1])) : 130;
   const double mu_r = argc > 2 ? std::max(0.0, std::atof(argv[2])) : 0.5;
+  const auto seed = static_cast<std::uint32_t>(argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 7);
   MaterialTable mats;
   const int sinter = mats.add("sinter_B", 1990.0, 10e6, 0.25);  // particle density 50-150 mm (section 5.2)
   const int steel = mats.add("steel", 7850.0, 210e9, 0.25);
@@ -59,7 +63,7 @@ int main(int argc, char** argv) {
   const int tube_index = sys.add_wall(tube);
   sys.set_time_step(2e-5, 3.0);
   // pour: a loose column of layers inside the cylinder
-  std::mt19937 rng(7);
+  std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // 13 places per layer on a 42 mm grid inside the tube (the particles' largest dimension is 40 mm)
@@ -118,8 +122,8 @@ int main(int argc, char** argv) {
     ++n;
   }
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  std::cout << fmt::format("\n{} particles, rolling friction {:g}, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B "
+  std::cout << fmt::format("\n{} particles, rolling friction {:g}, seed {}, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B "
                            "31.5-50 mm: 24 deg)\n",
-                           sys.size(), mu_r, rmax * 1e3, std::atan(-slope) * 180 / M_PI);
+                           sys.size(), mu_r, seed, rmax * 1e3, std::atan(-slope) * 180 / M_PI);
   return 0;
 }
