@@ -568,11 +568,11 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   thread_local std::vector<MVertex> s;
   if (separating && !separating->isZero()) {
     // last step's separating direction still separates: no contact, proved by one support point per body
-    const MVertex p = support(Body{body_i.v, body_i.shape, body_i.r, body_i.x}, Body{body_j.v, body_j.shape, body_j.r, body_j.x}, *separating);
+    const MVertex p = support(Body(body_i), Body(body_j), *separating);  // copies: the climbs below start afresh
     if (p.p.dot(*separating) < 0.0) return false;
   }
   // fresh climb starts: GJK from its fixed start, as without the cache
-  const Body bi{body_i.v, body_i.shape, body_i.r, body_i.x}, bj{body_j.v, body_j.shape, body_j.r, body_j.x};
+  const Body bi = body_i, bj = body_j;
   if (!gjk(bi, bj, s, separating)) return false;
   if (separating) separating->setZero();
   double depth = 0.0;
@@ -604,7 +604,7 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // the slab's bounds: the supports along the normal (a climb on a particle, a scan on a bare set)
   // climbs from EPA's last support points, which were taken along these very directions (its nearest
   // face's normal): the extremes are then a step or two away
-  const Body ti{bi.v, bi.shape, bi.r, bi.x, bi.last}, tj{bj.v, bj.shape, bj.r, bj.x, bj.last};
+  const Body ti = bi, tj = bj;  // copies keep `last`
   const std::size_t low_i = support_index(ti, -up), high_j = support_index(tj, up);
   top_j = up.dot(tj.point(high_j));
   bottom_i = up.dot(ti.point(low_i));

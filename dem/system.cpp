@@ -514,6 +514,7 @@ void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, 
   job.j = j;
   job.w = w;
   job.cp = &cp;
+  job.radius = radius;
   job.c = &m_contacts[key];  // references into the map stay valid when later insertions rehash it
   if (job.c->touched) m_jobs_shared = true;
   job.c->touched = true;
@@ -539,17 +540,16 @@ void System::evaluate_contact(ContactJob& job) const {
     const Vec3 rj = cp.point - m_x[ju];
     wj = m_w[ju];
     vj = m_v[ju] + wj.cross(rj);
-    g.radius = 1.0 / (1.0 / ti.shape.contact_radius() + 1.0 / tj.shape.contact_radius());
     g.mass = 1.0 / (1.0 / ti.mass + 1.0 / tj.mass);
     mat_j = tj.material;
   } else {
     const Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
     vj = wall.velocity_at(cp.point);
     if (wall.motion.kind == WallMotion::Kind::rotation) wj = wall.motion.omega * wall.motion.axis;
-    g.radius = ti.shape.contact_radius();
     g.mass = ti.mass;
     mat_j = wall.material;
   }
+  g.radius = job.radius;  // found by open_contact for the overlap guard
   g.velocity = m_v[i] + wi.cross(ri) - vj;
   const PairParameters& p = m_materials.pair(ti.material, mat_j);
   c.history.max_overlap = std::max(c.history.max_overlap, g.overlap);

@@ -316,6 +316,7 @@ class System {
     int w = -1;
     const ContactPoint* cp = nullptr;
     Contact* c = nullptr;
+    double radius = 0.0;  ///< the contact radius R* of the pair or the particle [m]
     Vec3 force = Vec3::Zero(), roll = Vec3::Zero(), vj = Vec3::Zero(), wj = Vec3::Zero();
     double fn = 0.0, dissipated_normal = 0.0, dissipated_tangential = 0.0, dissipated_rolling = 0.0;
   };
