@@ -103,16 +103,73 @@ class CoulombSpring final : public TangentialLaw {
 
 class ConstantDirectionalTorque final : public RollingLaw {
  public:
-  Vec3 torque(double fn, const Vec3& lever, const Vec3& omega, const PairParameters& p) const override {
-    const double w = omega.norm();
-    if (w < 1e-12 || p.rolling_friction <= 0.0) return Vec3::Zero();
-    return -p.rolling_friction * fn * lever.norm() * omega / w;
+  RollingResult torque(const RollingGeometry& g, const PairParameters& p, double dt, ContactHistory&) const override {
+    RollingResult r;
+    const double w = g.omega.norm();
+    if (w < 1e-12 || p.rolling_friction <= 0.0) return r;
+    r.torque = -p.rolling_friction * g.normal_force * g.lever.norm() * g.omega / w;
+    r.dissipated = -r.torque.dot(g.omega) * dt;
+    return r;
   }
+};
+
+/// Elastic-plastic spring-dashpot rolling resistance (Ai, Chen, Rotter and Ooi 2011, model C): the
+/// torque is a spring on the relative rolling angle, M += -k_r omega_r dt, limited by the Coulomb-like
+/// M_max = mu_r F_n |R|; the spring turns with the contact normal; below the limit a dashpot
+/// eta_r 2 sqrt(I_r k_r) damps the rolling oscillation. The twist about the normal is not resisted.
+class ElasticPlasticRolling final : public RollingLaw {
+ public:
+  explicit ElasticPlasticRolling(double viscous) : m_viscous(viscous) {}
+  RollingResult torque(const RollingGeometry& g, const PairParameters& p, double dt, ContactHistory& h) const override {
+    RollingResult r;
+    Vec3& m = h.rolling_torque;
+    const double arm = p.rolling_friction * g.lever.norm();  // mu_r |R| [m]
+    const double k_r = 2.25 * g.k_n * arm * arm;
+    if (!(k_r > 0.0)) {
+      m.setZero();
+      return r;
+    }
+    // keep the spring in the tangent plane of the current normal with its magnitude (it turns with the contact)
+    const double before = m.norm();
+    m -= m.dot(g.normal) * g.normal;
+    const double after = m.norm();
+    if (after > 0.0) m *= before / after;
+    const Vec3 wr = g.omega - g.omega.dot(g.normal) * g.normal;  // the rolling part of the relative spin
+    m -= k_r * dt * wr;
+    const double limit = arm * g.normal_force;
+    Vec3 total = m;
+    const double mm = m.norm();
+    // dissipated: the energy the spring gives up where it slips at the limit, and the dashpot's work; the
+    // elastic part is exchanged with the bodies (booking -M.w dt - dU instead would count the explicit
+    // update's O(dt^2) per step as dissipation, a drift of the ledger of O(dt) over an oscillation)
+    if (mm >= limit) {
+      const double u_trial = 0.5 * mm * mm / k_r;
+      m *= mm > 0.0 ? limit / mm : 0.0;  // fully mobilised: rolls at the limit torque, no dashpot
+      total = m;
+      r.elastic = 0.5 * m.squaredNorm() / k_r;
+      r.dissipated = u_trial - r.elastic;
+    } else {
+      r.elastic = 0.5 * m.squaredNorm() / k_r;
+      if (m_viscous > 0.0 && g.inertia > 0.0) {
+        const double c = m_viscous * 2.0 * std::sqrt(g.inertia * k_r);
+        total = m - c * wr;
+        r.dissipated = c * wr.squaredNorm() * dt;
+      }
+    }
+    r.torque = total;
+    return r;
+  }
+
+ private:
+  double m_viscous;  // eta_r [-]
 };
 
 class NoRolling final : public RollingLaw {
  public:
-  Vec3 torque(double, const Vec3&, const Vec3&, const PairParameters&) const override { return Vec3::Zero(); }
+  RollingResult torque(const RollingGeometry&, const PairParameters&, double, ContactHistory& h) const override {
+    h.rolling_torque.setZero();
+    return {};
+  }
 };
 
 }  // namespace
@@ -238,6 +295,12 @@ const RollingRegistry& rolling_laws() {
     RollingRegistry reg("rolling friction law");
     reg.add("cdt", core::Schema("cdt", "constant directional torque M = -mu_r F_n |R| omega/|omega| (eq. 2.62)"),
             [](const core::Params&, const core::ConfigNode&) { return std::make_unique<ConstantDirectionalTorque>(); });
+    reg.add("epsd",
+            core::Schema("epsd", "elastic-plastic spring rolling resistance, k_r = 2.25 k_n (mu_r R)^2, |M| <= mu_r F_n R "
+                                 "(Ai et al. 2011, model C)")
+                .number("viscous", "dimensionless", "", 0.3, 0.0, 10.0,
+                        "eta_r: the dashpot below the limit as a fraction of the critical 2 sqrt(I_r k_r)"),
+            [](const core::Params& q, const core::ConfigNode&) { return std::make_unique<ElasticPlasticRolling>(q.number("viscous")); });
     reg.add("none", core::Schema("none", "no rolling friction"),
             [](const core::Params&, const core::ConfigNode&) { return std::make_unique<NoRolling>(); });
     return reg;

@@ -8,7 +8,10 @@
 ///              the configured e, including the rule that a contact never pulls) or `thesis` (eqs.
 ///              2.59-2.61 verbatim);
 ///   tangential coulomb_spring: tangential spring with history, limited by mu_s F_n (eq. 2.57);
-///   rolling    cdt: constant directional torque M = -mu_r F_n |R| omega_hat (eq. 2.62), or none.
+///   rolling    cdt: constant directional torque M = -mu_r F_n |R| omega_hat (eq. 2.62, the thesis's); epsd:
+///              an elastic-plastic spring (Iwashita and Oda 1998; Ai et al. 2011, model C) whose torque
+///              builds up with the relative rolling angle, k_r = 2.25 k_n (mu_r |R|)^2, and is limited by
+///              the same mu_r F_n |R|, so a resting contact holds still instead of reversing its spin; or none.
 /// Parameters (PairParameters) are separate from contact history (ContactHistory).
 #include <Eigen/Dense>
 #include <memory>
@@ -49,6 +52,7 @@ struct PairParameters {
 struct ContactHistory {
   Vec3 tangential_displacement = Vec3::Zero();  ///< delta_t [m]
   double max_overlap = 0.0;                     ///< [m]
+  Vec3 rolling_torque = Vec3::Zero();           ///< torque of a rolling spring on body i (epsd) [N m]
 };
 
 /// Stiffnesses at the current overlap.
@@ -97,12 +101,28 @@ class TangentialLaw {
                                  const Damping& d, double dt, ContactHistory& h) const = 0;
 };
 
+/// What a rolling law sees of one contact.
+struct RollingGeometry {
+  double normal_force = 0.0;     ///< elastic normal force F_n [N]
+  double k_n = 0.0;              ///< normal stiffness at this overlap [N/m]
+  Vec3 normal = Vec3::UnitZ();   ///< unit normal pointing from body j to body i
+  Vec3 lever = Vec3::Zero();     ///< contact point minus the centre of body i, R of eq. 2.62 [m]
+  Vec3 omega = Vec3::Zero();     ///< angular velocity of i relative to j [1/s]
+  double inertia = 0.0;          ///< rolling inertia of the pair about the contact point [kg m2]
+};
+
+/// Result of the rolling part: the torque on i (j gets its opposite) and the energies of this step.
+struct RollingResult {
+  Vec3 torque = Vec3::Zero();  ///< on body i [N m]
+  double dissipated = 0.0;     ///< [J]
+  double elastic = 0.0;        ///< energy stored in a rolling spring [J]
+};
+
 class RollingLaw {
  public:
   virtual ~RollingLaw() = default;
-  /// Torque on body i [N m] from the normal force `normal_force`, the lever `lever` (contact point
-  /// minus centre of i) and the relative angular velocity `omega` of i against j [1/s].
-  virtual Vec3 torque(double normal_force, const Vec3& lever, const Vec3& omega, const PairParameters& p) const = 0;
+  /// Updates the history by one step `dt` [s] and returns the rolling torque on i.
+  virtual RollingResult torque(const RollingGeometry& g, const PairParameters& p, double dt, ContactHistory& h) const = 0;
 };
 
 /// The composed model: one of each part.
@@ -123,7 +143,7 @@ const TangentialRegistry& tangential_laws();
 const RollingRegistry& rolling_laws();
 
 /// Builds a model from code: elastic "hooke" or "hertz_mindlin", damping calibration "exact" or
-/// "thesis", rolling "cdt" or "none".
+/// "thesis", rolling "cdt", "epsd" or "none".
 ContactModel make_contact_model(const std::string& elastic, const std::string& damping_calibration = "exact",
                                 const std::string& rolling = "cdt");
 

@@ -63,7 +63,7 @@ const core::Schema& contact_schema() {
                                     .node("elastic", false, "hooke (default) or hertz_mindlin")
                                     .node("damping", false, "restitution {calibration: exact|thesis}")
                                     .node("tangential", false, "coulomb_spring")
-                                    .node("rolling", false, "cdt (default) or none");
+                                    .node("rolling", false, "cdt (default, eq. 2.62), epsd (elastic-plastic spring) or none");
   return s;
 }
 const core::Schema& output_schema() {
@@ -134,7 +134,10 @@ void Scenario::print_schemas(std::ostream& out) {
   for (const auto& e : factory_types().entries()) e.schema.print(out);
   psd_schema().print(out);
   output_schema().print(out);
+  for (const auto& e : elastic_laws().entries()) e.schema.print(out);
   for (const auto& e : damping_laws().entries()) e.schema.print(out);
+  for (const auto& e : tangential_laws().entries()) e.schema.print(out);
+  for (const auto& e : rolling_laws().entries()) e.schema.print(out);
   BreakageSetup::schema().print(out);
   BreakageSetup::breakable_schema().print(out);
   BreakageSetup::force_velocity_schema().print(out);

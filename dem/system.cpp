@@ -359,6 +359,15 @@ std::size_t System::index_of(std::uint64_t id) const {
   return it->second;
 }
 
+void System::set_motion(std::size_t i, const Vec3& v, const Vec3& omega) {
+  const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+  const double before = 0.5 * t.mass * m_v[i].squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i));
+  const Mat3 r = m_q[i].toRotationMatrix();
+  m_v[i] = v;
+  m_l[i] = r * t.inertia.asDiagonal() * r.transpose() * omega;
+  m_inserted += 0.5 * t.mass * v.squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i)) - before;
+}
+
 Vec3 System::angular_velocity(std::size_t i) const {
   const auto t = static_cast<std::size_t>(m_tmpl[i]);
   if (m_isotropic[t]) return m_l[i].cwiseProduct(m_inv_inertia[t]);  // any frame: I is a multiple of 1
@@ -570,10 +579,24 @@ void System::evaluate_contact(ContactJob& job) const {
   const TangentialResult tr = m_model.tangential->force(g, p, s, d, h, c.history);
   job.dissipated_tangential = tr.dissipated;
   job.force = fn * g.normal + tr.force;
-  const Vec3 wrel = wi - wj;
-  job.roll = m_model.rolling->torque(s.normal_force, ri, wrel, p);
-  job.dissipated_rolling = -job.roll.dot(wrel) * h;
-  c.elastic = s.energy + tr.elastic;
+  RollingGeometry rg;
+  rg.normal_force = s.normal_force;
+  rg.k_n = s.k_n;
+  rg.normal = g.normal;
+  rg.lever = ri;
+  rg.omega = wi - wj;
+  // the rolling inertia of each body about the contact point (its mean principal moment plus m r^2)
+  const double inv_i = 1.0 / (ti.inertia.sum() / 3.0 + ti.mass * ri.squaredNorm());
+  double inv_j = 0.0;
+  if (j >= 0) {
+    const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[static_cast<std::size_t>(j)])];
+    inv_j = 1.0 / (tj.inertia.sum() / 3.0 + tj.mass * (cp.point - m_x[static_cast<std::size_t>(j)]).squaredNorm());
+  }
+  rg.inertia = 1.0 / (inv_i + inv_j);
+  const RollingResult rr = m_model.rolling->torque(rg, p, h, c.history);
+  job.roll = rr.torque;
+  job.dissipated_rolling = rr.dissipated;
+  c.elastic = s.energy + tr.elastic + rr.elastic;
   job.fn = fn;
   job.vj = vj;
   job.wj = wj;
@@ -1104,6 +1127,12 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   }
   out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
   out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
+  std::vector<double> roll;
+  for (const auto& [k, c] : m_contacts) {
+    const Vec3& r = c.history.rolling_torque;
+    roll.insert(roll.end(), {r.x(), r.y(), r.z()});
+  }
+  out.write(g + "/contact_rolling_torque", roll, {roll.size() / 3, 3}, "rolling spring torque on the first body N m");
   std::vector<double> walls;
   for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});
   out.write(g + "/wall_pose", walls, {m_walls.size(), 4});
@@ -1171,9 +1200,14 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   for (std::size_t k = 0; k < m_pairs.size(); ++k) m_pair_sep[k] = Vec3(sep[3 * k], sep[3 * k + 1], sep[3 * k + 2]);
   const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");
   const std::vector<double> hist = in.doubles(g + "/contact_history");
+  if (hist.size() != 5 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact histories do not match the contact keys");
+  if (!in.exists(g + "/contact_rolling_torque")) throw std::runtime_error("checkpoint: no rolling spring torques (written by an older version)");
+  const std::vector<double> roll = in.doubles(g + "/contact_rolling_torque");
+  if (roll.size() != keys.size()) throw std::runtime_error("checkpoint: the rolling spring torques do not match the contact keys");
   m_contacts.clear();
   for (std::size_t k = 0; 3 * k + 2 < keys.size(); ++k) {
     Contact c;
+    c.history.rolling_torque = Vec3(roll[3 * k], roll[3 * k + 1], roll[3 * k + 2]);
     c.history.tangential_displacement = Vec3(hist[5 * k], hist[5 * k + 1], hist[5 * k + 2]);
     c.history.max_overlap = hist[5 * k + 3];
     c.elastic = hist[5 * k + 4];

@@ -246,6 +246,9 @@ class System {
   /// Gives particle i another template of the same mass and inertia (label-only breakage: the particle
   /// keeps its shape and takes the name of its fictitious fragment size); throws if they differ.
   void set_template(std::size_t i, int tmpl);
+  /// Sets the velocity `v` [m/s] and angular velocity `omega` [1/s] of particle i (initial conditions); the
+  /// energy ledger books the change of its kinetic energy as inserted.
+  void set_motion(std::size_t i, const Vec3& v, const Vec3& omega);
   /// The load of particle i for the next half kick: a replacement hands its fragments their share of
   /// the parent's force and torque, so the first half step after an event is the parent's [N, N m].
   void set_load(std::size_t i, const Vec3& force, const Vec3& torque);
