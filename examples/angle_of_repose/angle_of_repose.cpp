@@ -2,27 +2,41 @@
 //
 // A steel cylinder of 212 mm inner diameter stands on a steel plate, filled with sinter; it is lifted
 // at 67 mm/s until the bulk has slid out and formed a cone, whose angle calibrates the sinter-sinter
-// friction (the thesis measured 24 degrees for sinter B 31.5-50 mm and matched it with polyhedra,
-// mu_s = 0.62, mu_r = 0.5, Hooke contacts, section 10.3).
+// friction. The thesis measured 24 degrees for sinter B 31.5-50 mm (29.84 kg) and matched it with
+// polyhedra, mu_s = 0.62, mu_r = 0.5, Hooke contacts (section 10.3, Table 10.2).
 //
-// Here: coarse sinter polyhedra (ellipsoid-like, d_min / d_med / d_max = 26 / 32 / 40 mm after
-// Table 5.1's shape ratios, 8 x 6 facets), seeded random orientations, poured into the cylinder,
-// settled, then the cylinder is lifted. The cone angle is the slope of the pile's surface height over
-// the radius between 20 % and 80 % of the pile's radius. A small bulk for a quick run: scale `count` up.
+// What the thesis simulated is described in words only (Figure 10.5 is lost): its polyhedra are "of
+// spherical shape as a whole", UV spheres of 18 x 18 facets (section 10.1), and its 31.5-50 mm
+// fraction is "a mix of 25, 40 and 50 mm particles" of density 1908 kg/m3 with the fractions below 16 mm
+// left out (section 11.2, Tables 11.1 and 11.3). This example builds that sample (`--sample thesis`:
+// Table 7.1's 16-25 / 25-40 / 40-50 mm shares 16.4 / 62.5 / 10.5 %, renormalised, as 25 / 40 / 50 mm
+// UV spheres making up 29.84 kg, about 700 particles), or a small quick one (`--sample N`: N particles of
+// one size), of the thesis's spheres (`--shape uv18`) or of elongated sinter-like bodies (`--shape
+// ellipsoid`: d_min / d_med / d_max = 0.65 / 0.8 / 1 of the size after Table 5.1's shape ratios, 8 x 6
+// facets) - the plausible parameter set this documents, not data read off the lost figure.
 //
-// Run:  ./build/examples/angle_of_repose [count] [rolling_friction] [seed]
-//       (a few minutes for the default 130 particles; rolling_friction is the sinter-sinter and sinter-steel
-//       mu_r of the cdt rolling law, default 0.5 as Table 10.2; seed: the orientations and jitter of the pour,
-//       default 7: a small bulk's angle scatters by several degrees from seed to seed, so average seeds)
+// The bulk is placed by random sequential addition in the cylinder (seeded), settles, and the cylinder
+// is lifted until its rim has cleared the bulk; the cone then comes to rest. The cone angle is the slope
+// of the pile's surface (the highest particle top per ring) over the radius between 20 % and 80 % of the
+// pile's radius (the 98th percentile of the particles' distances from the axis, so that a few particles
+// rolling away do not stretch it).
+//
+// Run:  ./build/examples/angle_of_repose [--sample N|thesis] [--shape uv18|ellipsoid] [--rolling cdt|epsd]
+//                                        [--mu-r 0.5] [--seed 7] [--dt 2e-5] [--threads 1]
+//       defaults: 130 ellipsoids, cdt (eq. 2.62, the thesis's), mu_r 0.5, seed 7, about a minute;
+//       `--sample thesis --shape uv18` is the thesis's test (about 700 bodies of 612 triangles: tens of
+//       minutes). A small bulk's angle scatters by several degrees from seed to seed: average seeds.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <cmath>
 #include <iostream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "dem/system.hpp"
 #include "examples/progress.hpp"
@@ -30,6 +44,7 @@
 using namespace st::dem;
 
 namespace {
+
 TriMesh cylinder(double r, double h, int n) {
   TriMesh m;
   for (int k = 0; k < n; ++k) {
@@ -42,73 +57,195 @@ TriMesh cylinder(double r, double h, int n) {
   }
   return m;
 }
+
+struct Options {
+  std::string sample = "130";
+  std::string shape = "ellipsoid";
+  std::string rolling = "cdt";
+  double mu_r = 0.5;
+  std::uint32_t seed = 7;
+  double dt = 2e-5;
+  int threads = 1;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::cerr << "angle_of_repose: " << why
+            << "\nusage: angle_of_repose [--sample N|thesis] [--shape uv18|ellipsoid] [--rolling cdt|epsd] [--mu-r X] [--seed S] "
+               "[--dt SECONDS] [--threads T]\n";
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int k = 1; k < argc; ++k) {
+    const std::string key = argv[k];
+    if (k + 1 >= argc) usage("'" + key + "' needs a value");
+    const std::string value = argv[++k];
+    char* end = nullptr;
+    auto number = [&] {
+      const double x = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !std::isfinite(x)) usage("'" + key + "' expects a number, found '" + value + "'");
+      return x;
+    };
+    if (key == "--sample") {
+      o.sample = value;
+      if (value != "thesis" && !(number() >= 10)) usage("--sample expects 'thesis' or a count of at least 10");
+    } else if (key == "--shape") {
+      if (value != "uv18" && value != "ellipsoid") usage("--shape expects uv18 or ellipsoid, found '" + value + "'");
+      o.shape = value;
+    } else if (key == "--rolling") {
+      if (value != "cdt" && value != "epsd" && value != "none") usage("--rolling expects cdt, epsd or none, found '" + value + "'");
+      o.rolling = value;
+    } else if (key == "--mu-r") {
+      o.mu_r = number();
+      if (o.mu_r < 0) usage("--mu-r must be >= 0");
+    } else if (key == "--seed") {
+      o.seed = static_cast<std::uint32_t>(number());
+    } else if (key == "--dt") {
+      o.dt = number();
+      if (!(o.dt > 0 && o.dt < 1e-3)) usage("--dt must be in (0, 1 ms)");
+    } else if (key == "--threads") {
+      o.threads = static_cast<int>(number());
+      if (o.threads < 1) usage("--threads must be >= 1");
+    } else {
+      usage("unknown option '" + key + "'");
+    }
+  }
+  return o;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int count = argc > 1 ? std::max(10, std::atoi(argv[1])) : 130;
-  const double mu_r = argc > 2 ? std::max(0.0, std::atof(argv[2])) : 0.5;
-  const auto seed = static_cast<std::uint32_t>(argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 7);
+  const Options o = parse(argc, argv);
+  const bool thesis = o.sample == "thesis";
   MaterialTable mats;
-  const int sinter = mats.add("sinter_B", 1990.0, 10e6, 0.25);  // particle density 50-150 mm (section 5.2)
+  // sinter B 31.5-50 mm (Table 11.3: 1908 kg/m3, G 10 MPa), steel; interactions of Table 10.2
+  const int sinter = mats.add("sinter_B", 1908.0, 10e6, 0.25);
   const int steel = mats.add("steel", 7850.0, 210e9, 0.25);
-  mats.set_pair(sinter, sinter, 0.75, 0.62, mu_r);
-  mats.set_pair(sinter, steel, 0.43, 0.839, mu_r);
-  System sys(mats, make_contact_model("hooke", "exact", "cdt"));
-  sys.set_threads(1);  // a small bed: threads would only wait for each other
-  Shape shape;
-  shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(ellipsoid(0.026, 0.032, 0.040, 8, 6)));
-  const int t = sys.add_template(ParticleTemplate::make("40_sinterB", sinter, shape, 0.0, sys.materials()));
-  sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
-  Wall tube = System::mesh_wall("cylinder", steel, cylinder(0.106, 1.0, 48));
-  const int tube_index = sys.add_wall(tube);
-  sys.set_time_step(2e-5, 3.0);
-  // pour: a loose column of layers inside the cylinder
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // 13 places per layer on a 42 mm grid inside the tube (the particles' largest dimension is 40 mm)
-  std::vector<Vec3> slots;
-  for (int ix = -2; ix <= 2; ++ix)
-    for (int iy = -2; iy <= 2; ++iy)
-      if (std::hypot(ix * 0.042, iy * 0.042) < 0.085) slots.emplace_back(ix * 0.042, iy * 0.042, 0.0);
-  for (int k = 0; k < count; ++k) {
-    const std::size_t slot = static_cast<std::size_t>(k) % slots.size();
-    const double z = 0.025 + 0.042 * static_cast<double>(static_cast<std::size_t>(k) / slots.size());
-    sys.add_particle(t, slots[slot] + Vec3(0.001 * u(rng), 0.001 * u(rng), z), Vec3::Zero(),
-                     Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
+  mats.set_pair(sinter, sinter, 0.75, 0.62, o.mu_r);
+  mats.set_pair(sinter, steel, 0.43, 0.839, o.mu_r);
+  System sys(mats, make_contact_model("hooke", "exact", o.rolling));
+  sys.set_threads(o.threads);
+  // the sizes [m] and their mass shares
+  std::vector<double> sizes{0.040}, shares{1.0};
+  if (thesis) {
+    sizes = {0.025, 0.040, 0.050};
+    shares = {16.4 / 89.4, 62.5 / 89.4, 10.5 / 89.4};  // Table 7.1, 31.5-50 mm, below 16 mm left out
   }
+  std::vector<int> tmpl;
+  for (const double d : sizes) {
+    Shape shape;
+    const TriMesh mesh = o.shape == "uv18" ? uv_sphere(d, 18, 18) : ellipsoid(0.65 * d, 0.8 * d, d, 8, 6);
+    shape.polyhedron = std::make_shared<ConvexPolyhedron>(ConvexPolyhedron::from_mesh(mesh));
+    tmpl.push_back(sys.add_template(ParticleTemplate::make(fmt::format("{:.0f}_sinterB", d * 1e3), sinter, shape, 0.0, sys.materials())));
+  }
+  // how many of each: the thesis's 29.84 kg split by mass shares, or N of the one size
+  std::vector<int> kinds;
+  double total_mass = 0.0;
+  for (std::size_t s = 0; s < sizes.size(); ++s) {
+    const double m = sys.particle_template(tmpl[s]).mass;
+    const int count = thesis ? static_cast<int>(std::lround(29.84 * shares[s] / m)) : std::atoi(o.sample.c_str());
+    for (int k = 0; k < count; ++k) kinds.push_back(static_cast<int>(s));
+    total_mass += count * m;
+  }
+  std::mt19937 rng(o.seed);
+  std::shuffle(kinds.begin(), kinds.end(), rng);
+  // random sequential addition in the cylinder: each body at a random place inside the tube where it
+  // overlaps neither the tube nor an earlier body (by bounding spheres), the column growing as needed
+  const double tube_r = 0.106;
+  std::vector<Vec3> placed;
+  std::vector<double> radii;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double column = 0.3;  // [m]: the height the positions are drawn in; grows when a body finds no room
+  for (const int kind : kinds) {
+    const double rb = sys.particle_template(tmpl[static_cast<std::size_t>(kind)]).shape.bounding_radius() + 0.5e-3;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt > 0 && attempt % 200 == 0) column += 0.02;
+      const double a = 2 * M_PI * u(rng), r = (tube_r - rb - 1e-3) * std::sqrt(u(rng));
+      const Vec3 x(r * std::cos(a), r * std::sin(a), rb + 1e-3 + column * u(rng));
+      bool free = true;
+      for (std::size_t k = 0; k < placed.size() && free; ++k) free = (placed[k] - x).norm() > radii[k] + rb;
+      if (!free) continue;
+      placed.push_back(x);
+      radii.push_back(rb);
+      sys.add_particle(tmpl[static_cast<std::size_t>(kind)], x, Vec3::Zero(), Quat(g(rng), g(rng), g(rng), g(rng)).normalized());
+      break;
+    }
+  }
+  double top = 0.0;
+  for (std::size_t i = 0; i < sys.size(); ++i) top = std::max(top, sys.position(i).z());
+  sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
+  Wall tube = System::mesh_wall("cylinder", steel, cylinder(tube_r, top + 0.1, 48));
+  const int tube_index = sys.add_wall(tube);
+  sys.set_time_step(o.dt, std::sqrt(2 * 9.81 * top) + 1.0);
+  std::cout << fmt::format("{} bodies ({}, {:.2f} kg), {} rolling law, mu_r {:g}, seed {}, dt {:g} s, column {:.2f} m\n", sys.size(),
+                           o.shape, total_mass, o.rolling, o.mu_r, o.seed, o.dt, top);
+
   const auto w0 = std::chrono::steady_clock::now();
-  auto phase = [&](const char* name, double seconds) {
-    const auto steps = static_cast<long>(seconds / sys.time_step());
-    st::examples::StepProgress progress(name, steps);
+  auto report = [&](const char* name) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    std::cout << fmt::format("{:8s} t = {:5.2f} s   kinetic {:.3g} J   contacts {}   ({:.0f} s wall)\n", name, sys.time(),
+                             sys.energies().kinetic, sys.contact_count(), wall)
+              << std::flush;
+  };
+  // settle: the free fall from the column's top plus a second
+  {
+    const auto steps = static_cast<long>((std::sqrt(2 * top / 9.81) + 1.0) / sys.time_step());
+    st::examples::StepProgress progress("settle", steps);
     for (long k = 0; k < steps; ++k) {
       sys.step();
       progress(k + 1, sys);
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    std::cout << fmt::format("{:8s} t = {:5.2f} s   kinetic {:.3g} J   contacts {}   ({:.0f} s wall)\n", name, sys.time(),
-                             sys.energies().kinetic, sys.contact_count(), wall);
-  };
-  phase("settle", 1.0);
-  // lift the cylinder at 67 mm/s (section 7.3): its motion becomes a translation
-  double top = 0.0;
-  for (std::size_t i = 0; i < sys.size(); ++i) top = std::max(top, sys.position(i).z());
+    report("settle");
+  }
+  // lift the cylinder at 67 mm/s (section 7.3) until its rim is above every body still within its radius
   WallMotion lift;
   lift.kind = WallMotion::Kind::translation;
   lift.velocity = Vec3(0, 0, 0.067);
   sys.set_wall_motion(tube_index, lift);
-  phase("lift", (top + 0.05) / 0.067);
-  phase("rest", 1.0);
-  // cone angle from the surface profile
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < sys.size(); ++i) rmax = std::max(rmax, std::hypot(sys.position(i).x(), sys.position(i).y()));
+  {
+    const double lifted_from = sys.time();
+    const auto max_steps = static_cast<long>((top + 0.1) / 0.067 / sys.time_step());
+    st::examples::StepProgress progress("lift", max_steps);
+    for (long k = 0; k < max_steps; ++k) {
+      sys.step();
+      progress(k + 1, sys);
+      if (k % 500 != 0) continue;
+      const double rim = 0.067 * (sys.time() - lifted_from);
+      double inside = 0.0;
+      for (std::size_t i = 0; i < sys.size(); ++i)
+        if (std::hypot(sys.position(i).x(), sys.position(i).y()) < tube_r + 0.03)
+          inside = std::max(inside, sys.position(i).z() + sys.particle_template(sys.template_of(i)).shape.bounding_radius());
+      if (rim > inside + 0.02) break;
+    }
+    report("lift");
+  }
+  // rest: until the bulk is still (mean speed below 1 mm/s) or 2 s
+  {
+    const auto steps = static_cast<long>(2.0 / sys.time_step());
+    st::examples::StepProgress progress("rest", steps);
+    for (long k = 0; k < steps; ++k) {
+      sys.step();
+      progress(k + 1, sys);
+      if (k % 500 == 0 && k > 0 && std::sqrt(2 * sys.energies().kinetic / total_mass) < 1e-3) break;
+    }
+    report("rest");
+  }
+  // the cone angle from the surface profile
+  std::vector<double> radius;
+  for (std::size_t i = 0; i < sys.size(); ++i) radius.push_back(std::hypot(sys.position(i).x(), sys.position(i).y()));
+  std::vector<double> sorted = radius;
+  std::sort(sorted.begin(), sorted.end());
+  const double rmax = sorted[static_cast<std::size_t>(0.98 * static_cast<double>(sorted.size() - 1))];
   const int bins = 8;
-  std::vector<double> hmax(bins, 0.0), rmid(bins, 0.0);
+  std::vector<double> hmax(bins, 0.0);
   for (std::size_t i = 0; i < sys.size(); ++i) {
-    const double r = std::hypot(sys.position(i).x(), sys.position(i).y());
-    const int b = static_cast<int>((r / rmax - 0.2) / 0.6 * bins);
+    const int b = static_cast<int>((radius[i] / rmax - 0.2) / 0.6 * bins);
     if (b < 0 || b >= bins) continue;
-    hmax[static_cast<std::size_t>(b)] = std::max(hmax[static_cast<std::size_t>(b)], sys.position(i).z());
+    const double z = sys.position(i).z() + sys.particle_template(sys.template_of(i)).shape.bounding_radius();
+    hmax[static_cast<std::size_t>(b)] = std::max(hmax[static_cast<std::size_t>(b)], z);
   }
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
@@ -122,8 +259,8 @@ int main(int argc, char** argv) {
     ++n;
   }
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  std::cout << fmt::format("\n{} particles, rolling friction {:g}, seed {}, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B "
+  std::cout << fmt::format("\n{} bodies ({}), {} mu_r {:g}, seed {}, pile radius {:.0f} mm: cone angle {:.1f} deg (thesis test, sinter B "
                            "31.5-50 mm: 24 deg)\n",
-                           sys.size(), mu_r, seed, rmax * 1e3, std::atan(-slope) * 180 / M_PI);
+                           sys.size(), o.shape, o.rolling, o.mu_r, o.seed, rmax * 1e3, std::atan(-slope) * 180 / M_PI);
   return 0;
 }
