@@ -120,6 +120,7 @@ class ConstantDirectionalTorque final : public RollingLaw {
 class ElasticPlasticRolling final : public RollingLaw {
  public:
   explicit ElasticPlasticRolling(double viscous) : m_viscous(viscous) {}
+  bool uses_inertia() const override { return m_viscous > 0.0; }
   RollingResult torque(const RollingGeometry& g, const PairParameters& p, double dt, ContactHistory& h) const override {
     RollingResult r;
     Vec3& m = h.rolling_torque;
@@ -136,27 +137,22 @@ class ElasticPlasticRolling final : public RollingLaw {
     if (after > 0.0) m *= before / after;
     const Vec3 wr = g.omega - g.omega.dot(g.normal) * g.normal;  // the rolling part of the relative spin
     m -= k_r * dt * wr;
-    const double limit = arm * g.normal_force;
-    Vec3 total = m;
-    const double mm = m.norm();
     // dissipated: the energy the spring gives up where it slips at the limit, and the dashpot's work; the
     // elastic part is exchanged with the bodies (booking -M.w dt - dU instead would count the explicit
     // update's O(dt^2) per step as dissipation, a drift of the ledger of O(dt) over an oscillation)
-    if (mm >= limit) {
-      const double u_trial = 0.5 * mm * mm / k_r;
-      m *= mm > 0.0 ? limit / mm : 0.0;  // fully mobilised: rolls at the limit torque, no dashpot
-      total = m;
-      r.elastic = 0.5 * m.squaredNorm() / k_r;
-      r.dissipated = u_trial - r.elastic;
-    } else {
-      r.elastic = 0.5 * m.squaredNorm() / k_r;
-      if (m_viscous > 0.0 && g.inertia > 0.0) {
-        const double c = m_viscous * 2.0 * std::sqrt(g.inertia * k_r);
-        total = m - c * wr;
-        r.dissipated = c * wr.squaredNorm() * dt;
-      }
+    const double limit = arm * g.normal_force;
+    const double mm = m.norm();
+    const bool slips = mm >= limit;
+    if (slips) m *= mm > 0.0 ? limit / mm : 0.0;  // fully mobilised: rolls at the limit torque, no dashpot
+    r.elastic = 0.5 * m.squaredNorm() / k_r;
+    r.torque = m;
+    if (slips) {
+      r.dissipated = 0.5 * mm * mm / k_r - r.elastic;
+    } else if (m_viscous > 0.0 && g.inertia > 0.0) {
+      const double c = m_viscous * 2.0 * std::sqrt(g.inertia * k_r);
+      r.torque -= c * wr;
+      r.dissipated = c * wr.squaredNorm() * dt;
     }
-    r.torque = total;
     return r;
   }
 

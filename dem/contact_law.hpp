@@ -123,6 +123,8 @@ class RollingLaw {
   virtual ~RollingLaw() = default;
   /// Updates the history by one step `dt` [s] and returns the rolling torque on i.
   virtual RollingResult torque(const RollingGeometry& g, const PairParameters& p, double dt, ContactHistory& h) const = 0;
+  /// Whether the law reads RollingGeometry::inertia (the contact kernel computes it only then).
+  virtual bool uses_inertia() const { return false; }
 };
 
 /// The composed model: one of each part.

@@ -218,6 +218,7 @@ Wall System::solid_wall(std::string name, int material, const std::vector<TriMes
 System::System(MaterialTable materials, ContactModel model) : m_materials(std::move(materials)), m_model(std::move(model)) {
   if (!m_model.elastic || !m_model.damping || !m_model.tangential || !m_model.rolling)
     throw std::invalid_argument("contact model: every part (elastic, damping, tangential, rolling) is required");
+  m_rolling_inertia = m_model.rolling->uses_inertia();
 }
 
 int System::add_template(ParticleTemplate t) {
@@ -361,11 +362,11 @@ std::size_t System::index_of(std::uint64_t id) const {
 
 void System::set_motion(std::size_t i, const Vec3& v, const Vec3& omega) {
   const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-  const double before = 0.5 * t.mass * m_v[i].squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i));
+  const double before = particle_energy(i);
   const Mat3 r = m_q[i].toRotationMatrix();
   m_v[i] = v;
   m_l[i] = r * t.inertia.asDiagonal() * r.transpose() * omega;
-  m_inserted += 0.5 * t.mass * v.squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i)) - before;
+  m_inserted += particle_energy(i) - before;
 }
 
 Vec3 System::angular_velocity(std::size_t i) const {
@@ -585,14 +586,16 @@ void System::evaluate_contact(ContactJob& job) const {
   rg.normal = g.normal;
   rg.lever = ri;
   rg.omega = wi - wj;
-  // the rolling inertia of each body about the contact point (its mean principal moment plus m r^2)
-  const double inv_i = 1.0 / (ti.inertia.sum() / 3.0 + ti.mass * ri.squaredNorm());
-  double inv_j = 0.0;
-  if (j >= 0) {
-    const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[static_cast<std::size_t>(j)])];
-    inv_j = 1.0 / (tj.inertia.sum() / 3.0 + tj.mass * (cp.point - m_x[static_cast<std::size_t>(j)]).squaredNorm());
+  if (m_rolling_inertia) {
+    // the rolling inertia of each body about the contact point (its mean principal moment plus m r^2)
+    const double inv_i = 1.0 / (ti.inertia.sum() / 3.0 + ti.mass * ri.squaredNorm());
+    double inv_j = 0.0;
+    if (j >= 0) {
+      const ParticleTemplate& tj = m_templates[static_cast<std::size_t>(m_tmpl[static_cast<std::size_t>(j)])];
+      inv_j = 1.0 / (tj.inertia.sum() / 3.0 + tj.mass * (cp.point - m_x[static_cast<std::size_t>(j)]).squaredNorm());
+    }
+    rg.inertia = 1.0 / (inv_i + inv_j);
   }
-  rg.inertia = 1.0 / (inv_i + inv_j);
   const RollingResult rr = m_model.rolling->torque(rg, p, h, c.history);
   job.roll = rr.torque;
   job.dissipated_rolling = rr.dissipated;
@@ -1119,19 +1122,16 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   }
   out.write(g + "/pair_separation", sep, {m_pairs.size(), 3}, "GJK's last separating direction per pair (zero: none)");
   std::vector<std::uint64_t> keys;
-  std::vector<double> hist;
+  std::vector<double> hist, roll;
   for (const auto& [k, c] : m_contacts) {
     keys.insert(keys.end(), {k.a, k.b, k.sub});
     const Vec3& t = c.history.tangential_displacement;
     hist.insert(hist.end(), {t.x(), t.y(), t.z(), c.history.max_overlap, c.elastic});
-  }
-  out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
-  out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
-  std::vector<double> roll;
-  for (const auto& [k, c] : m_contacts) {
     const Vec3& r = c.history.rolling_torque;
     roll.insert(roll.end(), {r.x(), r.y(), r.z()});
   }
+  out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
+  out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
   out.write(g + "/contact_rolling_torque", roll, {roll.size() / 3, 3}, "rolling spring torque on the first body N m");
   std::vector<double> walls;
   for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});

@@ -333,6 +333,7 @@ class System {
 
   MaterialTable m_materials;
   ContactModel m_model;
+  bool m_rolling_inertia = false;  // the rolling law reads the pair's rolling inertia
   std::vector<ParticleTemplate> m_templates;
   std::vector<double> m_inv_mass;       // per template [1/kg]
   std::vector<Vec3> m_inv_inertia;      // per template, principal [1/(kg m^2)]

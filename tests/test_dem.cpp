@@ -777,17 +777,20 @@ namespace {
 TEST(EnergyLedger, DampedSphereImpactBalancesToOrderDt) {
   // kinetic + potential + elastic + dissipated stays at its start value when the contact is resolved
   // by ~400 steps, with sliding, rolling and damping (the ledger is exact to O(dt): 0.55 % here, 1.1 % at 2e-6 s)
-  SinterSteel s = sinter_steel(0.43, 0.839, 0.5);
-  System sys(s.mats, make_contact_model("hooke"));
-  const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
-  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
-  sys.set_time_step(1e-6);
-  sys.add_particle(t, Vec3(0, 0, 0.0205), Vec3(1.0, 0, -5.0), Quat::Identity(), Vec3(0, 30, 0));
-  const Energies e0 = sys.energies();
-  sys.run(6000);
-  const Energies e1 = sys.energies();
-  EXPECT_GT(e1.dissipated, 0.5 * (e0.kinetic + e0.rotational));  // most of it went
-  EXPECT_NEAR(e1.total(), e0.total(), 0.01 * e0.total());
+  // for each rolling law (the spring of epsd stores and gives up energy too)
+  for (const char* rolling : {"cdt", "epsd"}) {
+    SinterSteel s = sinter_steel(0.43, 0.839, 0.5);
+    System sys(s.mats, make_contact_model("hooke", "exact", rolling));
+    const int t = sys.add_template(ParticleTemplate::make("40_sinter", s.sinter, sphere(0.04), 0.0, sys.materials()));
+    sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+    sys.set_time_step(1e-6);
+    sys.add_particle(t, Vec3(0, 0, 0.0205), Vec3(1.0, 0, -5.0), Quat::Identity(), Vec3(0, 30, 0));
+    const Energies e0 = sys.energies();
+    sys.run(6000);
+    const Energies e1 = sys.energies();
+    EXPECT_GT(e1.dissipated, 0.5 * (e0.kinetic + e0.rotational)) << rolling;  // most of it went
+    EXPECT_NEAR(e1.total(), e0.total(), 0.01 * e0.total()) << rolling;
+  }
 }
 
 }  // namespace

@@ -150,21 +150,6 @@ TEST(RollingSpring, RocksWithThePeriodOfItsStiffnessAndKeepsTheLedger) {
   EXPECT_NEAR(e1.total(), e0.total(), 2e-3 * kinetic0);  // 2.5e-4 measured
 }
 
-TEST(RollingSpring, DampedImpactWithSpinBalancesTheLedger) {
-  // kinetic + potential + elastic (the rolling spring's included) + dissipated stays at its start value
-  Bench b = bench(0.43, 0.839, 0.5);
-  System sys(b.mats, make_contact_model("hooke", "exact", "epsd"));
-  const int t = sys.add_template(ParticleTemplate::make("40_sinter", b.sinter, sphere_shape(), 0.0, sys.materials()));
-  sys.add_wall(System::plane("plate", b.steel, Vec3::Zero(), Vec3::UnitZ()));
-  sys.set_time_step(1e-6);
-  sys.add_particle(t, Vec3(0, 0, 0.0205), Vec3(1.0, 0, -5.0), Quat::Identity(), Vec3(0, 30, 0));
-  const Energies e0 = sys.energies();
-  sys.run(6000);
-  const Energies e1 = sys.energies();
-  EXPECT_GT(e1.dissipated, 0.5 * (e0.kinetic + e0.rotational));
-  EXPECT_NEAR(e1.total(), e0.total(), 0.01 * e0.total());
-}
-
 /// A small bed of polyhedra and spheres on a plate, with rolling springs in its contacts.
 System bed() {
   Bench b = bench(0.43, 0.839, 0.5);
