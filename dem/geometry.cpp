@@ -301,24 +301,26 @@ TriMesh read_stl_soup(const std::string& path, double scale) {
   return m;
 }
 
+void write_stl(std::ostream& o, const TriMesh& mesh) {
+  char header[80] = {};
+  std::snprintf(header, sizeof header, "sintertwin dem mesh");
+  o.write(header, 80);
+  const auto count = static_cast<std::uint32_t>(mesh.triangles.size());
+  o.write(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const Vec3 n = (b - a).cross(c - a).normalized();
+    float buf[12] = {float(n.x()), float(n.y()), float(n.z()), float(a.x()), float(a.y()), float(a.z()),
+                     float(b.x()), float(b.y()), float(b.z()), float(c.x()), float(c.y()), float(c.z())};
+    o.write(reinterpret_cast<const char*>(buf), 48);
+    const std::uint16_t attr = 0;
+    o.write(reinterpret_cast<const char*>(&attr), 2);
+  }
+}
+
 void write_stl(const std::string& path, const TriMesh& mesh) {
-  core::write_file_atomically(path, [&](std::ostream& o) {
-    char header[80] = {};
-    std::snprintf(header, sizeof header, "sintertwin dem mesh");
-    o.write(header, 80);
-    const auto count = static_cast<std::uint32_t>(mesh.triangles.size());
-    o.write(reinterpret_cast<const char*>(&count), 4);
-    for (const auto& t : mesh.triangles) {
-      const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
-                 &c = mesh.vertices[static_cast<std::size_t>(t[2])];
-      const Vec3 n = (b - a).cross(c - a).normalized();
-      float buf[12] = {float(n.x()), float(n.y()), float(n.z()), float(a.x()), float(a.y()), float(a.z()),
-                       float(b.x()), float(b.y()), float(b.z()), float(c.x()), float(c.y()), float(c.z())};
-      o.write(reinterpret_cast<const char*>(buf), 48);
-      const std::uint16_t attr = 0;
-      o.write(reinterpret_cast<const char*>(&attr), 2);
-    }
-  });
+  core::write_file_atomically(path, [&](std::ostream& o) { write_stl(o, mesh); });
 }
 
 }  // namespace st::dem

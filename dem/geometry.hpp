@@ -4,6 +4,7 @@
 /// thesis uses: the UV sphere (section 10.1, phi = theta = 18), ellipsoid-like polyhedra from
 /// d_min / d_med / d_max (Table 5.1), boxes, the convex hull of a point set, and STL files.
 #include <Eigen/Dense>
+#include <iosfwd>
 #include <random>
 #include <string>
 #include <vector>
@@ -105,8 +106,9 @@ TriMesh ellipsoid(double d_min, double d_med, double d_max, int n_phi = 18, int 
 /// A box with edge lengths a, b, c centred at the origin.
 TriMesh box(double a, double b, double c);
 /// Exact convex hull of a point set (CGAL convex_hull_3, in dem/shape_prep.cpp): only extreme points are
-/// vertices, coplanar facets are triangulated without interior points. Throws std::invalid_argument if
-/// fewer than 4 points are not coplanar.
+/// vertices, coplanar facets are triangulated without interior points; a vertex that would make a sliver
+/// in double precision (within round-off of an edge or face of the others) is dropped, so the mesh passes
+/// ConvexPolyhedron's convexity check. Throws std::invalid_argument if fewer than 4 points are not coplanar.
 TriMesh convex_hull(const std::vector<Vec3>& points);
 
 /// Reads an ASCII or binary STL file; `scale` converts its unit to m (e.g. 1e-3 for mm). Vertices
@@ -117,5 +119,7 @@ TriMesh read_stl(const std::string& path, double scale = 1.0);
 TriMesh read_stl_soup(const std::string& path, double scale = 1.0);
 /// Writes a binary STL in m.
 void write_stl(const std::string& path, const TriMesh& mesh);
+/// The same binary STL into a stream (several files written atomically together).
+void write_stl(std::ostream& out, const TriMesh& mesh);
 
 }  // namespace st::dem

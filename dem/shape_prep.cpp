@@ -92,7 +92,120 @@ Mesh hull_of(const std::vector<Point>& pts) {
   });
   if (!CGAL::is_closed(m) || !CGAL::is_triangle_mesh(m))
     throw std::invalid_argument("CGAL::convex_hull_3 returned an open or non-triangular mesh");
-  return m;
+  // CGAL orders the hull's vertices and faces by heap addresses (a std::map of handles), so the same points
+  // give differently numbered meshes from call to call, and the edge collapse, which breaks ties by index,
+  // different simplifications. Renumbered canonically (vertices in lexicographic order, each triangle from
+  // its smallest vertex, triangles sorted), the same points give the same mesh and the same simplification.
+  const TriMesh t = to_trimesh(m);
+  std::vector<int> order(t.vertices.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  auto less = [&](int a, int b) {
+    const Vec3 &p = t.vertices[static_cast<std::size_t>(a)], &q = t.vertices[static_cast<std::size_t>(b)];
+    return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<int> rank(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+  std::vector<std::array<int, 3>> tris;
+  for (const auto& tri : t.triangles) {
+    std::array<int, 3> r{rank[static_cast<std::size_t>(tri[0])], rank[static_cast<std::size_t>(tri[1])], rank[static_cast<std::size_t>(tri[2])]};
+    std::rotate(r.begin(), std::min_element(r.begin(), r.end()), r.end());  // a rotation keeps the orientation
+    tris.push_back(r);
+  }
+  std::sort(tris.begin(), tris.end());
+  Mesh c;
+  std::vector<Mesh::Vertex_index> vs;
+  for (int i : order) vs.push_back(c.add_vertex(to_cgal(t.vertices[static_cast<std::size_t>(i)])));
+  for (const auto& r : tris)
+    if (c.add_face(vs[static_cast<std::size_t>(r[0])], vs[static_cast<std::size_t>(r[1])], vs[static_cast<std::size_t>(r[2])]) ==
+        Mesh::null_face())
+      throw std::invalid_argument("CGAL::Surface_mesh::add_face refused a triangle of the hull");
+  return c;
+}
+
+/// The worst face of a hull in double precision: a degenerate triangle, one with a height below
+/// `min_height` radii (a sliver of three nearly collinear points, or a speck: its normal is ill-defined by
+/// round-off), or one with a vertex in front of its plane by more than `margin` radii. Returns the
+/// triangle's index (the lowest such triangle first), or -1 if there is none.
+int worst_face(const TriMesh& m, double min_height, double margin) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& v : m.vertices) c += v;
+  c /= static_cast<double>(m.vertices.size());
+  double radius = 0.0;
+  for (const Vec3& v : m.vertices) radius = std::max(radius, (v - c).norm());
+  int worst = -1;
+  double lowest = min_height * radius;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const auto& t = m.triangles[f];
+    const Vec3 &a = m.vertices[static_cast<std::size_t>(t[0])], &b = m.vertices[static_cast<std::size_t>(t[1])],
+               &d = m.vertices[static_cast<std::size_t>(t[2])];
+    const double twice_area = (b - a).cross(d - a).norm();
+    const double longest = std::max({(b - a).norm(), (d - b).norm(), (a - d).norm()});
+    const double height = longest > 0.0 ? twice_area / longest : 0.0;
+    if (height < lowest || !(twice_area > 0.0)) {
+      lowest = height;
+      worst = static_cast<int>(f);
+    }
+  }
+  if (worst >= 0) return worst;
+  // the farthest vertex along each face's normal by hill climbing over the edges from the face's own
+  // vertex (on a convex mesh the local maximum is the global one): O(F) instead of O(F V)
+  std::vector<std::vector<int>> neighbours(m.vertices.size());
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) neighbours[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])].push_back(t[static_cast<std::size_t>((k + 1) % 3)]);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const auto& t = m.triangles[f];
+    const Vec3 &a = m.vertices[static_cast<std::size_t>(t[0])], &b = m.vertices[static_cast<std::size_t>(t[1])],
+               &d = m.vertices[static_cast<std::size_t>(t[2])];
+    const Vec3 u = (b - a).cross(d - a).normalized();
+    int at = t[0];
+    double best = 0.0;
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (int n : neighbours[static_cast<std::size_t>(at)]) {
+        const double h = u.dot(m.vertices[static_cast<std::size_t>(n)] - a);
+        if (h > best) {
+          best = h;
+          at = n;
+          moved = true;
+        }
+      }
+    }
+    if (best > margin * radius) return static_cast<int>(f);
+  }
+  return -1;
+}
+
+/// The hull as the engine needs it: exact (CGAL) and then sound in double precision. A vertex of the exact
+/// hull that makes a sliver (within 1e-6 radii of an edge of the others: points projected onto fracture
+/// planes, rounded scans) is dropped, the middle vertex of the lowest sliver first (the one with the largest
+/// angle, the nearest to the opposite edge), and the rest hulled again, until every triangle is at least
+/// 1e-6 radii high and no vertex lies in front of a face plane by more than 1e-10 radii (ConvexPolyhedron
+/// accepts 1e-9; a normal's round-off is then about 1e-10, so rotations and scalings keep it sound). The
+/// shape changes by less than 1e-6 radii.
+TriMesh sound_hull(std::vector<Point> pts) {
+  for (int dropped = 0;; ++dropped) {
+    TriMesh m = to_trimesh(hull_of(pts));
+    const int f = worst_face(m, 1e-6, 1e-10);
+    if (f < 0) return m;
+    if (dropped > 10000) throw std::invalid_argument("convex hull: no sound hull in double precision (slivers remain)");
+    const auto& t = m.triangles[static_cast<std::size_t>(f)];
+    int middle = 0;
+    double largest = -2.0;  // the largest angle has the smallest cosine
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      const Vec3 e1 = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])] - p;
+      const Vec3 e2 = m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 2) % 3)])] - p;
+      const double l = e1.norm() * e2.norm();
+      const double cosine = l > 0.0 ? e1.dot(e2) / l : -1.0;
+      if (-cosine > largest) {
+        largest = -cosine;
+        middle = t[static_cast<std::size_t>(k)];
+      }
+    }
+    const Point drop = to_cgal(m.vertices[static_cast<std::size_t>(middle)]);
+    pts.erase(std::remove(pts.begin(), pts.end(), drop), pts.end());
+  }
 }
 
 /// Face planes (n, d) of a convex mesh: n . x <= d inside.
@@ -184,7 +297,7 @@ ConvexShape make_convex_shape(const std::vector<Vec3>& points, const ConvexShape
   r.hull_vertices = hull_mesh.vertices.size();
   r.hull_faces = hull_mesh.triangles.size();
   r.hull_volume = mass_properties(hull_mesh).volume;
-  TriMesh result = hull_mesh;
+  TriMesh result;
   if (opt.max_faces > 0 && static_cast<int>(r.hull_faces) > opt.max_faces) {
     r.simplified = true;
     // a closed triangle mesh has E = 3F/2 edges; collapse until fewer remain, hull the vertices, and tighten
@@ -200,12 +313,14 @@ ConvexShape make_convex_shape(const std::vector<Vec3>& points, const ConvexShape
       });
       std::vector<Point> kept;
       for (Mesh::Vertex_index v : m.vertices()) kept.push_back(m.point(v));
-      result = to_trimesh(hull_of(kept));
+      result = sound_hull(kept);
       if (static_cast<int>(result.triangles.size()) <= opt.max_faces) break;
       edges = edges * 9 / 10;
     }
     if (static_cast<int>(result.triangles.size()) > opt.max_faces)
       throw std::invalid_argument(fmt::format("the simplification did not reach {} faces (left {})", opt.max_faces, result.triangles.size()));
+  } else {
+    result = sound_hull(pts);
   }
   r.volume = mass_properties(result).volume;
   r.volume_change = r.volume / r.hull_volume - 1.0;
@@ -230,7 +345,7 @@ TriMesh convex_hull(const std::vector<Vec3>& points) {
     pts.push_back(to_cgal(points[i]));
   }
   try {
-    return to_trimesh(hull_of(pts));
+    return sound_hull(pts);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("convex hull: ") + e.what());
   }

@@ -1,9 +1,13 @@
 #include "dem/shapes.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 
 #include "core/schema.hpp"
 #include "dem/geometry.hpp"
+#include "dem/shape_library.hpp"
 #include "dem/shape_prep.hpp"
 
 namespace st::dem {
@@ -35,7 +39,18 @@ Shape box_shape(double a, double b, double c) {
   return polyhedron_shape(box(a, b, c));
 }
 
-Shape stl_shape(const std::string& path, double scale) { return polyhedron_shape(read_stl(path, scale)); }
+TriMesh convex_mesh_from_file(const TriMesh& m) {
+  const double volume = mass_properties(m).volume;
+  TriMesh hull = convex_hull(m.vertices);
+  const double hull_volume = mass_properties(hull).volume;
+  // an STL stores single precision: its coplanar triangles tilt by 1e-7 and the hull absorbs that; a dent,
+  // a hole or an inverted triangle changes the volume by far more
+  if (!(volume > 0.0) || std::abs(hull_volume / volume - 1.0) > 1e-5)
+    throw std::invalid_argument(fmt::format("polyhedron mesh is not convex: its convex hull has {:.6g} times its volume", hull_volume / volume));
+  return hull;
+}
+
+Shape stl_shape(const std::string& path, double scale) { return polyhedron_shape(convex_mesh_from_file(read_stl(path, scale))); }
 
 namespace {
 
@@ -110,7 +125,7 @@ const ShapeRegistry& shape_types() {
               } catch (const std::exception& e) {
                 p.node("file").fail(std::string("a readable STL file (") + e.what() + ")");
               }
-              return located(n, [&] { return polyhedron_shape(m); });
+              return located(n, [&] { return polyhedron_shape(convex_mesh_from_file(m)); });
             });
     reg.add("scan",
             core::Schema("scan", "a convex polyhedron prepared from a scan (.stl .ply .off .obj .xyz) at load, as 'sintertwin shape' "
@@ -135,6 +150,30 @@ const ShapeRegistry& shape_types() {
               } catch (const std::invalid_argument& e) {
                 p.node("file").fail("a scan whose points enclose a solid", e.what());
               }
+            });
+    std::vector<std::string> classes;
+    for (const auto& c : table_5_1()) classes.push_back(c.name);
+    reg.add("sinter_fragment",
+            core::Schema("sinter_fragment", "body 'member' of a library of sinter-like fragments of a size class, whose mean dimensions "
+                                            "are Table 5.1's ('sintertwin shape-library' writes the same bodies as STL)")
+                .choice("size_class", classes, std::nullopt, "size fraction of Table 5.1 [mm]")
+                .integer("member", std::nullopt, 1, 10000, "which body of the library (1 .. count)")
+                .integer("count", 25, 1, 10000, "bodies in the library (the thesis scanned 25 per class)")
+                .integer("seed", 1, 0, 4294967295L, "seed of the library's dimensions and bodies")
+                .integer("faces", 200, 4, 100000, "largest number of triangles of a body")
+                .integer("cuts", 16, 0, 1000, "fracture planes cutting each body's ellipsoid")
+                .number("cut_depth", "dimensionless", "", 0.5, 0.0, 0.95, "largest depth of a cut, a fraction of the ellipsoid's extent"),
+            [](const core::Params& p, const core::ConfigNode& n, const std::string&) {
+              ShapeLibraryOptions o;
+              o.count = static_cast<int>(p.integer("count"));
+              o.seed = static_cast<unsigned>(p.integer("seed"));
+              o.fragment.faces = static_cast<int>(p.integer("faces"));
+              o.fragment.cuts = static_cast<int>(p.integer("cuts"));
+              o.fragment.cut_depth = p.number("cut_depth");
+              const long member = p.integer("member");
+              if (member > o.count) p.node("member").fail(fmt::format("a member from 1 to count = {}", o.count), std::to_string(member));
+              const SizeClassDimensions& c = table_5_1_class(p.text("size_class"));
+              return located(n, [&] { return polyhedron_shape(library_shape(c, o, static_cast<int>(member - 1)).mesh); });
             });
     return reg;
   }();

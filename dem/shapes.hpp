@@ -23,7 +23,12 @@ Shape uv_sphere_shape(double diameter, int n_phi = 18, int n_theta = 18);
 Shape ellipsoid_shape(double d_min, double d_med, double d_max, int n_phi = 18, int n_theta = 18);
 /// A cuboid with edge lengths a, b, c [m].
 Shape box_shape(double a, double b, double c);
-/// A convex polyhedron from an STL file; `scale` is the file's unit in m (1e-3: millimetres).
+/// A convex body read from a file's mesh: the exact hull of its vertices (a binary STL rounds to single
+/// precision, which tilts coplanar triangles by 1e-7 radii, beyond ConvexPolyhedron's 1e-9), refused
+/// (std::invalid_argument) if that hull's volume differs from the mesh's by more than 1e-5: not convex.
+TriMesh convex_mesh_from_file(const TriMesh& mesh);
+/// A convex polyhedron from an STL file (through convex_mesh_from_file); `scale` is the file's unit in m
+/// (1e-3: millimetres).
 Shape stl_shape(const std::string& path, double scale = 1e-3);
 
 /// A shape read from YAML (the registry's product).

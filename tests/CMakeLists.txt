@@ -215,6 +215,16 @@ add_test(NAME cli_check_mesh_repair COMMAND sintertwin check-mesh ${PROJECT_SOUR
          --repair ${CMAKE_CURRENT_BINARY_DIR}/cli_shape/repaired.stl)
 set_tests_properties(cli_check_mesh_repair PROPERTIES PASS_REGULAR_EXPRESSION "turned 1 triangle.*Written .*repaired.stl \\(8 triangles\\)")
 
+# a shape library per size class of Table 5.1: the means printed against the table's, bad options refused
+add_test(NAME cli_shape_library COMMAND sintertwin shape-library --class 25-40 --count 10 --density "1470 kg/m3"
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_shape_library)
+set_tests_properties(cli_shape_library PROPERTIES PASS_REGULAR_EXPRESSION
+                     "25-40_10 .*\nmean +27\\.10 +31\\.30 +35\\.20 .*\nTable 5\\.1 +27\\.10 +31\\.30 +35\\.20.*Written 10 STL files")
+cli_exit(cli_shape_library_bad_class 2 "--class: 6-10 not in \\{6\\.3-10,10-16,16-25,25-40,40-50\\}"
+         shape-library --class 6-10 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_shape_library_bad)
+cli_exit(cli_shape_library_bad_density 2 "--density: expected a density such as '1470 kg/m3', found unit 'm' is not a unit of density"
+         shape-library --class 6.3-10 --density "2 m" --out ${CMAKE_CURRENT_BINARY_DIR}/cli_shape_library_bad)
+
 # bench-drop's windows of ../shared/peers: the peers' summary line; --window and --steps exclude each other
 add_test(NAME cli_bench_drop_window COMMAND sintertwin bench-drop -N 8 --window A --shape poly200)
 set_tests_properties(cli_bench_drop_window PROPERTIES PASS_REGULAR_EXPRESSION

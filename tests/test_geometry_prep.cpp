@@ -10,7 +10,9 @@
 #include "dem/geometry.hpp"
 #include "dem/mesh_check.hpp"
 #include "dem/scenario.hpp"
+#include "dem/shape_library.hpp"
 #include "dem/shape_prep.hpp"
+#include "dem/shapes.hpp"
 #include "test_util.hpp"
 
 using namespace st::dem;
@@ -461,4 +463,141 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
   EXPECT_GT(apart, 100);
   EXPECT_GT(touching, 100);
   EXPECT_GT(proved_by_cache, apart / 2) << "the cached direction proves most steps apart";
+}
+
+// ---- the shape library of Table 5.1 (a stand-in for the thesis's 25 scans per class) ----
+
+TEST(ShapeLibrary, MeansAreTable51sAndEveryBodyHasItsDrawnExtents) {
+  for (const SizeClassDimensions& c : table_5_1()) {
+    ShapeLibraryOptions o;
+    o.count = c.name == "25-40" ? 25 : 8;
+    const std::vector<LibraryShape> lib = shape_library(c, o);
+    ASSERT_EQ(lib.size(), static_cast<std::size_t>(o.count));
+    Vec3 mean = Vec3::Zero();
+    for (const LibraryShape& s : lib) {
+      mean += s.frame.sorted_extents;
+      EXPECT_LE(s.target(0), s.target(1));
+      EXPECT_LE(s.target(1), s.target(2));
+      EXPECT_LT((s.frame.sorted_extents - s.target).cwiseQuotient(s.target).cwiseAbs().maxCoeff(), 1e-9) << c.name;
+      EXPECT_LE(s.mesh.triangles.size(), 200u);
+      EXPECT_GT(s.frame.sphericity, 0.75) << c.name;  // cut, not a sphere: an ellipsoid of these axes has 0.99
+      EXPECT_LT(s.frame.sphericity, 0.96) << c.name;
+      EXPECT_NO_THROW(polyhedron_shape(s.mesh)) << c.name;
+      EXPECT_LT(s.frame.centroid.norm(), 1e-12);  // centred, in its principal frame
+    }
+    mean /= static_cast<double>(lib.size());
+    EXPECT_LT((mean - c.mean_extents).cwiseQuotient(c.mean_extents).cwiseAbs().maxCoeff(), 1e-9) << c.name;
+    // the dimensions alone are the same draw
+    const std::vector<Vec3> d = library_dimensions(c, o);
+    for (std::size_t k = 0; k < lib.size(); ++k) EXPECT_EQ(d[k], lib[k].target);
+  }
+  // sizes scatter over the sieve interval: the 25-40 library spans a good part of it
+  const auto d = library_dimensions(table_5_1_class("25-40"), {});
+  double lo = 1e9, hi = 0;
+  for (const Vec3& x : d) {
+    lo = std::min(lo, x(0));
+    hi = std::max(hi, x(0));
+  }
+  EXPECT_GT(hi / lo, 1.3);
+}
+
+TEST(ShapeLibrary, TheSameSeedGivesTheSameBodiesAndAnotherSeedOthers) {
+  const auto& c = table_5_1_class("16-25 mm");
+  ShapeLibraryOptions o;
+  o.count = 6;
+  const LibraryShape a = library_shape(c, o, 4), b = library_shape(c, o, 4);
+  ASSERT_EQ(a.mesh.vertices.size(), b.mesh.vertices.size());
+  for (std::size_t i = 0; i < a.mesh.vertices.size(); ++i) EXPECT_EQ(a.mesh.vertices[i], b.mesh.vertices[i]);
+  EXPECT_EQ(shape_library(c, o).at(4).mesh.vertices, a.mesh.vertices);
+  o.seed = 2;
+  EXPECT_NE(library_shape(c, o, 4).target, a.target);
+}
+
+TEST(ShapeLibrary, OptionsThatGiveNoLibraryAreRefused) {
+  const auto& c = table_5_1_class("10-16");
+  EXPECT_NE(what_of([] { table_5_1_class("6-10"); }).find("not a size class of Table 5.1 (6.3-10, 10-16"), std::string::npos);
+  ShapeLibraryOptions o;
+  o.count = 0;
+  EXPECT_NE(what_of([&] { library_dimensions(c, o); }).find("at least one body"), std::string::npos);
+  o = {};
+  o.fragment.cut_depth = 1.0;
+  EXPECT_NE(what_of([&] { library_shape(c, o, 0); }).find("cut depth in [0, 1)"), std::string::npos);
+  o = {};
+  o.fragment.faces = 3;
+  EXPECT_NE(what_of([&] { library_shape(c, o, 0); }).find("at least 4 faces"), std::string::npos);
+  o = {};
+  EXPECT_NE(what_of([&] { library_shape(c, o, 25); }).find("body 26 of 25"), std::string::npos);
+}
+
+// Points projected onto fracture planes lie on them only to round-off, and where two planes meet they line
+// up along the edge: CGAL's exact hull keeps such points as vertices of slivers whose double-precision
+// normals are wrong by far more than ConvexPolyhedron's 1e-9. Deep cuts made 7 of these 25 bodies fail
+// before the hull dropped sliver vertices.
+TEST(ShapeLibrary, DeeplyCutFragmentsAreSoundConvexBodies) {
+  FragmentShapeOptions o;
+  o.cuts = 20;
+  o.cut_depth = 0.6;
+  for (unsigned seed = 0; seed < 25; ++seed) {
+    std::mt19937 rng(seed);
+    const TriMesh m = fragment_shape(Vec3(27e-3, 31e-3, 35e-3), o, rng);
+    EXPECT_NO_THROW(polyhedron_shape(m)) << "seed " << seed;
+    const PrincipalFrame f = principal_frame(m);
+    EXPECT_NEAR(f.sorted_extents(0), 27e-3, 1e-12);
+    EXPECT_NEAR(f.sorted_extents(2), 35e-3, 1e-12);
+  }
+}
+
+TEST(ConvexShape, HullOfPointsProjectedOntoPlanesHasNoSlivers) {
+  std::vector<Vec3> p = sphere_points(2000, 0.02, 5);
+  const std::vector<std::pair<Vec3, double>> planes{{Vec3(1, 0.2, 0.1).normalized(), 0.008}, {Vec3(0.1, 1, -0.3).normalized(), 0.01},
+                                                    {Vec3(0.7, 0.7, 0.2).normalized(), 0.012}};
+  for (int pass = 0; pass < 50; ++pass)
+    for (Vec3& x : p)
+      for (const auto& [n, d] : planes)
+        if (n.dot(x) > d) x -= (n.dot(x) - d) * n;
+  const TriMesh m = convex_hull(p);
+  EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(m));
+  double lowest = 1e300;
+  for (const auto& t : m.triangles) {
+    const Vec3 &a = m.vertices[static_cast<std::size_t>(t[0])], &b = m.vertices[static_cast<std::size_t>(t[1])],
+               &c = m.vertices[static_cast<std::size_t>(t[2])];
+    lowest = std::min(lowest, (b - a).cross(c - a).norm() / std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}));
+  }
+  EXPECT_GE(lowest, 1e-6 * 0.02 * 0.9);
+  for (const Vec3& x : p) EXPECT_LT(outside_by(m, x), 1e-7 * 0.02);  // every point inside, within the dropped slivers' size
+}
+
+TEST(ShapeLibrary, AFragmentWrittenAsSinglePrecisionStlLoadsAsTheSameBody) {
+  const LibraryShape s = library_shape(table_5_1_class("40-50"), {}, 2);
+  const std::string path = st::test::write_temp("st_shape_library", "f.stl", "");
+  write_stl(path, s.mesh);
+  const Shape loaded = stl_shape(path, 1.0);
+  ASSERT_TRUE(loaded.polyhedron);
+  EXPECT_NEAR(loaded.polyhedron->volume(), s.frame.volume, 1e-5 * s.frame.volume);
+  // a dented box is no convex body
+  TriMesh dented = box(0.02, 0.02, 0.02);
+  dented.vertices[0] *= 0.5;
+  write_stl(path, dented);
+  EXPECT_NE(what_of([&] { stl_shape(path, 1.0); }).find("not convex: its convex hull has"), std::string::npos);
+}
+
+TEST(ShapeLibrary, SinterFragmentTemplatesInAScenario) {
+  auto scenario = [](const std::string& name, const std::string& shape) {
+    return st::test::write_temp("st_shape_library", name,
+                                "name: library\nduration: 1 ms\ntime_step: 5e-6 s\nparameters: " +
+                                    st::test::source_path("configs/dem/thesis_ch10.yaml") +
+                                    "\ntemplates:\n  - {name: a, material: sinter_C, shape: {type: sinter_fragment, size_class: 25-40, "
+                                    "member: 7}}\n  - {name: b, material: sinter_C, shape: " +
+                                    shape + "}\n");
+  };
+  const Scenario s = Scenario::load(scenario("ok.yaml", "{type: sinter_fragment, size_class: 25-40, member: 7, count: 25, seed: 1}"));
+  ASSERT_TRUE(s.templates.at(0).shape.polyhedron);
+  EXPECT_EQ(s.templates.at(0).shape.polyhedron->mesh().vertices, s.templates.at(1).shape.polyhedron->mesh().vertices);
+  EXPECT_NEAR(s.templates.at(0).shape.polyhedron->volume(), library_shape(table_5_1_class("25-40"), {}, 6).frame.volume, 1e-18);
+  const std::string bad_member = what_of([&] { Scenario::load(scenario("member.yaml", "{type: sinter_fragment, size_class: 25-40, member: 26}")); });
+  EXPECT_NE(bad_member.find("member.yaml:7:"), std::string::npos) << bad_member;
+  EXPECT_NE(bad_member.find("a member from 1 to count = 25"), std::string::npos) << bad_member;
+  const std::string bad_class = what_of([&] { Scenario::load(scenario("class.yaml", "{type: sinter_fragment, size_class: 25-50, member: 1}")); });
+  EXPECT_NE(bad_class.find("class.yaml:7:"), std::string::npos) << bad_class;
+  EXPECT_NE(bad_class.find("25-40"), std::string::npos) << bad_class;
 }
