@@ -885,6 +885,10 @@ std::vector<System::Overlap> System::overlaps(double fraction) const {
 }
 
 namespace {
+// the Taylor coefficients as products: a division by 6 is not a multiplication by a rounded 1/6 to the
+// compiler, and four divisions on the dependency chain of each sub-rotation cost more than the rest of it
+constexpr double kInv6 = 1.0 / 6.0, kInv12 = 1.0 / 12.0, kInv20 = 1.0 / 20.0, kInv30 = 1.0 / 30.0;
+
 /// An isotropic body (equal principal moments) turns at constant angular velocity omega = L / I between
 /// kicks: the exact rotation by |omega| h about omega, one quaternion product instead of five.
 void rotate_isotropic(Quat& q, const Vec3& l_world, double inv_moment, double h) {
@@ -893,8 +897,8 @@ void rotate_isotropic(Quat& q, const Vec3& l_world, double inv_moment, double h)
   if (x2 == 0.0) return;
   double c, sx;  // cos |x| and sin |x| / |x|
   if (x2 < 2.5e-5) {  // |x| < 5e-3: Taylor series exact to round-off (see rotate)
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
-    sx = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
+    c = 1.0 - x2 * 0.5 * (1.0 - x2 * kInv12 * (1.0 - x2 * kInv30));
+    sx = 1.0 - x2 * kInv6 * (1.0 - x2 * kInv20);
   } else {
     const double x = std::sqrt(x2);
     c = std::cos(x);
@@ -908,41 +912,55 @@ void rotate_isotropic(Quat& q, const Vec3& l_world, double inv_moment, double h)
 /// Free-rotor splitting: rotations about the principal axes x (h/2), y (h/2), z (h), y (h/2), x (h/2).
 /// Each sub-rotation by phi about body axis k turns the body-frame angular momentum by -phi and the
 /// orientation by +phi; both come from one sincos of phi/2 (cos phi = c^2 - s^2, sin phi = 2 s c).
-void rotate(Quat& q, const Vec3& l_world, const Vec3& inv_inertia, double h) {
-  Vec3 lb = q.conjugate() * l_world;
+/// `Lanes` bodies at once, each exactly as alone: the five sub-rotations of one body are a chain of
+/// dependent operations (about 300 cycles of latency, a quarter of a dense polyhedral bed's time, measured),
+/// and two independent chains side by side let the processor overlap them.
+template <int Lanes>
+void rotate(Quat* const* q, const Vec3* const* l_world, const Vec3* const* inv_inertia, double h) {
   static const int axes[5] = {0, 1, 2, 1, 0};
   static const double parts[5] = {0.5, 0.5, 1.0, 0.5, 0.5};
-  double qw = q.w();
-  Vec3 qv = q.vec();
+  Vec3 lb[Lanes], qv[Lanes];
+  double qw[Lanes];
+  for (int j = 0; j < Lanes; ++j) {
+    lb[j] = q[j]->conjugate() * *l_world[j];
+    qw[j] = q[j]->w();
+    qv[j] = q[j]->vec();
+  }
   for (int st = 0; st < 5; ++st) {
     const int k = axes[st];
-    const double phi = parts[st] * h * lb(k) * inv_inertia(k);
-    if (phi == 0.0) continue;
-    // the half angle of one step is small: its Taylor series is exact to round-off below 5e-3 rad
-    // (the first term dropped, x^7/5040, is below 2e-20), and costs no library call
-    const double x = 0.5 * phi, x2 = x * x;
-    double s, c;
-    if (std::abs(x) < 5e-3) {
-      s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
-      c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
-    } else {
-      s = std::sin(x);
-      c = std::cos(x);
-    }
-    const double cp = c * c - s * s, sp = 2.0 * s * c;
     const int a = k == 2 ? 0 : k + 1, b = k == 0 ? 2 : k - 1;
-    // lb <- R_k(-phi) lb
-    const double la = lb(a), lbb = lb(b);
-    lb(a) = cp * la + sp * lbb;
-    lb(b) = -sp * la + cp * lbb;
-    // q <- q (c, s e_k)
-    const Vec3 e = Vec3::Unit(k);
-    const double w2 = qw * c - s * qv(k);
-    qv = qw * s * e + c * qv + s * qv.cross(e);
-    qw = w2;
+    for (int j = 0; j < Lanes; ++j) {
+      const double phi = parts[st] * h * lb[j](k) * (*inv_inertia[j])(k);
+      if (phi == 0.0) continue;
+      // the half angle of one step is small: its Taylor series is exact to round-off below 5e-3 rad
+      // (the first term dropped, x^7/5040, is below 2e-20), and costs no library call
+      const double x = 0.5 * phi, x2 = x * x;
+      double s, c;
+      if (std::abs(x) < 5e-3) {
+        s = x * (1.0 - x2 * kInv6 * (1.0 - x2 * kInv20));
+        c = 1.0 - x2 * 0.5 * (1.0 - x2 * kInv12 * (1.0 - x2 * kInv30));
+      } else {
+        s = std::sin(x);
+        c = std::cos(x);
+      }
+      const double cp = c * c - s * s, sp = 2.0 * s * c;
+      // lb <- R_k(-phi) lb
+      const double la = lb[j](a), lbb = lb[j](b);
+      lb[j](a) = cp * la + sp * lbb;
+      lb[j](b) = -sp * la + cp * lbb;
+      // q <- q (c, s e_k): w' = w c - s v_k, v_k' = w s + c v_k, v_a' = c v_a + s v_b, v_b' = c v_b - s v_a
+      Vec3& v = qv[j];
+      const double w2 = qw[j] * c - s * v(k), vk = qw[j] * s + c * v(k), va = c * v(a) + s * v(b), vb = c * v(b) - s * v(a);
+      qw[j] = w2;
+      v(k) = vk;
+      v(a) = va;
+      v(b) = vb;
+    }
   }
-  q = Quat(qw, qv.x(), qv.y(), qv.z());
-  q.normalize();
+  for (int j = 0; j < Lanes; ++j) {
+    *q[j] = Quat(qw[j], qv[j].x(), qv[j].y(), qv[j].z());
+    q[j]->normalize();
+  }
 }
 }  // namespace
 
@@ -952,13 +970,33 @@ void System::step() {
   if (m_step == 0 && !m_have_last) compute_forces();
   // per particle, so on any threads the same numbers
   const bool parallel = m_threads > 1 && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
-  parallel_for(n, m_threads, parallel, 0, [&](std::size_t i) {
-    const auto t = static_cast<std::size_t>(m_tmpl[i]);
-    m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
-    m_l[i] += 0.5 * h * m_t[i];
-    m_x[i] += h * m_v[i];
-    if (m_isotropic[t]) rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
-    else rotate(m_q[i], m_l[i], m_inv_inertia[t], h);
+  // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
+  // those it has alone
+  constexpr std::size_t group = 2;
+  parallel_for((n + group - 1) / group, m_threads, parallel, 0, [&](std::size_t g) {
+    Quat* q[group];
+    const Vec3* l[group];
+    const Vec3* inv[group];
+    int lanes = 0;
+    for (std::size_t i = group * g; i < std::min(n, group * g + group); ++i) {
+      const auto t = static_cast<std::size_t>(m_tmpl[i]);
+      m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
+      m_l[i] += 0.5 * h * m_t[i];
+      m_x[i] += h * m_v[i];
+      if (m_isotropic[t]) {
+        rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
+      } else {
+        q[lanes] = &m_q[i];
+        l[lanes] = &m_l[i];
+        inv[lanes] = &m_inv_inertia[t];
+        ++lanes;
+      }
+    }
+    if (lanes == 2) {
+      rotate<2>(q, l, inv, h);
+    } else {
+      for (int j = 0; j < lanes; ++j) rotate<1>(q + j, l + j, inv + j, h);
+    }
   });
   for (auto& w : m_walls) {
     const auto kind = w.motion.kind;
