@@ -143,6 +143,7 @@ int farthest_along(const std::vector<Vec3>& v, const Vec3& d) {
 
 int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d, int start) const {
   if (v.size() <= 32 || m_climb_starts.empty()) return farthest_along(v, d);
+  if (start >= static_cast<int>(v.size())) start = -1;  // not a vertex of this shape: its own starts
   int best = start >= 0 ? start : m_climb_starts[0];
   double bd = v[static_cast<std::size_t>(best)].dot(d);
   for (std::size_t k = 1; start < 0 && k < m_climb_starts.size(); ++k) {

@@ -539,7 +539,7 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
 
 /// `body_i` and `body_j` are the point sets GJK and EPA read (a particle's in its body frame with its
 /// pose), `fi` and `fj` the faces the patch's depths read.
-bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, Vec3* separating);
+bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, PairWarmStart* warm);
 
 }  // namespace
 
@@ -550,10 +550,10 @@ bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const
 }
 
 bool polyhedron_polyhedron(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const ConvexPolyhedron& pj, const Mat3& rj,
-                           const Vec3& xj, ContactPoint& c, Vec3* separating) {
+                           const Vec3& xj, ContactPoint& c, PairWarmStart* warm) {
   return polyhedron_pair(Body{pi.vertices(), &pi, &ri, &xi}, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi, &pi.planes()},
                          Body{pj.vertices(), &pj, &rj, &xj}, FaceFrame{pj.vertices(), pj.mesh(), pj.face_normals(), rj, xj, &pj.planes()}, c,
-                         separating);
+                         warm);
 }
 
 bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const std::vector<Vec3>& vj, const TriMesh& mj,
@@ -564,17 +564,36 @@ bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const V
 
 namespace {
 
-bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, Vec3* separating) {
+bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, PairWarmStart* warm) {
   thread_local std::vector<MVertex> s;
-  if (separating && !separating->isZero()) {
-    // last step's separating direction still separates: no contact, proved by one support point per body
-    const MVertex p = support(Body(body_i), Body(body_j), *separating);  // copies: the climbs below start afresh
-    if (p.p.dot(*separating) < 0.0) return false;
-  }
-  // fresh climb starts: GJK from its fixed start, as without the cache
   const Body bi = body_i, bj = body_j;
-  if (!gjk(bi, bj, s, separating)) return false;
-  if (separating) separating->setZero();
+  if (warm) {
+    // the climbs start where last step's ended (a step or two from this step's supports)
+    bi.last = warm->support_i;
+    bj.last = warm->support_j;
+  }
+  // the pair's new warm start on every way out
+  auto keep = [&](const Vec3& separating) {
+    if (!warm) return;
+    warm->separating = separating;
+    warm->support_i = bi.last;
+    warm->support_j = bj.last;
+  };
+  if (warm && !warm->separating.isZero()) {
+    // last step's separating direction still separates: no contact, proved by one support point per body
+    const MVertex p = support(bi, bj, warm->separating);
+    if (p.p.dot(warm->separating) < 0.0) {
+      keep(warm->separating);
+      return false;
+    }
+  }
+  // GJK from its fixed start direction
+  Vec3 separating = Vec3::Zero();
+  if (!gjk(bi, bj, s, &separating)) {
+    keep(separating);
+    return false;
+  }
+  keep(Vec3::Zero());
   double depth = 0.0;
   Vec3 n, wi, wj;
   if (!epa(bi, bj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;
@@ -606,6 +625,11 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // face's normal): the extremes are then a step or two away
   const Body ti = bi, tj = bj;  // copies keep `last`
   const std::size_t low_i = support_index(ti, -up), high_j = support_index(tj, up);
+  if (warm) {
+    // next step's climbs start from the supports along the normal, where most of its queries point
+    warm->support_i = static_cast<int>(low_i);
+    warm->support_j = static_cast<int>(high_j);
+  }
   top_j = up.dot(tj.point(high_j));
   bottom_i = up.dot(ti.point(low_i));
   thread_local std::vector<std::pair<Vec3, double>> hits;  // the contact kernel: no allocation per contact and step

@@ -99,15 +99,27 @@ bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
 bool polyhedron_polyhedron(const std::vector<Vec3>& vi, const TriMesh& mi, const std::vector<Vec3>& ni,
                            const std::vector<Vec3>& vj, const TriMesh& mj, const std::vector<Vec3>& nj, ContactPoint& c,
                            const ConvexPolyhedron* shape_i = nullptr, const ConvexPolyhedron* shape_j = nullptr);
+/// What a pair of particles carries from one step to the next (System keeps one per pair, across pair-list
+/// rebuilds, and checkpoints it).
+struct PairWarmStart {
+  /// The direction that last proved the pair apart (zero: none) [-].
+  Vec3 separating = Vec3::Zero();
+  /// The vertex (body-frame index) where each body's first support climb starts: the last support point
+  /// of the previous step (-1: the shape's own starts) [-]. A climb on a convex body ends at the farthest
+  /// vertex wherever it starts, so the start saves the walk across the body without changing the vertex
+  /// (up to a tie of two vertices whose heights are equal to round-off).
+  int support_i = -1, support_j = -1;
+};
+
 /// The same for two particles: the shapes `pi`, `pj` in the poses (rotation, position) ri, xi and rj, xj.
 /// Vertices and faces are read in the body frames (support queries turn into them), so a particle's
-/// vertices and normals need no transformation each step and the shape's few kB serve every particle. `separating` (optional, kept per pair from step to step):
-/// the direction that last proved the pair apart (zero: none). If it still separates the bodies, there is
-/// no contact, found with one support point per body instead of a GJK run; otherwise GJK runs from its
-/// fixed start as without it, so a contact never depends on the cache. On return it holds the new
-/// separating direction, or zero when the bodies touch.
+/// vertices and normals need no transformation each step and the shape's few kB serve every particle.
+/// `warm` (optional, kept per pair from step to step): if its separating direction still separates the
+/// bodies, there is no contact, found with one support point per body instead of a GJK run; otherwise GJK
+/// runs from its fixed start direction. Support climbs start at its vertices. On return it holds the new
+/// separating direction (zero when the bodies touch) and the last support vertices.
 bool polyhedron_polyhedron(const ConvexPolyhedron& pi, const Mat3& ri, const Vec3& xi, const ConvexPolyhedron& pj, const Mat3& rj,
-                           const Vec3& xj, ContactPoint& c, Vec3* separating = nullptr);
+                           const Vec3& xj, ContactPoint& c, PairWarmStart* warm = nullptr);
 
 /// A particle (as in the overload above) against a convex solid given in the world frame: its vertices,
 /// outward triangles and their normals (a convex piece of a wall, Wall::pieces). The normal points from

@@ -285,10 +285,10 @@ bool System::remove_particle(std::uint64_t id, bool replaced) {
   m_index.erase(it);
   if (i < m_id.size()) m_index[m_id[i]] = i;
   // the pair list keeps its separation cache: drop the removed particle's pairs, re-index the moved one's
-  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_sep.size(); ++k) {
+  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_warm.size(); ++k) {
     auto& [a, b] = m_pairs[k];
     if (a == i || b == i) {
-      m_pair_sep[k].setZero();
+      m_pair_warm[k] = PairWarmStart{};
       continue;
     }
     if (a == last) a = i;
@@ -450,11 +450,13 @@ void System::rebuild_pairs() {
   }
   m_skin = std::isfinite(rmin) ? 0.4 * rmin : 0.0;
   const std::size_t n = m_id.size();
-  // the separating directions of the pairs that stay, by their particles' ids (indices move on removal)
-  std::unordered_map<Key, Vec3, KeyHash> kept;
-  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_sep.size(); ++k)
-    if (!m_pair_sep[k].isZero() && m_pairs[k].first < n && m_pairs[k].second < n)
-      kept.emplace(pair_key(m_pairs[k].first, m_pairs[k].second), m_pair_sep[k]);
+  // the warm starts of the pairs that stay, by their particles' ids (indices move on removal)
+  std::unordered_map<Key, PairWarmStart, KeyHash> kept;
+  for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_warm.size(); ++k) {
+    const PairWarmStart& w = m_pair_warm[k];
+    if ((!w.separating.isZero() || w.support_i >= 0 || w.support_j >= 0) && m_pairs[k].first < n && m_pairs[k].second < n)
+      kept.emplace(pair_key(m_pairs[k].first, m_pairs[k].second), w);
+  }
   m_pairs.clear();
   if (n > 1) {
     const double cell = 2.0 * (rmax + 0.5 * m_skin);
@@ -490,10 +492,10 @@ void System::rebuild_pairs() {
     }
   }
   std::sort(m_pairs.begin(), m_pairs.end());  // a fixed order: repeatable sums
-  m_pair_sep.assign(m_pairs.size(), Vec3::Zero());
+  m_pair_warm.assign(m_pairs.size(), PairWarmStart{});
   for (std::size_t k = 0; k < m_pairs.size() && !kept.empty(); ++k) {
     const auto it = kept.find(pair_key(m_pairs[k].first, m_pairs[k].second));
-    if (it != kept.end()) m_pair_sep[k] = it->second;
+    if (it != kept.end()) m_pair_warm[k] = it->second;
   }
   m_x_at_build = m_x;
   m_pairs_valid = true;
@@ -783,7 +785,7 @@ void System::compute_forces() {
         if (sj.is_sphere()) cp.normal = -cp.normal;
       }
     } else {
-      touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_sep[k]);
+      touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_warm[k]);
     }
     m_pair_hit[k] = touch ? 1 : 0;
     m_pair_cp[k] = cp;
@@ -1154,11 +1156,14 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
   for (const auto& [a, b] : m_pairs) pairs.insert(pairs.end(), {m_id[a], m_id[b]});
   out.write(g + "/pairs", pairs, {pairs.size() / 2, 2});
   std::vector<double> sep;
+  std::vector<std::int64_t> starts;
   for (std::size_t k = 0; k < m_pairs.size(); ++k) {
-    const Vec3 d = k < m_pair_sep.size() ? m_pair_sep[k] : Vec3::Zero();
-    sep.insert(sep.end(), {d.x(), d.y(), d.z()});
+    const PairWarmStart w = k < m_pair_warm.size() ? m_pair_warm[k] : PairWarmStart{};
+    sep.insert(sep.end(), {w.separating.x(), w.separating.y(), w.separating.z()});
+    starts.insert(starts.end(), {w.support_i, w.support_j});
   }
   out.write(g + "/pair_separation", sep, {m_pairs.size(), 3}, "GJK's last separating direction per pair (zero: none)");
+  out.write(g + "/pair_support_start", starts, {m_pairs.size(), 2});  // the vertex where each body's first climb starts (-1: none)
   std::vector<std::uint64_t> keys;
   std::vector<double> hist, roll;
   for (const auto& [k, c] : m_contacts) {
@@ -1234,8 +1239,17 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   if (!in.exists(g + "/pair_separation")) throw std::runtime_error("checkpoint: no pair separation directions (written by an older version)");
   const std::vector<double> sep = in.doubles(g + "/pair_separation");
   if (sep.size() != 3 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair separation directions do not match the pairs");
-  m_pair_sep.assign(m_pairs.size(), Vec3::Zero());
-  for (std::size_t k = 0; k < m_pairs.size(); ++k) m_pair_sep[k] = Vec3(sep[3 * k], sep[3 * k + 1], sep[3 * k + 2]);
+  m_pair_warm.assign(m_pairs.size(), PairWarmStart{});
+  for (std::size_t k = 0; k < m_pairs.size(); ++k) m_pair_warm[k].separating = Vec3(sep[3 * k], sep[3 * k + 1], sep[3 * k + 2]);
+  // a checkpoint of an older version has no climb starts: the climbs start from the shapes' own
+  if (in.exists(g + "/pair_support_start")) {
+    const std::vector<std::int64_t> starts = in.i64(g + "/pair_support_start");
+    if (starts.size() != 2 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair climb starts do not match the pairs");
+    for (std::size_t k = 0; k < m_pairs.size(); ++k) {
+      m_pair_warm[k].support_i = static_cast<int>(starts[2 * k]);
+      m_pair_warm[k].support_j = static_cast<int>(starts[2 * k + 1]);
+    }
+  }
   const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");
   const std::vector<double> hist = in.doubles(g + "/contact_history");
   if (hist.size() != 5 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact histories do not match the contact keys");

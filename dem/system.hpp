@@ -373,7 +373,7 @@ class System {
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;
-  std::vector<Vec3> m_pair_sep;  // per pair: GJK's last separating direction (zero: none), carried over rebuilds, checkpointed
+  std::vector<PairWarmStart> m_pair_warm;  // per pair: GJK's last separating direction and climb starts, carried over rebuilds, checkpointed
   bool m_pairs_valid = false;
   double m_skin = 0.0;
   Vec3 m_gravity = Vec3(0, 0, -9.81);

@@ -414,8 +414,9 @@ TEST(ConvexShape, PlaneContactInTheBodyFrameIsTheWorldVertexOne) {
 }
 
 TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
-  // a pair of 200-face polyhedra approaching each other: with the per-pair cache of the last separating
-  // direction, every answer (contact or not, and the contact itself) is bit for bit the one without it
+  // a pair of 200-face polyhedra approaching each other: with the per-pair warm start (the last separating
+  // direction and the climbs' start vertices), every answer (contact or not, and the contact itself) is
+  // bit for bit the one without it
   const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11));
   std::mt19937 rng(5);
   const Mat3 ri = random_orientation(rng).toRotationMatrix(), rj = random_orientation(rng).toRotationMatrix();
@@ -424,13 +425,13 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
     for (const Vec3& b : p.vertices()) v.push_back(x + r * b);
     return v;
   };
-  Vec3 cache = Vec3::Zero();
+  PairWarmStart cache;
   int apart = 0, touching = 0, proved_by_cache = 0;
   for (int step = 0; step < 400; ++step) {
     const Vec3 xi(0.0, 0.0, 0.0), xj(0.046 - 2.5e-5 * step, 0.003, -0.002);  // from 6 mm apart to 4 mm overlap
     const std::vector<Vec3> vi = world(ri, xi), vj = world(rj, xj);
     ContactPoint with, without;
-    const Vec3 before = cache;
+    const Vec3 before = cache.separating;
     const bool hit_with = polyhedron_polyhedron(p, ri, xi, p, rj, xj, with, &cache);
     const bool hit_without = polyhedron_polyhedron(p, ri, xi, p, rj, xj, without);
     ASSERT_EQ(hit_with, hit_without) << step;
@@ -453,11 +454,13 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
       EXPECT_EQ(with.normal, without.normal) << step;
       EXPECT_EQ(with.point, without.point) << step;
       EXPECT_EQ(with.stiffness_scale, without.stiffness_scale) << step;
-      EXPECT_TRUE(cache.isZero()) << "touching pairs keep no direction";
+      EXPECT_TRUE(cache.separating.isZero()) << "touching pairs keep no direction";
+      EXPECT_GE(cache.support_i, 0);
+      EXPECT_GE(cache.support_j, 0);
     } else {
       ++apart;
-      EXPECT_FALSE(cache.isZero()) << step;
-      if (cache == before) ++proved_by_cache;
+      EXPECT_FALSE(cache.separating.isZero()) << step;
+      if (cache.separating == before) ++proved_by_cache;
     }
   }
   EXPECT_GT(apart, 100);
