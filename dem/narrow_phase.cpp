@@ -303,12 +303,26 @@ std::size_t support_index(const Body& body, const Vec3& d) {
 /// A vertex of the Minkowski difference A - B with the support points it came from.
 struct MVertex {
   Vec3 p, a, b;
+  int ia = -1, ib = -1;  // the support vertices' indices
 };
 
 MVertex support(const Body& a, const Body& b, const Vec3& d) {
-  const Vec3 pa = a.point(support_index(a, d));
-  const Vec3 pb = b.point(support_index(b, -d));
-  return MVertex{pa - pb, pa, pb};
+  const std::size_t ia = support_index(a, d), ib = support_index(b, -d);
+  const Vec3 pa = a.point(ia), pb = b.point(ib);
+  return MVertex{pa - pb, pa, pb, static_cast<int>(ia), static_cast<int>(ib)};
+}
+
+/// True if the tetrahedron s[0..3] strictly encloses the origin (each face has the origin on the side of
+/// the opposite vertex, none degenerate).
+bool encloses_origin(const std::vector<MVertex>& s) {
+  static const int faces[4][4] = {{0, 1, 2, 3}, {0, 3, 1, 2}, {0, 2, 3, 1}, {1, 3, 2, 0}};
+  for (const auto& f : faces) {
+    const Vec3& p0 = s[static_cast<std::size_t>(f[0])].p;
+    const Vec3 n = (s[static_cast<std::size_t>(f[1])].p - p0).cross(s[static_cast<std::size_t>(f[2])].p - p0);
+    const double opposite = n.dot(s[static_cast<std::size_t>(f[3])].p - p0), origin = -n.dot(p0);
+    if (!(opposite * origin > 0.0)) return false;
+  }
+  return true;
 }
 
 /// Reduces the simplex (newest last) to the feature nearest the origin, sets the new search direction;
@@ -587,13 +601,38 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
       return false;
     }
   }
-  // GJK from its fixed start direction
-  Vec3 separating = Vec3::Zero();
-  if (!gjk(bi, bj, s, &separating)) {
-    keep(separating);
-    return false;
+  // last step's enclosing tetrahedron in the new poses: if it still encloses the origin the bodies
+  // intersect, and EPA starts from it; else GJK from its fixed start direction
+  bool enclosed = false;
+  if (warm && warm->tetrahedron[0] >= 0 && bi.shape && bj.shape) {
+    s.clear();
+    for (std::size_t k = 0; k < 4; ++k) {
+      const auto ia = static_cast<std::size_t>(warm->tetrahedron[2 * k]), ib = static_cast<std::size_t>(warm->tetrahedron[2 * k + 1]);
+      if (ia >= bi.v.size() || ib >= bj.v.size()) break;
+      const Vec3 pa = bi.point(ia), pb = bj.point(ib);
+      s.push_back(MVertex{pa - pb, pa, pb, static_cast<int>(ia), static_cast<int>(ib)});
+    }
+    enclosed = s.size() == 4 && encloses_origin(s);
+  }
+  if (!enclosed) {
+    Vec3 separating = Vec3::Zero();
+    if (!gjk(bi, bj, s, &separating)) {
+      keep(separating);
+      if (warm) warm->tetrahedron.fill(-1);
+      return false;
+    }
   }
   keep(Vec3::Zero());
+  if (warm) {
+    if (s.size() == 4 && (enclosed || encloses_origin(s))) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        warm->tetrahedron[2 * k] = s[k].ia;
+        warm->tetrahedron[2 * k + 1] = s[k].ib;
+      }
+    } else {
+      warm->tetrahedron.fill(-1);
+    }
+  }
   double depth = 0.0;
   Vec3 n, wi, wj;
   if (!epa(bi, bj, s, depth, n, wi, wj) || !(depth > 0.0)) return false;

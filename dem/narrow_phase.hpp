@@ -38,6 +38,7 @@
 ///                      contact within 1000 steps and stopped the run). Walls whose thin parts matter
 ///                      are therefore made of convex solids (Wall::pieces: `thickness` of the blades and
 ///                      quads walls), each met like a particle (polyhedron_convex_solid).
+#include <array>
 #include <vector>
 
 #include "dem/geometry.hpp"
@@ -109,6 +110,11 @@ struct PairWarmStart {
   /// vertex wherever it starts, so the start saves the walk across the body without changing the vertex
   /// (up to a tie of two vertices whose heights are equal to round-off).
   int support_i = -1, support_j = -1;
+  /// The tetrahedron of the Minkowski difference that last enclosed the origin, as its four pairs of
+  /// support vertices (i's, j's; -1: none) [-]. While it still encloses the origin in the new poses, the
+  /// bodies intersect and EPA starts from it: GJK (about ten support pairs per resting contact, most of a
+  /// dense bed's time) is skipped.
+  std::array<int, 8> tetrahedron{-1, -1, -1, -1, -1, -1, -1, -1};
 };
 
 /// The same for two particles: the shapes `pi`, `pj` in the poses (rotation, position) ri, xi and rj, xj.

@@ -454,7 +454,8 @@ void System::rebuild_pairs() {
   std::unordered_map<Key, PairWarmStart, KeyHash> kept;
   for (std::size_t k = 0; k < m_pairs.size() && k < m_pair_warm.size(); ++k) {
     const PairWarmStart& w = m_pair_warm[k];
-    if ((!w.separating.isZero() || w.support_i >= 0 || w.support_j >= 0) && m_pairs[k].first < n && m_pairs[k].second < n)
+    if ((!w.separating.isZero() || w.support_i >= 0 || w.support_j >= 0 || w.tetrahedron[0] >= 0) && m_pairs[k].first < n &&
+        m_pairs[k].second < n)
       kept.emplace(pair_key(m_pairs[k].first, m_pairs[k].second), w);
   }
   m_pairs.clear();
@@ -1161,9 +1162,12 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
     const PairWarmStart w = k < m_pair_warm.size() ? m_pair_warm[k] : PairWarmStart{};
     sep.insert(sep.end(), {w.separating.x(), w.separating.y(), w.separating.z()});
     starts.insert(starts.end(), {w.support_i, w.support_j});
+    starts.insert(starts.end(), w.tetrahedron.begin(), w.tetrahedron.end());
   }
   out.write(g + "/pair_separation", sep, {m_pairs.size(), 3}, "GJK's last separating direction per pair (zero: none)");
-  out.write(g + "/pair_support_start", starts, {m_pairs.size(), 2});  // the vertex where each body's first climb starts (-1: none)
+  // per pair: the vertex where each body's first climb starts, the enclosing tetrahedron's four pairs of
+  // support vertices (-1: none)
+  out.write(g + "/pair_warm_start", starts, {m_pairs.size(), 10});
   std::vector<std::uint64_t> keys;
   std::vector<double> hist, roll;
   for (const auto& [k, c] : m_contacts) {
@@ -1241,13 +1245,15 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   if (sep.size() != 3 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair separation directions do not match the pairs");
   m_pair_warm.assign(m_pairs.size(), PairWarmStart{});
   for (std::size_t k = 0; k < m_pairs.size(); ++k) m_pair_warm[k].separating = Vec3(sep[3 * k], sep[3 * k + 1], sep[3 * k + 2]);
-  // a checkpoint of an older version has no climb starts: the climbs start from the shapes' own
-  if (in.exists(g + "/pair_support_start")) {
-    const std::vector<std::int64_t> starts = in.i64(g + "/pair_support_start");
-    if (starts.size() != 2 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair climb starts do not match the pairs");
+  // a checkpoint of an older version has no warm starts: the climbs start from the shapes' own, GJK runs
+  if (in.exists(g + "/pair_warm_start")) {
+    const std::vector<std::int64_t> starts = in.i64(g + "/pair_warm_start");
+    if (starts.size() != 10 * m_pairs.size()) throw std::runtime_error("checkpoint: the pair warm starts do not match the pairs");
     for (std::size_t k = 0; k < m_pairs.size(); ++k) {
-      m_pair_warm[k].support_i = static_cast<int>(starts[2 * k]);
-      m_pair_warm[k].support_j = static_cast<int>(starts[2 * k + 1]);
+      const std::int64_t* w = starts.data() + 10 * k;
+      m_pair_warm[k].support_i = static_cast<int>(w[0]);
+      m_pair_warm[k].support_j = static_cast<int>(w[1]);
+      for (std::size_t t = 0; t < 8; ++t) m_pair_warm[k].tetrahedron[t] = static_cast<int>(w[2 + t]);
     }
   }
   const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");

@@ -4,7 +4,7 @@
 # expect_wall_force_z: container weight 0.01
 # expect_mean_velocity: 0.0 0.0 0.0 0.01
 name: box_fill_epsd_settles
-duration: 0.6 s
+duration: 0.8 s
 time_step: 2e-5 s
 max_speed: 3 m/s
 seed: 4
