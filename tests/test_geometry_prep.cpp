@@ -426,12 +426,13 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
     return v;
   };
   PairWarmStart cache;
-  int apart = 0, touching = 0, proved_by_cache = 0;
+  int apart = 0, touching = 0, proved_by_cache = 0, from_tetrahedron = 0;
   for (int step = 0; step < 400; ++step) {
     const Vec3 xi(0.0, 0.0, 0.0), xj(0.046 - 2.5e-5 * step, 0.003, -0.002);  // from 6 mm apart to 4 mm overlap
     const std::vector<Vec3> vi = world(ri, xi), vj = world(rj, xj);
     ContactPoint with, without;
     const Vec3 before = cache.separating;
+    const std::array<int, 8> tetrahedron_before = cache.tetrahedron;
     const bool hit_with = polyhedron_polyhedron(p, ri, xi, p, rj, xj, with, &cache);
     const bool hit_without = polyhedron_polyhedron(p, ri, xi, p, rj, xj, without);
     ASSERT_EQ(hit_with, hit_without) << step;
@@ -455,6 +456,9 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
       EXPECT_EQ(with.point, without.point) << step;
       EXPECT_EQ(with.stiffness_scale, without.stiffness_scale) << step;
       EXPECT_TRUE(cache.separating.isZero()) << "touching pairs keep no direction";
+      // last step's tetrahedron kept: it still enclosed the origin, GJK was skipped
+      if (tetrahedron_before[0] >= 0 && cache.tetrahedron == tetrahedron_before) ++from_tetrahedron;
+      EXPECT_GE(cache.tetrahedron[0], 0) << step;
       EXPECT_GE(cache.support_i, 0);
       EXPECT_GE(cache.support_j, 0);
     } else {
@@ -466,6 +470,7 @@ TEST(ConvexShape, SeparationCacheNeverChangesAContact) {
   EXPECT_GT(apart, 100);
   EXPECT_GT(touching, 100);
   EXPECT_GT(proved_by_cache, apart / 2) << "the cached direction proves most steps apart";
+  EXPECT_GT(from_tetrahedron, touching / 2) << "the kept tetrahedron proves most steps touching";
 }
 
 // ---- the shape library of Table 5.1 (a stand-in for the thesis's 25 scans per class) ----
