@@ -306,11 +306,13 @@ struct MVertex {
   int ia = -1, ib = -1;  // the support vertices' indices
 };
 
-MVertex support(const Body& a, const Body& b, const Vec3& d) {
-  const std::size_t ia = support_index(a, d), ib = support_index(b, -d);
+/// The vertex of A - B made of vertex ia of A and ib of B in their current poses.
+MVertex minkowski_vertex(const Body& a, const Body& b, std::size_t ia, std::size_t ib) {
   const Vec3 pa = a.point(ia), pb = b.point(ib);
   return MVertex{pa - pb, pa, pb, static_cast<int>(ia), static_cast<int>(ib)};
 }
+
+MVertex support(const Body& a, const Body& b, const Vec3& d) { return minkowski_vertex(a, b, support_index(a, d), support_index(b, -d)); }
 
 /// True if the tetrahedron s[0..3] strictly encloses the origin (each face has the origin on the side of
 /// the opposite vertex, none degenerate).
@@ -609,8 +611,7 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
     for (std::size_t k = 0; k < 4; ++k) {
       const auto ia = static_cast<std::size_t>(warm->tetrahedron[2 * k]), ib = static_cast<std::size_t>(warm->tetrahedron[2 * k + 1]);
       if (ia >= bi.v.size() || ib >= bj.v.size()) break;
-      const Vec3 pa = bi.point(ia), pb = bj.point(ib);
-      s.push_back(MVertex{pa - pb, pa, pb, static_cast<int>(ia), static_cast<int>(ib)});
+      s.push_back(minkowski_vertex(bi, bj, ia, ib));
     }
     enclosed = s.size() == 4 && encloses_origin(s);
   }

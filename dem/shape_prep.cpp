@@ -320,7 +320,10 @@ ConvexShape make_convex_shape(const std::vector<Vec3>& points, const ConvexShape
     if (static_cast<int>(result.triangles.size()) > opt.max_faces)
       throw std::invalid_argument(fmt::format("the simplification did not reach {} faces (left {})", opt.max_faces, result.triangles.size()));
   } else {
-    result = sound_hull(pts);
+    // the hull's own vertices (its extreme points) suffice: not the whole scan hulled a second time
+    std::vector<Point> extreme;
+    for (Mesh::Vertex_index v : hull.vertices()) extreme.push_back(hull.point(v));
+    result = sound_hull(extreme);
   }
   r.volume = mass_properties(result).volume;
   r.volume_change = r.volume / r.hull_volume - 1.0;
