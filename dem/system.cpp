@@ -343,7 +343,7 @@ void System::set_load(std::size_t i, const Vec3& force, const Vec3& torque) {
 void System::move_free_particle(std::size_t i, const Vec3& x, const Vec3& v) {
   const std::uint64_t id = m_id.at(i);
   for (const auto& [k, c] : m_contacts)
-    if ((k.a == id || k.b == id) && c.touched) throw std::logic_error("move_free_particle: the particle has contacts");
+    if ((k.a == id || k.b == id) && c.stamp == m_stamp) throw std::logic_error("move_free_particle: the particle has contacts");
   m_x[i] = x;
   m_v[i] = v;
   m_pairs_valid = false;
@@ -538,8 +538,12 @@ void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, 
   check_overlap(job);
   const Key key = j >= 0 ? Key{m_id[i], m_id[static_cast<std::size_t>(j)], sub} : Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), sub};
   job.c = &m_contacts[key];  // references into the map stay valid when later insertions rehash it
-  if (job.c->touched) m_jobs_shared = true;
-  job.c->touched = true;
+  if (job.c->stamp == m_stamp) {
+    m_jobs_shared = true;
+  } else {
+    job.c->stamp = m_stamp;
+    ++m_touched;
+  }
   m_jobs.push_back(job);
 }
 
@@ -688,7 +692,8 @@ void System::compute_forces() {
     w.torque.setZero();
     w.power = 0.0;
   }
-  for (auto& [k, c] : m_contacts) c.touched = false;
+  ++m_stamp;  // every contact now untouched, without a pass over them
+  m_touched = 0;
   // neighbour list with a skin: rebuilt when a particle has moved more than half the skin
   bool rebuild = !m_pairs_valid;
   for (std::size_t i = 0; i < n && !rebuild; ++i)
@@ -819,7 +824,7 @@ void System::compute_forces() {
       touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_warm[k]);
     }
     m_pair_hit[k] = touch ? 1 : 0;
-    m_pair_cp[k] = cp;
+    if (touch) m_pair_cp[k] = cp;  // read only where the pair touches
     // a contact that goes on: its laws here, in parallel (a pair's key is its own: no other job shares its
     // history); one that ends is erased below as untouched, a new one is opened below in the fixed order
     Contact*& c = m_pair_contact[k];
@@ -828,29 +833,37 @@ void System::compute_forces() {
       return;
     }
     if (!c) return;
-    c->touched = true;
+    c->stamp = m_stamp;
     ContactJob& job = m_pair_job[k];
     job = make_job(i, static_cast<long>(j), -1, m_pair_cp[k], c);
     evaluate_contact(job);
-    job.evaluated = true;
   });
   lap(&PhaseTimes::pair_contacts);
+  // the touching pairs in pair order; each keeps its job in place (a continuing one evaluated above, a new
+  // one opened here in the fixed order and evaluated with the walls' below): no job is copied
   m_jobs.clear();
   m_jobs_shared = false;
-  std::size_t continuing = 0;  // jobs whose laws ran in the narrow phase
+  m_hit_pairs.clear();
+  m_fresh_pairs.clear();
   for (std::size_t k = 0; k < np; ++k) {
     if (!m_pair_hit[k]) continue;
+    m_hit_pairs.push_back(k);
     if (m_pair_contact[k]) {
       check_overlap(m_pair_job[k]);
-      m_jobs.push_back(m_pair_job[k]);
-      ++continuing;
       continue;
     }
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];
-    open_contact(swap ? b : a, static_cast<long>(swap ? a : b), -1, m_pair_cp[k], 0);
-    m_pair_contact[k] = m_jobs.back().c;
+    const std::size_t i = swap ? b : a, j = swap ? a : b;
+    ContactJob& job = m_pair_job[k];
+    job = make_job(i, static_cast<long>(j), -1, m_pair_cp[k], nullptr);
+    check_overlap(job);
+    job.c = &m_contacts[Key{m_id[i], m_id[j], 0}];  // a pair's key is its own: no other job shares it
+    job.c->stamp = m_stamp;
+    m_pair_contact[k] = job.c;
+    m_fresh_pairs.push_back(k);
   }
+  m_touched = m_hit_pairs.size();
   lap(&PhaseTimes::open_pairs);
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
@@ -906,15 +919,19 @@ void System::compute_forces() {
   lap(&PhaseTimes::open_walls);
   // the laws in parallel (each contact reads the poses and changes only its own history), the sums in
   // the fixed order; two contacts of one history (a mesh wall's features keyed alike) go one by one
-  const std::size_t nj = m_jobs.size();
-  const std::size_t fresh = nj - continuing;  // the jobs whose laws have not run yet (new pair contacts, walls)
-  parallel_for(nj, m_threads, m_threads > 1 && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
-    if (!m_jobs[k].evaluated) evaluate_contact(m_jobs[k]);
+  const std::size_t nf = m_fresh_pairs.size(), nj = m_jobs.size();
+  const std::size_t fresh = nf + nj;  // the jobs whose laws have not run yet (new pair contacts, walls)
+  parallel_for(fresh, m_threads, m_threads > 1 && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
+    evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : m_jobs[k - nf]);
   });
   lap(&PhaseTimes::laws);
+  for (const std::size_t k : m_hit_pairs) accumulate_contact(m_pair_job[k]);
   for (std::size_t k = 0; k < nj; ++k) accumulate_contact(m_jobs[k]);
   lap(&PhaseTimes::sums);
-  for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.touched ? std::next(it) : m_contacts.erase(it);
+  // the contacts that ended: only when there are any (each touched contact was counted once), so a settled
+  // bed does not walk the whole map every step
+  if (m_touched != m_contacts.size())
+    for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.stamp == m_stamp ? std::next(it) : m_contacts.erase(it);
   lap(&PhaseTimes::end_contacts);
 }
 
@@ -1155,7 +1172,7 @@ void System::check_guards() {
       const Contact* big = nullptr;
       Key big_key{0, 0, 0};
       for (const auto& [k, c] : m_contacts)
-        if (c.touched && (!big || c.elastic > big->elastic)) big = &c, big_key = k;
+        if (c.stamp == m_stamp && (!big || c.elastic > big->elastic)) big = &c, big_key = k;
       std::string where;
       if (big) {
         const std::string other = (big_key.b & wall_bit) ? "wall " + m_walls.at(static_cast<std::size_t>(big_key.b & ~wall_bit)).name

@@ -331,7 +331,7 @@ class System {
   struct Contact {
     ContactHistory history;
     double elastic = 0.0;
-    bool touched = false;
+    std::uint64_t stamp = 0;  ///< the force evaluation that last touched it (m_stamp then)
   };
   static constexpr std::uint64_t wall_bit = 1ull << 63;
 
@@ -350,7 +350,6 @@ class System {
     double radius = 0.0;  ///< the contact radius R* of the pair or the particle [m]
     Vec3 force = Vec3::Zero(), roll = Vec3::Zero(), vj = Vec3::Zero(), wj = Vec3::Zero();
     double fn = 0.0, dissipated_normal = 0.0, dissipated_tangential = 0.0, dissipated_rolling = 0.0;
-    bool evaluated = false;  ///< a continuing pair contact: its laws ran in the narrow phase
   };
   /// The job of contact c between particle i and particle j (j >= 0) or wall w, not yet evaluated.
   ContactJob make_job(std::size_t i, long j, int wall, const ContactPoint& cp, Contact* c) const;
@@ -392,8 +391,12 @@ class System {
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
-  std::vector<ContactJob> m_jobs;                        // the touching contacts of this step, in the fixed order
-  bool m_jobs_shared = false;                            // two jobs of this step share a history: evaluated serially
+  std::vector<ContactJob> m_jobs;                        // the touching wall contacts of this step, in the fixed order
+  std::uint64_t m_stamp = 0;    // the force evaluation now running: a contact with this stamp is touched
+  std::size_t m_touched = 0;    // the contacts touched in it, each counted once
+  bool m_jobs_shared = false;                            // two wall jobs of this step share a history: evaluated serially
+  std::vector<std::size_t> m_hit_pairs;                  // the touching pairs of this step, in pair order
+  std::vector<std::size_t> m_fresh_pairs;                // those of them whose contact began this step
   std::vector<Vec3> m_wall_lo, m_wall_hi;                // bounding boxes of the mesh walls this step
   /// A wall piece in its pose of this step: world vertices, their mean, face normals and offsets (n.x = d).
   struct PiecePose {
@@ -418,7 +421,7 @@ class System {
   // valid over insertions, and every erasure either clears them or relinks), valid when the owner is this
   std::vector<Contact*> m_pair_contact;
   const System* m_pair_contact_owner = nullptr;
-  std::vector<ContactJob> m_pair_job;  // per pair: a continuing contact's job, evaluated in the narrow phase
+  std::vector<ContactJob> m_pair_job;  // per pair: its job while it touches (a continuing one evaluated in the narrow phase)
   std::vector<PairWarmStart> m_pair_warm;  // per pair: GJK's last separating direction and climb starts, carried over rebuilds, checkpointed
   bool m_pairs_valid = false;
   double m_skin = 0.0;

@@ -541,6 +541,20 @@ System pile(int n) {
   return sys;
 }
 
+TEST(Contacts, TheContactsKeptAreExactlyThoseThatTouch) {
+  // the history map is swept only in steps where a contact ended (a count of the touched ones decides):
+  // at every step it must hold exactly the touching pairs and wall contacts, as a fresh narrow phase sees them
+  System sys = pile(18);
+  std::size_t ended = 0, last = 0;
+  for (int k = 0; k < 300; ++k) {
+    sys.run(20);
+    ASSERT_EQ(sys.contact_count(), sys.overlaps(0.0).size()) << "after step " << sys.steps();
+    if (sys.contact_count() < last) ++ended;
+    last = sys.contact_count();
+  }
+  EXPECT_GT(ended, 3u) << "contacts began and ended in this run";
+}
+
 TEST(Threads, ThePhaseTimerAccountsForTheStepsWallTime) {
   System sys = pile(18);
   sys.run(2000);
