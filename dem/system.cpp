@@ -533,11 +533,17 @@ void System::check_overlap(const ContactJob& job) const {
                                     100 * m_max_overlap, job.radius));
 }
 
-void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub) {
+void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub, ContactLink* link) {
   ContactJob job = make_job(i, j, w, cp, nullptr);
   check_overlap(job);
-  const Key key = j >= 0 ? Key{m_id[i], m_id[static_cast<std::size_t>(j)], sub} : Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), sub};
-  job.c = &m_contacts[key];  // references into the map stay valid when later insertions rehash it
+  if (link && link->c && link->stamp + 1 == m_stamp) {
+    job.c = link->c;  // touched in the last evaluation, so not erased since: no lookup
+  } else {
+    const Key key =
+        j >= 0 ? Key{m_id[i], m_id[static_cast<std::size_t>(j)], sub} : Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), sub};
+    job.c = &m_contacts[key];  // references into the map stay valid when later insertions rehash it
+  }
+  if (link) *link = ContactLink{job.c, m_stamp};
   if (job.c->stamp == m_stamp) {
     m_jobs_shared = true;
   } else {
@@ -699,6 +705,7 @@ void System::compute_forces() {
   for (std::size_t i = 0; i < n && !rebuild; ++i)
     if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
   if (rebuild) rebuild_pairs();
+  if (m_pair_contact_owner != this || m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
   if (m_pair_contact_owner != this || m_pair_contact.size() != m_pairs.size()) link_pair_contacts();
   lap(&PhaseTimes::pair_list);
   // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
@@ -912,9 +919,10 @@ void System::compute_forces() {
   for (std::size_t w = 0; w < nw; ++w)
     for (std::size_t i = 0; i < n; ++i) {
       const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
+      const bool single = cps.size() == 1 && m_walls[w].pieces.empty();  // keyed 0: the particle's one contact with the wall
       for (std::size_t k = 0; k < cps.size(); ++k)
-        open_contact(i, -1, static_cast<int>(w), cps[k],
-                     static_cast<std::uint32_t>(cps.size() == 1 && m_walls[w].pieces.empty() ? 0 : cps[k].feature));
+        open_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(single ? 0 : cps[k].feature),
+                     single ? &m_wall_link[i * nw + w] : nullptr);
     }
   lap(&PhaseTimes::open_walls);
   // the laws in parallel (each contact reads the poses and changes only its own history), the sums in

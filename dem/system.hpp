@@ -358,8 +358,14 @@ class System {
   /// Points each pair of the list at its contact in m_contacts (null: none); called on rebuild and whenever
   /// the pointers may not be this object's (a copy, a restore, a removal).
   void link_pair_contacts();
+  /// A contact found in an earlier evaluation (stamp) and kept for the next without a lookup.
+  struct ContactLink {
+    Contact* c = nullptr;
+    std::uint64_t stamp = 0;
+  };
   /// The history of a contact (made at first touch) and the overlap guard; serial, in the fixed order.
-  void open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub);
+  /// `link`, when given, remembers the contact: valid in the next evaluation if it was touched in this one.
+  void open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub, ContactLink* link = nullptr);
   /// The laws of one contact: a function of the poses and its own history, so contacts run in parallel.
   void evaluate_contact(ContactJob& job) const;
   /// Its forces onto the particles and walls; serial, in the fixed order (sums repeatable on any threads).
@@ -421,6 +427,7 @@ class System {
   // valid over insertions, and every erasure either clears them or relinks), valid when the owner is this
   std::vector<Contact*> m_pair_contact;
   const System* m_pair_contact_owner = nullptr;
+  std::vector<ContactLink> m_wall_link;  // per particle and wall: its one contact keyed 0 (planes, one mesh point); same owner
   std::vector<ContactJob> m_pair_job;  // per pair: its job while it touches (a continuing one evaluated in the narrow phase)
   std::vector<PairWarmStart> m_pair_warm;  // per pair: GJK's last separating direction and climb starts, carried over rebuilds, checkpointed
   bool m_pairs_valid = false;
