@@ -94,17 +94,17 @@ std::string phase_table(const System::PhaseTimes& p) {
     double seconds;
     const char* threads;  // "yes": runs on the threads (above the parallel threshold), "no", or "partly"
   };
-  const Row rows[] = {{"pair list (reset, skin test, rebuilds)", p.pair_list, "no"},
+  const Row rows[] = {{"pair list (reset, skin test, rebuilds)", p.pair_list, "partly"},
                       {"poses (who may touch, rotations)", p.poses, "partly"},
                       {"pair narrow phase + continuing laws", p.pair_contacts, "yes"},
                       {"open new pair contacts, overlap guard", p.open_pairs, "no"},
                       {"wall narrow phase", p.wall_contacts, "yes"},
                       {"open wall contacts", p.open_walls, "no"},
                       {"laws of new and wall contacts", p.laws, "yes"},
-                      {"sums in the fixed order", p.sums, "no"},
+                      {"sums in the fixed order (by particle owner)", p.sums, "yes"},
                       {"erase ended contacts", p.end_contacts, "no"},
                       {"integration and wall motion", p.integration, "yes"},
-                      {"guards", p.guards, "no"}};
+                      {"guards (finite state counted when integrated)", p.guards, "partly"}};
   const double total = p.total();
   std::string out = fmt::format("{:<42} {:>10} {:>7}  {}\n", "phase", "seconds", "share", "on threads");
   double serial = 0.0;

@@ -1,8 +1,10 @@
 #include "dem/system.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -30,6 +32,33 @@ void parallel_for(std::size_t n, int threads, bool parallel, int chunk, F&& body
     for (std::size_t i = 0; i < n; ++i) body(i);
   }
 }
+
+/// The sum of body(i) over [0, n) (a count), on the threads as parallel_for.
+template <class F>
+std::size_t parallel_sum(std::size_t n, int threads, bool parallel, int chunk, F&& body) {
+  std::size_t sum = 0;
+  if (!parallel) {
+    for (std::size_t i = 0; i < n; ++i) sum += body(i);
+    return sum;
+  }
+  if (chunk <= 0) {
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : sum)
+    for (std::size_t i = 0; i < n; ++i) sum += body(i);
+  } else {
+#pragma omp parallel for schedule(dynamic, chunk) num_threads(threads) reduction(+ : sum)
+    for (std::size_t i = 0; i < n; ++i) sum += body(i);
+  }
+  return sum;
+}
+
+/// The share [lo, hi) of n iterations that OpenMP's static schedule gives thread t of `threads` (libgomp:
+/// contiguous blocks, the first n % threads one longer), so a loop written by hand meets the same particles.
+std::pair<std::size_t, std::size_t> static_share(std::size_t n, std::size_t t, std::size_t threads) {
+  const std::size_t q = n / threads, r = n % threads;
+  const std::size_t lo = t * q + std::min(t, r);
+  return {lo, lo + q + (t < r ? 1 : 0)};
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------------------ materials
@@ -522,9 +551,13 @@ System::ContactJob System::make_job(std::size_t i, long j, int w, const ContactP
   return job;
 }
 
+bool System::overlap_allowed(const ContactJob& job) const {
+  return job.cp->overlap <= m_max_overlap * job.radius * (job.j >= 0 ? 2.0 : 1.0);
+}
+
 void System::check_overlap(const ContactJob& job) const {
   const ContactPoint& cp = *job.cp;
-  if (cp.overlap <= m_max_overlap * job.radius * (job.j >= 0 ? 2.0 : 1.0)) return;
+  if (overlap_allowed(job)) return;
   throw SimulationError(fmt::format("step {}: overlap {:.3g} m of particle {} ({}) with {} exceeds {:.0f} % of its contact radius "
                                     "{:.3g} m: time step too large or velocities too high",
                                     m_step, cp.overlap, m_id[job.i], m_templates[static_cast<std::size_t>(m_tmpl[job.i])].name,
@@ -555,6 +588,7 @@ void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, 
 
 void System::link_pair_contacts() {
   m_pair_contact.assign(m_pairs.size(), nullptr);
+  m_pair_ended.assign(m_pairs.size(), 0);
   for (std::size_t k = 0; k < m_pairs.size() && !m_contacts.empty(); ++k) {
     const auto it = m_contacts.find(pair_key(m_pairs[k].first, m_pairs[k].second));
     if (it != m_contacts.end()) m_pair_contact[k] = &it->second;
@@ -636,42 +670,68 @@ void System::evaluate_contact(ContactJob& job) const {
   job.wj = wj;
 }
 
-void System::accumulate_contact(const ContactJob& job) {
+void System::accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, bool global) {
   const std::size_t i = job.i;
   const long j = job.j;
   const ContactPoint& cp = *job.cp;
   const Vec3& f = job.force;
   const Vec3& roll = job.roll;
   const double fn = job.fn;
-  m_dissipated += job.dissipated_normal;
-  m_dissipated += job.dissipated_tangential;
-  m_dissipated += job.dissipated_rolling;
-  const Vec3 ri = cp.point - m_x[i];
-  m_f[i] += f;
-  m_t[i] += ri.cross(f) + roll;
-  m_cf[i] += fn;
-  // the partner of the strongest single normal force (what an impact's E_cs is attributed to)
-  if (fn > m_cf_peak[i]) {
-    m_cf_peak[i] = fn;
-    m_cf_partner[i] = j >= 0 ? kParticleContact : job.w;
+  if (i >= lo && i < hi) {
+    const Vec3 ri = cp.point - m_x[i];
+    m_f[i] += f;
+    m_t[i] += ri.cross(f) + roll;
+    m_cf[i] += fn;
+    // the partner of the strongest single normal force (what an impact's E_cs is attributed to)
+    if (fn > m_cf_peak[i]) {
+      m_cf_peak[i] = fn;
+      m_cf_partner[i] = j >= 0 ? kParticleContact : job.w;
+    }
   }
   if (j >= 0) {
     const auto ju = static_cast<std::size_t>(j);
-    if (fn > m_cf_peak[ju]) {
-      m_cf_peak[ju] = fn;
-      m_cf_partner[ju] = kParticleContact;
+    if (ju >= lo && ju < hi) {
+      if (fn > m_cf_peak[ju]) {
+        m_cf_peak[ju] = fn;
+        m_cf_partner[ju] = kParticleContact;
+      }
+      const Vec3 rj = cp.point - m_x[ju];
+      m_f[ju] -= f;
+      m_t[ju] -= rj.cross(f) + roll;
+      m_cf[ju] += fn;
     }
-    const Vec3 rj = cp.point - m_x[ju];
-    m_f[ju] -= f;
-    m_t[ju] -= rj.cross(f) + roll;
-    m_cf[ju] += fn;
-  } else {
+  }
+  if (!global) return;
+  m_dissipated += job.dissipated_normal;
+  m_dissipated += job.dissipated_tangential;
+  m_dissipated += job.dissipated_rolling;
+  if (j < 0) {
     Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
     wall.force -= f;
     wall.torque -= (cp.point - wall.motion.axis_point).cross(f) + roll;
     const double power = f.dot(job.vj) + roll.dot(job.wj);  // the wall's surface moves: it works on the particle
     wall.power += power;
     m_wall_work += power * m_dt;
+  }
+}
+
+void System::accumulate_contacts() {
+  // each thread sums onto the particles it integrates (step's static split), walking every job in the fixed
+  // order: a particle's sum has the same terms in the same order on any threads, and its lines stay on the
+  // core that reads them next; the first thread books the dissipation and the walls' loads
+  const std::size_t n = m_id.size(), jobs = m_hit_pairs.size() + m_jobs.size();
+  auto sum = [&](std::size_t lo, std::size_t hi, bool global) {
+    for (const std::size_t k : m_hit_pairs) accumulate_contact(m_pair_job[k], lo, hi, global);
+    for (const ContactJob& job : m_jobs) accumulate_contact(job, lo, hi, global);
+  };
+  if (!(m_threads > 1 && n > 2 * m_parallel_min && jobs > m_parallel_min)) {
+    sum(0, n, true);
+    return;
+  }
+#pragma omp parallel num_threads(m_threads)
+  {
+    const auto [lo, hi] = static_share(n, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+    sum(lo, hi, omp_get_thread_num() == 0);
   }
 }
 
@@ -685,14 +745,18 @@ void System::lap(double PhaseTimes::*phase) {
 void System::compute_forces() {
   lap(nullptr);  // (also when called outside a step: a restore, a probe)
   const std::size_t n = m_id.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-    m_f[i] = t.mass * m_gravity;
+  const bool per_particle = m_threads > 1 && n > 2 * m_parallel_min;  // cheap per particle: see below
+  // the loads reset and the skin test, per particle on the threads that integrate them (see step):
+  // neighbour list with a skin, rebuilt when a particle has moved more than half the skin
+  const double skin2 = 0.25 * m_skin * m_skin;
+  const std::size_t moved = parallel_sum(n, m_threads, per_particle, 0, [&](std::size_t i) -> std::size_t {
+    m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
     m_t[i].setZero();
     m_cf[i] = 0.0;
     m_cf_peak[i] = 0.0;
     m_cf_partner[i] = kNoContact;
-  }
+    return (m_x[i] - m_x_at_build[i]).squaredNorm() > skin2 ? 1 : 0;
+  });
   for (auto& w : m_walls) {
     w.force.setZero();
     w.torque.setZero();
@@ -700,10 +764,7 @@ void System::compute_forces() {
   }
   ++m_stamp;  // every contact now untouched, without a pass over them
   m_touched = 0;
-  // neighbour list with a skin: rebuilt when a particle has moved more than half the skin
-  bool rebuild = !m_pairs_valid;
-  for (std::size_t i = 0; i < n && !rebuild; ++i)
-    if ((m_x[i] - m_x_at_build[i]).squaredNorm() > 0.25 * m_skin * m_skin) rebuild = true;
+  const bool rebuild = !m_pairs_valid || moved > 0;
   if (rebuild) rebuild_pairs();
   if (m_pair_contact_owner != this || m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
   if (m_pair_contact_owner != this || m_pair_contact.size() != m_pairs.size()) link_pair_contacts();
@@ -715,7 +776,10 @@ void System::compute_forces() {
   m_world_r.resize(n);
   m_needs_world.assign(n, 0);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
-  std::size_t close_pairs = 0, near_walls = 0;  // the narrow phases' work this step
+  // the narrow phases' work this step: pairs whose bounding spheres overlap, particles near a wall
+  const std::size_t np = m_pairs.size();
+  // (serial: on two threads the flags' lines would bounce between the cores, measured slower)
+  std::size_t close_pairs = 0, near_walls = 0;
   for (const auto& [a, b] : m_pairs) {
     const double r = bound(a) + bound(b);
     if ((m_x[a] - m_x[b]).squaredNorm() < r * r) {
@@ -764,7 +828,7 @@ void System::compute_forces() {
       if (pose.within(m_x[i], r)) return true;
     return false;
   };
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n && nw > 0; ++i) {
     bool near = false;
     for (std::size_t w = 0; w < nw && m_needs_world[i] < 2; ++w)
       if (near_wall(i, w, bound(i))) {
@@ -779,7 +843,7 @@ void System::compute_forces() {
   // a parallel region's fork and join cost several microseconds on a VM: regions run on the threads only
   // when their work is worth it (cheap per-particle loops: 2 x the threshold; the narrow phases: that many
   // close pairs or particles near a wall)
-  parallel_for(n, m_threads, m_threads > 1 && n > 2 * m_parallel_min, 0, [&](std::size_t i) {
+  parallel_for(n, m_threads, per_particle, 0, [&](std::size_t i) {
     m_w[i] = angular_velocity(i);
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
     if (!poly) return;
@@ -797,8 +861,9 @@ void System::compute_forces() {
   lap(&PhaseTimes::poses);
   // narrow phase in parallel (pure functions of the poses), then the forces in the fixed pair order:
   // the sums are the same for any number of threads, so a run is repeatable
-  const std::size_t np = m_pairs.size();
+  std::atomic<bool> too_deep{false};  // a continuing pair contact exceeds the overlap guard
   m_pair_hit.resize(np);
+  m_pair_ended.resize(np, 0);
   m_pair_cp.resize(np);
   m_pair_job.resize(np);
   parallel_for(np, m_threads, m_threads > 1 && close_pairs > m_parallel_min, 64, [&](std::size_t k) {
@@ -830,19 +895,20 @@ void System::compute_forces() {
     } else {
       touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_warm[k]);
     }
-    m_pair_hit[k] = touch ? 1 : 0;
+    if (m_pair_hit[k] != char(touch)) m_pair_hit[k] = touch;  // unwritten while unchanged: its line stays shared by the cores
     if (touch) m_pair_cp[k] = cp;  // read only where the pair touches
     // a contact that goes on: its laws here, in parallel (a pair's key is its own: no other job shares its
     // history); one that ends is erased below as untouched, a new one is opened below in the fixed order
     Contact*& c = m_pair_contact[k];
     if (!touch) {
-      c = nullptr;
+      if (c) c = nullptr, m_pair_ended[k] = 1;  // erased below without a search of the map
       return;
     }
     if (!c) return;
     c->stamp = m_stamp;
     ContactJob& job = m_pair_job[k];
     job = make_job(i, static_cast<long>(j), -1, m_pair_cp[k], c);
+    if (!overlap_allowed(job)) too_deep.store(true, std::memory_order_relaxed);  // named below, in the fixed order
     evaluate_contact(job);
   });
   lap(&PhaseTimes::pair_contacts);
@@ -853,10 +919,14 @@ void System::compute_forces() {
   m_hit_pairs.clear();
   m_fresh_pairs.clear();
   for (std::size_t k = 0; k < np; ++k) {
+    if (m_pair_ended[k]) {
+      m_pair_ended[k] = 0;
+      m_contacts.erase(pair_key(m_pairs[k].first, m_pairs[k].second));
+    }
     if (!m_pair_hit[k]) continue;
     m_hit_pairs.push_back(k);
     if (m_pair_contact[k]) {
-      check_overlap(m_pair_job[k]);
+      if (too_deep.load(std::memory_order_relaxed)) check_overlap(m_pair_job[k]);  // (its job is read only then)
       continue;
     }
     const auto [a, b] = m_pairs[k];
@@ -880,7 +950,7 @@ void System::compute_forces() {
     for (std::size_t w = 0; w < nw; ++w) {
       const Wall& wall = m_walls[w];
       std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
-      cps.clear();
+      if (!cps.empty()) cps.clear();  // unwritten while empty (as m_pair_hit)
       if (!wall.is_plane && !near_wall(i, w, rb)) continue;
       if (wall.is_plane) {
         const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
@@ -933,11 +1003,18 @@ void System::compute_forces() {
     evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : m_jobs[k - nf]);
   });
   lap(&PhaseTimes::laws);
-  for (const std::size_t k : m_hit_pairs) accumulate_contact(m_pair_job[k]);
-  for (std::size_t k = 0; k < nj; ++k) accumulate_contact(m_jobs[k]);
+  accumulate_contacts();
   lap(&PhaseTimes::sums);
-  // the contacts that ended: only when there are any (each touched contact was counted once), so a settled
-  // bed does not walk the whole map every step
+  // the contacts that ended: the pairs' were erased above; a wall contact remembered from the last
+  // evaluation and not touched in this one ends here; the whole map is swept only when some other contact
+  // ended (each touched contact was counted once: the map holds more), e.g. a mesh wall's feature
+  for (std::size_t i = 0; i < n && m_touched != m_contacts.size(); ++i)
+    for (std::size_t w = 0; w < nw; ++w) {
+      ContactLink& link = m_wall_link[i * nw + w];
+      if (!link.c || link.stamp + 1 != m_stamp) continue;  // touched now (stamp m_stamp) or not remembered
+      m_contacts.erase(Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), 0});
+      link = ContactLink{};
+    }
   if (m_touched != m_contacts.size())
     for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.stamp == m_stamp ? std::next(it) : m_contacts.erase(it);
   lap(&PhaseTimes::end_contacts);
@@ -1109,21 +1186,25 @@ void System::step() {
     w.angular_impulse += h * w.torque;
     w.energy += h * w.power;
   }
-  parallel_for(n, m_threads, parallel, 0, [&](std::size_t i) {
+  const std::size_t nonfinite = parallel_sum(n, m_threads, parallel, 0, [&](std::size_t i) -> std::size_t {
     m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
     m_l[i] += 0.5 * h * m_t[i];
+    return finite_state(i) ? 0 : 1;
   });
   m_time += h;
   ++m_step;
   m_have_last = true;
   lap(&PhaseTimes::integration);
-  check_guards();
+  check_guards(nonfinite);
   lap(&PhaseTimes::guards);
 }
 
-void System::check_guards() {
-  for (std::size_t i = 0; i < m_id.size(); ++i)
-    if (!m_x[i].allFinite() || !m_v[i].allFinite() || !m_l[i].allFinite())
+bool System::finite_state(std::size_t i) const { return m_x[i].allFinite() && m_v[i].allFinite() && m_l[i].allFinite(); }
+
+void System::check_guards(std::size_t nonfinite) {
+  // the count comes from the loop that integrated the particles (on their threads); the first one named here
+  for (std::size_t i = 0; i < m_id.size() && nonfinite > 0; ++i)
+    if (!finite_state(i))
       throw SimulationError(fmt::format("step {}: particle {} ({}) has a non-finite position, velocity or angular momentum",
                                         m_step, m_id[i], m_templates[static_cast<std::size_t>(m_tmpl[i])].name));
   if (m_step % 1000 != 0) return;

@@ -211,17 +211,17 @@ class System {
   /// Wall time of each phase of a step, summed over the steps since timing was switched on (LAMMPS's
   /// breakdown at the end of a run): where a step's time goes, and which phases run on one thread only.
   struct PhaseTimes {
-    double pair_list = 0.0;      ///< forces reset, the skin test and the pair-list rebuilds (serial) [s]
+    double pair_list = 0.0;      ///< forces reset and the skin test (parallel), the pair-list rebuilds (serial) [s]
     double poses = 0.0;          ///< which bodies may touch, wall boxes, angular velocities and poses (partly parallel) [s]
     double pair_contacts = 0.0;  ///< pair narrow phase and the laws of continuing pair contacts (parallel) [s]
     double open_pairs = 0.0;     ///< new pair contacts' histories and the overlap guard (serial) [s]
     double wall_contacts = 0.0;  ///< wall narrow phase (parallel) [s]
     double open_walls = 0.0;     ///< wall contacts' histories (serial) [s]
     double laws = 0.0;           ///< laws of new pair contacts and wall contacts (parallel) [s]
-    double sums = 0.0;           ///< forces and torques summed in the fixed order (serial) [s]
-    double end_contacts = 0.0;   ///< erasing the contacts that ended (serial) [s]
+    double sums = 0.0;           ///< forces and torques summed in the fixed order, per particle on its owner thread (parallel) [s]
+    double end_contacts = 0.0;   ///< erasing the contacts that ended (serial; a sweep of the map only when needed) [s]
     double integration = 0.0;    ///< the two half kicks, drift, rotation and wall motion (parallel) [s]
-    double guards = 0.0;         ///< the finite-state and energy guards (serial) [s]
+    double guards = 0.0;         ///< the finite-state (counted in the last half kick) and energy guards [s]
     /// The sum of the phases [s].
     double total() const {
       return pair_list + poses + pair_contacts + open_pairs + wall_contacts + open_walls + laws + sums + end_contacts + integration + guards;
@@ -355,6 +355,8 @@ class System {
   ContactJob make_job(std::size_t i, long j, int wall, const ContactPoint& cp, Contact* c) const;
   /// The overlap guard: throws when the job's overlap exceeds the allowed share of its contact radius.
   void check_overlap(const ContactJob& job) const;
+  /// Whether the job's overlap is within the guard (check_overlap without the throw).
+  bool overlap_allowed(const ContactJob& job) const;
   /// Points each pair of the list at its contact in m_contacts (null: none); called on rebuild and whenever
   /// the pointers may not be this object's (a copy, a restore, a removal).
   void link_pair_contacts();
@@ -368,9 +370,16 @@ class System {
   void open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub, ContactLink* link = nullptr);
   /// The laws of one contact: a function of the poses and its own history, so contacts run in parallel.
   void evaluate_contact(ContactJob& job) const;
-  /// Its forces onto the particles and walls; serial, in the fixed order (sums repeatable on any threads).
-  void accumulate_contact(const ContactJob& job);
-  void check_guards();
+  /// Its forces onto the particles and walls in the fixed order (sums repeatable on any threads):
+  /// onto the particles in [lo, hi) and, when `global`, onto the walls and the dissipation ledger.
+  void accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, bool global);
+  /// All jobs of this step summed, on the threads by particle owner (see accumulate_contacts in system.cpp).
+  void accumulate_contacts();
+  /// Whether particle i's position, velocity and angular momentum are finite.
+  bool finite_state(std::size_t i) const;
+  /// The guards after a step: `nonfinite` particles with a non-finite state (counted where they were
+  /// integrated) stop the run naming the first; every 1000 steps the energy check.
+  void check_guards(std::size_t nonfinite);
 
   MaterialTable m_materials;
   ContactModel m_model;
@@ -427,6 +436,7 @@ class System {
   // valid over insertions, and every erasure either clears them or relinks), valid when the owner is this
   std::vector<Contact*> m_pair_contact;
   const System* m_pair_contact_owner = nullptr;
+  std::vector<char> m_pair_ended;  // per pair: its contact ended in this evaluation's narrow phase (erased in the opening loop)
   std::vector<ContactLink> m_wall_link;  // per particle and wall: its one contact keyed 0 (planes, one mesh point); same owner
   std::vector<ContactJob> m_pair_job;  // per pair: its job while it touches (a continuing one evaluated in the narrow phase)
   std::vector<PairWarmStart> m_pair_warm;  // per pair: GJK's last separating direction and climb starts, carried over rebuilds, checkpointed

@@ -233,7 +233,7 @@ cli_exit(cli_bench_drop_window_and_steps 2 "--steps excludes --window" bench-dro
 # --timing: the phase table after the summary line, ending with the total and the share on one thread
 add_test(NAME cli_bench_drop_timing COMMAND sintertwin bench-drop -N 20 --steps 400 --timing)
 set_tests_properties(cli_bench_drop_timing PROPERTIES PASS_REGULAR_EXPRESSION
-                     "wall_s=[^\n]*\nphase +seconds +share +on threads\npair list[^\n]+no\n.*pair narrow phase \\+ continuing laws +[0-9.]+ +[0-9.]+% +yes\n.*total \\(share: the phases on one thread\\) +[0-9.]+ +[0-9.]+%")
+                     "wall_s=[^\n]*\nphase +seconds +share +on threads\npair list[^\n]+partly\n.*pair narrow phase \\+ continuing laws +[0-9.]+ +[0-9.]+% +yes\n.*total \\(share: the phases on one thread\\) +[0-9.]+ +[0-9.]+%")
 
 # the angle-of-repose example's options: section 7.3's capped spheres run (a 10-body toy, the line printed),
 # a bad value is a usage error (exit 2) naming the option

@@ -541,6 +541,47 @@ System pile(int n) {
   return sys;
 }
 
+/// The message of the SimulationError that running `sys` for `steps` throws (empty: none thrown).
+std::string guard_message(System& sys, int steps) {
+  try {
+    sys.run(steps);
+  } catch (const SimulationError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(Guards, AnOverlapBeyondTheGuardStopsTheRunNamingTheContact) {
+  // polyhedra pressed together: the contact opens shallow and deepens while it goes on (its laws run in the
+  // narrow phase, here forced onto the threads), on one thread and on two; a sphere pressed into a plane
+  for (int threads : {1, 2}) {
+    SinterSteel s = sinter_steel(0.43);
+    System sys(s.mats, make_contact_model("hooke"));
+    const int t = sys.add_template(ParticleTemplate::make("40_poly", s.sinter, poly(uv_sphere(0.04, 10, 8)), 0.0, sys.materials()));
+    sys.set_gravity(Vec3::Zero());
+    sys.set_time_step(1e-6);
+    sys.set_threads(threads);
+    sys.set_parallel_threshold(0);
+    sys.set_max_overlap_fraction(0.01);
+    sys.add_particle(t, Vec3(-0.0201, 0, 0), Vec3(3, 0, 0));
+    sys.add_particle(t, Vec3(0.0201, 0, 0), Vec3(-3, 0, 0));
+    const std::string m = guard_message(sys, 20000);
+    EXPECT_NE(m.find("of particle 1 (40_poly) with particle 2 exceeds 1 % of its contact radius"), std::string::npos)
+        << threads << " threads: " << m;
+    EXPECT_GT(sys.steps(), 10u) << "the contact went on before it got too deep";
+  }
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const int t = sys.add_template(ParticleTemplate::make("40_sphere", s.sinter, sphere(0.04), 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_gravity(Vec3::Zero());
+  sys.set_time_step(1e-6);
+  sys.set_max_overlap_fraction(0.01);
+  sys.add_particle(t, Vec3(0, 0, 0.0201), Vec3(0, 0, -5));
+  const std::string m = guard_message(sys, 20000);
+  EXPECT_NE(m.find("of particle 1 (40_sphere) with wall plate exceeds 1 %"), std::string::npos) << m;
+}
+
 TEST(Contacts, TheContactsKeptAreExactlyThoseThatTouch) {
   // the history map is swept only in steps where a contact ended (a count of the touched ones decides):
   // at every step it must hold exactly the touching pairs and wall contacts, as a fresh narrow phase sees them
