@@ -774,18 +774,14 @@ void System::compute_forces() {
   // wall: also the world vertices, which its contacts read): flying particles cost nothing here
   m_world_v.resize(n);
   m_world_r.resize(n);
-  m_needs_world.assign(n, 0);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
-  // the narrow phases' work this step: pairs whose bounding spheres overlap, particles near a wall
   const std::size_t np = m_pairs.size();
-  // (serial: on two threads the flags' lines would bounce between the cores, measured slower)
-  std::size_t close_pairs = 0, near_walls = 0;
-  for (const auto& [a, b] : m_pairs) {
-    const double r = bound(a) + bound(b);
-    if ((m_x[a] - m_x[b]).squaredNorm() < r * r) {
-      m_needs_world[a] = m_needs_world[b] = 1;
-      ++close_pairs;
-    }
+  // a particle in a pair of the list (within reach and skin at the last rebuild) needs its rotation: a
+  // superset of those whose bounding spheres meet one, known without a pass over the pairs every step
+  if (m_in_pair.size() != n || m_in_pair_pairs != &m_pairs || rebuild) {
+    m_in_pair.assign(n, 0);
+    for (const auto& [a, b] : m_pairs) m_in_pair[a] = m_in_pair[b] = 1;
+    m_in_pair_pairs = &m_pairs;
   }
   // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
   // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
@@ -828,35 +824,33 @@ void System::compute_forces() {
       if (pose.within(m_x[i], r)) return true;
     return false;
   };
-  for (std::size_t i = 0; i < n && nw > 0; ++i) {
+  // per particle on its thread: whether it is near a wall, its angular velocity (the contacts read it),
+  // its rotation and, near a mesh wall, its world vertices. A parallel region's fork and join cost
+  // several microseconds on a VM: regions run on the threads only when their work is worth it (cheap
+  // per-particle loops: 2 x the threshold; the narrow phases: that many pairs or particles near a wall)
+  m_w.resize(n);
+  const std::size_t near_walls = parallel_sum(n, m_threads, per_particle, 0, [&](std::size_t i) -> std::size_t {
+    char needs = m_in_pair[i];
     bool near = false;
-    for (std::size_t w = 0; w < nw && m_needs_world[i] < 2; ++w)
+    for (std::size_t w = 0; w < nw && needs < 2; ++w)
       if (near_wall(i, w, bound(i))) {
         near = true;
-        m_needs_world[i] = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(m_needs_world[i], 1);
-        if (m_needs_world[i] == 2) break;
+        needs = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(needs, 1);
       }
-    if (near) ++near_walls;
-  }
-  // angular velocities once per particle (the contacts read them), then the world vertices
-  m_w.resize(n);
-  // a parallel region's fork and join cost several microseconds on a VM: regions run on the threads only
-  // when their work is worth it (cheap per-particle loops: 2 x the threshold; the narrow phases: that many
-  // close pairs or particles near a wall)
-  parallel_for(n, m_threads, per_particle, 0, [&](std::size_t i) {
     m_w[i] = angular_velocity(i);
     const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-    if (!poly) return;
-    if (!m_needs_world[i]) {
+    if (!poly) return near ? 1 : 0;
+    if (!needs) {
       // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
       if (!m_world_v[i].empty()) std::vector<Vec3>().swap(m_world_v[i]);
-      return;
+      return 0;
     }
     const Mat3 r = m_q[i].toRotationMatrix();
     m_world_r[i] = r;
-    if (m_needs_world[i] < 2) return;
+    if (needs < 2) return near ? 1 : 0;
     m_world_v[i].resize(poly->vertices().size());
     for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
+    return 1;
   });
   lap(&PhaseTimes::poses);
   // narrow phase in parallel (pure functions of the poses), then the forces in the fixed pair order:
@@ -866,7 +860,7 @@ void System::compute_forces() {
   m_pair_ended.resize(np, 0);
   m_pair_cp.resize(np);
   m_pair_job.resize(np);
-  parallel_for(np, m_threads, m_threads > 1 && close_pairs > m_parallel_min, 64, [&](std::size_t k) {
+  parallel_for(np, m_threads, m_threads > 1 && np > m_parallel_min, 64, [&](std::size_t k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
