@@ -724,7 +724,7 @@ void System::accumulate_contacts() {
     for (const std::size_t k : m_hit_pairs) accumulate_contact(m_pair_job[k], lo, hi, global);
     for (const ContactJob& job : m_jobs) accumulate_contact(job, lo, hi, global);
   };
-  if (!(m_threads > 1 && n > 2 * m_parallel_min && jobs > m_parallel_min)) {
+  if (!(m_threads_pay && n > 2 * m_parallel_min && jobs > m_parallel_min)) {
     sum(0, n, true);
     return;
   }
@@ -745,7 +745,11 @@ void System::lap(double PhaseTimes::*phase) {
 void System::compute_forces() {
   lap(nullptr);  // (also when called outside a step: a restore, a probe)
   const std::size_t n = m_id.size();
-  const bool per_particle = m_threads > 1 && n > 2 * m_parallel_min;  // cheap per particle: see below
+  // threads pay only for enough polyhedral contact work (or very many particles): a sphere pair costs less
+  // than the cache lines its data move between the cores (window C spheres, N = 1000, 2026-12-21: 32.5 s
+  // on one thread, 80.4 s on two with every loop on the threads); from the pair list of the last rebuild
+  m_threads_pay = m_threads > 1 && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
+  const bool per_particle = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle: see below
   // the loads reset and the skin test, per particle on the threads that integrate them (see step):
   // neighbour list with a skin, rebuilt when a particle has moved more than half the skin
   const double skin2 = 0.25 * m_skin * m_skin;
@@ -780,7 +784,12 @@ void System::compute_forces() {
   // superset of those whose bounding spheres meet one, known without a pass over the pairs every step
   if (m_in_pair.size() != n || m_in_pair_pairs != &m_pairs || rebuild) {
     m_in_pair.assign(n, 0);
-    for (const auto& [a, b] : m_pairs) m_in_pair[a] = m_in_pair[b] = 1;
+    m_poly_pairs = 0;
+    for (const auto& [a, b] : m_pairs) {
+      m_in_pair[a] = m_in_pair[b] = 1;
+      if (!m_templates[static_cast<std::size_t>(m_tmpl[a])].shape.is_sphere() || !m_templates[static_cast<std::size_t>(m_tmpl[b])].shape.is_sphere())
+        ++m_poly_pairs;
+    }
     m_in_pair_pairs = &m_pairs;
   }
   // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
@@ -860,7 +869,7 @@ void System::compute_forces() {
   m_pair_ended.resize(np, 0);
   m_pair_cp.resize(np);
   m_pair_job.resize(np);
-  parallel_for(np, m_threads, m_threads > 1 && np > m_parallel_min, 64, [&](std::size_t k) {
+  parallel_for(np, m_threads, m_threads_pay && np > m_parallel_min, 64, [&](std::size_t k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
@@ -938,7 +947,7 @@ void System::compute_forces() {
   lap(&PhaseTimes::open_pairs);
   // walls: per particle in parallel, applied in particle order
   m_wall_cp.resize(n * m_walls.size());
-  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads > 1 && near_walls > m_parallel_min, 16, [&](std::size_t i) {
+  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads_pay && near_walls > m_parallel_min, 16, [&](std::size_t i) {
     const double rb = m_rb[i];
     const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
     for (std::size_t w = 0; w < nw; ++w) {
@@ -993,7 +1002,7 @@ void System::compute_forces() {
   // the fixed order; two contacts of one history (a mesh wall's features keyed alike) go one by one
   const std::size_t nf = m_fresh_pairs.size(), nj = m_jobs.size();
   const std::size_t fresh = nf + nj;  // the jobs whose laws have not run yet (new pair contacts, walls)
-  parallel_for(fresh, m_threads, m_threads > 1 && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
+  parallel_for(fresh, m_threads, m_threads_pay && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
     evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : m_jobs[k - nf]);
   });
   lap(&PhaseTimes::laws);
@@ -1129,7 +1138,7 @@ void System::step() {
   if (m_step == 0 && !m_have_last) compute_forces();
   lap(nullptr);  // each phase's time runs from the end of the one before
   // per particle, so on any threads the same numbers
-  const bool parallel = m_threads > 1 && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
+  const bool parallel = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
   constexpr std::size_t group = 2;

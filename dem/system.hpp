@@ -403,6 +403,8 @@ class System {
   std::vector<std::vector<Vec3>> m_world_v;  // polyhedra: world vertices of this step
   std::vector<Mat3> m_world_r;               // polyhedra: rotation of this step (faces are read in the body frame)
   std::vector<char> m_in_pair;                           // per particle: in a pair of the list (its rotation is needed)
+  std::size_t m_poly_pairs = 0;                          // pairs of the list with a polyhedron in them
+  bool m_threads_pay = false;                            // this step's loops may go to the threads (compute_forces)
   const void* m_in_pair_pairs = nullptr;                 // the pair list m_in_pair was made from (a copy remakes it)
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
