@@ -589,6 +589,13 @@ void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, 
 void System::link_pair_contacts() {
   m_pair_contact.assign(m_pairs.size(), nullptr);
   m_pair_ended.assign(m_pairs.size(), 0);
+  m_in_pair.assign(m_id.size(), 0);
+  m_poly_pairs = 0;
+  for (const auto& [a, b] : m_pairs) {
+    m_in_pair[a] = m_in_pair[b] = 1;
+    if (!m_templates[static_cast<std::size_t>(m_tmpl[a])].shape.is_sphere() || !m_templates[static_cast<std::size_t>(m_tmpl[b])].shape.is_sphere())
+      ++m_poly_pairs;
+  }
   for (std::size_t k = 0; k < m_pairs.size() && !m_contacts.empty(); ++k) {
     const auto it = m_contacts.find(pair_key(m_pairs[k].first, m_pairs[k].second));
     if (it != m_contacts.end()) m_pair_contact[k] = &it->second;
@@ -771,7 +778,7 @@ void System::compute_forces() {
   const bool rebuild = !m_pairs_valid || moved > 0;
   if (rebuild) rebuild_pairs();
   if (m_pair_contact_owner != this || m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
-  if (m_pair_contact_owner != this || m_pair_contact.size() != m_pairs.size()) link_pair_contacts();
+  if (m_pair_contact_owner != this || m_pair_contact.size() != m_pairs.size() || m_in_pair.size() != n) link_pair_contacts();
   lap(&PhaseTimes::pair_list);
   // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
   // another one, a plane or a wall piece: the rotation, as those contacts read the body frame; 2: a mesh
@@ -780,18 +787,8 @@ void System::compute_forces() {
   m_world_r.resize(n);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
   const std::size_t np = m_pairs.size();
-  // a particle in a pair of the list (within reach and skin at the last rebuild) needs its rotation: a
-  // superset of those whose bounding spheres meet one, known without a pass over the pairs every step
-  if (m_in_pair.size() != n || m_in_pair_pairs != &m_pairs || rebuild) {
-    m_in_pair.assign(n, 0);
-    m_poly_pairs = 0;
-    for (const auto& [a, b] : m_pairs) {
-      m_in_pair[a] = m_in_pair[b] = 1;
-      if (!m_templates[static_cast<std::size_t>(m_tmpl[a])].shape.is_sphere() || !m_templates[static_cast<std::size_t>(m_tmpl[b])].shape.is_sphere())
-        ++m_poly_pairs;
-    }
-    m_in_pair_pairs = &m_pairs;
-  }
+  // a particle in a pair of the list (m_in_pair, noted with the list by link_pair_contacts) needs its
+  // rotation: a superset of those whose bounding spheres meet one, known without a pass over the pairs
   // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
   // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
   const std::size_t nw = m_walls.size();
@@ -1014,7 +1011,9 @@ void System::compute_forces() {
   for (std::size_t i = 0; i < n && m_touched != m_contacts.size(); ++i)
     for (std::size_t w = 0; w < nw; ++w) {
       ContactLink& link = m_wall_link[i * nw + w];
-      if (!link.c || link.stamp + 1 != m_stamp) continue;  // touched now (stamp m_stamp) or not remembered
+      // remembered from the last evaluation (so not erased since) and not touched in this one, through the
+      // link or as a mesh wall's feature 0 of the same key
+      if (!link.c || link.stamp + 1 != m_stamp || link.c->stamp == m_stamp) continue;
       m_contacts.erase(Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), 0});
       link = ContactLink{};
     }

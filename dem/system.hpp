@@ -357,7 +357,8 @@ class System {
   void check_overlap(const ContactJob& job) const;
   /// Whether the job's overlap is within the guard (check_overlap without the throw).
   bool overlap_allowed(const ContactJob& job) const;
-  /// Points each pair of the list at its contact in m_contacts (null: none); called on rebuild and whenever
+  /// Points each pair of the list at its contact in m_contacts (null: none) and notes the particles in a pair
+  /// (m_in_pair, m_poly_pairs); called on rebuild and whenever
   /// the pointers may not be this object's (a copy, a restore, a removal).
   void link_pair_contacts();
   /// A contact found in an earlier evaluation (stamp) and kept for the next without a lookup.
@@ -402,10 +403,9 @@ class System {
   std::vector<std::int64_t> m_tag;
   std::vector<std::vector<Vec3>> m_world_v;  // polyhedra: world vertices of this step
   std::vector<Mat3> m_world_r;               // polyhedra: rotation of this step (faces are read in the body frame)
-  std::vector<char> m_in_pair;                           // per particle: in a pair of the list (its rotation is needed)
+  std::vector<char> m_in_pair;                           // per particle: in a pair of the list (its rotation is needed; link_pair_contacts)
   std::size_t m_poly_pairs = 0;                          // pairs of the list with a polyhedron in them
   bool m_threads_pay = false;                            // this step's loops may go to the threads (compute_forces)
-  const void* m_in_pair_pairs = nullptr;                 // the pair list m_in_pair was made from (a copy remakes it)
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
   std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
