@@ -94,14 +94,14 @@ std::string phase_table(const System::PhaseTimes& p) {
     double seconds;
     const char* threads;  // "yes": runs on the threads (above the parallel threshold), "no", or "partly"
   };
-  const Row rows[] = {{"pair list (reset, skin test, rebuilds)", p.pair_list, "partly"},
+  const Row rows[] = {{"pair list (skin test, rebuilds)", p.pair_list, "partly"},
                       {"poses (who may touch, rotations)", p.poses, "partly"},
                       {"pair narrow phase + continuing laws", p.pair_contacts, "yes"},
                       {"open new pair contacts, overlap guard", p.open_pairs, "no"},
-                      {"wall narrow phase", p.wall_contacts, "yes"},
+                      {"wall narrow phase + continuing laws", p.wall_contacts, "yes"},
                       {"open wall contacts", p.open_walls, "no"},
-                      {"laws of new and wall contacts", p.laws, "yes"},
-                      {"sums in the fixed order (by particle owner)", p.sums, "yes"},
+                      {"laws of new contacts", p.laws, "yes"},
+                      {"reset and sums in the fixed order (by owner)", p.sums, "yes"},
                       {"erase ended contacts", p.end_contacts, "no"},
                       {"integration and wall motion", p.integration, "yes"},
                       {"guards (finite state counted when integrated)", p.guards, "partly"}};

@@ -33,31 +33,27 @@ void parallel_for(std::size_t n, int threads, bool parallel, int chunk, F&& body
   }
 }
 
-/// The sum of body(i) over [0, n) (a count), on the threads as parallel_for.
+/// body(t, lo, hi) for each share t of `cut` (particles cut[t] .. cut[t + 1]): thread t takes share t when
+/// `parallel`, else the shares run one after the other in their order (the same numbers either way).
 template <class F>
-std::size_t parallel_sum(std::size_t n, int threads, bool parallel, int chunk, F&& body) {
-  std::size_t sum = 0;
-  if (!parallel) {
-    for (std::size_t i = 0; i < n; ++i) sum += body(i);
-    return sum;
+void for_shares(const std::vector<std::size_t>& cut, bool parallel, F&& body) {
+  const std::size_t shares = cut.size() - 1;
+  if (!parallel || shares < 2) {
+    for (std::size_t t = 0; t < shares; ++t) body(t, cut[t], cut[t + 1]);
+    return;
   }
-  if (chunk <= 0) {
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : sum)
-    for (std::size_t i = 0; i < n; ++i) sum += body(i);
-  } else {
-#pragma omp parallel for schedule(dynamic, chunk) num_threads(threads) reduction(+ : sum)
-    for (std::size_t i = 0; i < n; ++i) sum += body(i);
-  }
-  return sum;
+#pragma omp parallel num_threads(static_cast<int>(shares))
+  for (auto t = static_cast<std::size_t>(omp_get_thread_num()); t < shares; t += static_cast<std::size_t>(omp_get_num_threads()))
+    body(t, cut[t], cut[t + 1]);
 }
 
-/// The share [lo, hi) of n iterations that OpenMP's static schedule gives thread t of `threads` (libgomp:
-/// contiguous blocks, the first n % threads one longer), so a loop written by hand meets the same particles.
-std::pair<std::size_t, std::size_t> static_share(std::size_t n, std::size_t t, std::size_t threads) {
-  const std::size_t q = n / threads, r = n % threads;
-  const std::size_t lo = t * q + std::min(t, r);
-  return {lo, lo + q + (t < r ? 1 : 0)};
+/// `shares` shares of n particles of (nearly) equal count, as contiguous ranges.
+void even_cuts(std::size_t n, std::size_t shares, std::vector<std::size_t>& cut) {
+  cut.resize(shares + 1);
+  for (std::size_t t = 0; t <= shares; ++t) cut[t] = n * t / shares;
 }
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 }  // namespace
 
@@ -566,7 +562,7 @@ void System::check_overlap(const ContactJob& job) const {
                                     100 * m_max_overlap, job.radius));
 }
 
-void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub, ContactLink* link) {
+System::ContactJob System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub, ContactLink* link) {
   ContactJob job = make_job(i, j, w, cp, nullptr);
   check_overlap(job);
   if (link && link->c && link->stamp + 1 == m_stamp) {
@@ -583,7 +579,7 @@ void System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, 
     job.c->stamp = m_stamp;
     ++m_touched;
   }
-  m_jobs.push_back(job);
+  return job;
 }
 
 void System::link_pair_contacts() {
@@ -677,7 +673,7 @@ void System::evaluate_contact(ContactJob& job) const {
   job.wj = wj;
 }
 
-void System::accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, bool global) {
+void System::accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, std::size_t block) {
   const std::size_t i = job.i;
   const long j = job.j;
   const ContactPoint& cp = *job.cp;
@@ -708,38 +704,87 @@ void System::accumulate_contact(const ContactJob& job, std::size_t lo, std::size
       m_cf[ju] += fn;
     }
   }
-  if (!global) return;
-  m_dissipated += job.dissipated_normal;
-  m_dissipated += job.dissipated_tangential;
-  m_dissipated += job.dissipated_rolling;
+  if (block == kNoBlock) return;
+  BlockLedger& ledger = m_block_ledger[block];
+  ledger.dissipated += job.dissipated_normal;
+  ledger.dissipated += job.dissipated_tangential;
+  ledger.dissipated += job.dissipated_rolling;
   if (j < 0) {
-    Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
-    wall.force -= f;
-    wall.torque -= (cp.point - wall.motion.axis_point).cross(f) + roll;
+    const Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
+    WallLedger& wl = m_wall_ledger[block * m_walls.size() + static_cast<std::size_t>(job.w)];
+    if (!wl.used) wl = WallLedger{Vec3::Zero(), Vec3::Zero(), 0.0, true};
+    wl.force -= f;
+    wl.torque -= (cp.point - wall.motion.axis_point).cross(f) + roll;
     const double power = f.dot(job.vj) + roll.dot(job.wj);  // the wall's surface moves: it works on the particle
-    wall.power += power;
-    m_wall_work += power * m_dt;
+    wl.power += power;
+    ledger.wall_work += power * m_dt;
   }
 }
 
 void System::accumulate_contacts() {
-  // each thread sums onto the particles it integrates (step's static split), walking every job in the fixed
-  // order: a particle's sum has the same terms in the same order on any threads, and its lines stay on the
-  // core that reads them next; the first thread books the dissipation and the walls' loads
-  const std::size_t n = m_id.size(), jobs = m_hit_pairs.size() + m_jobs.size();
-  auto sum = [&](std::size_t lo, std::size_t hi, bool global) {
-    for (const std::size_t k : m_hit_pairs) accumulate_contact(m_pair_job[k], lo, hi, global);
-    for (const ContactJob& job : m_jobs) accumulate_contact(job, lo, hi, global);
-  };
-  if (!(m_threads_pay && n > 2 * m_parallel_min && jobs > m_parallel_min)) {
-    sum(0, n, true);
-    return;
+  // each thread sums onto the particles it owns (m_cut), walking their jobs in the fixed order: the pairs
+  // in pair order (those whose lower index it owns form one range of the list; a pair whose upper index
+  // only is its own comes from the range before), then each particle's wall contacts by wall. A particle's
+  // sum has the same terms in the same order on any threads, and its lines stay on the core that reads them
+  // next. The dissipation and the walls' loads go to the ledger of the block of the pair's lower index or
+  // of the particle: a block lies in one share, and its terms come in the same order on any split.
+  const std::size_t n = m_id.size(), nw = m_walls.size();
+  const std::size_t bsize = OwnerSplit::block_size(n), blocks = (n + bsize - 1) / bsize;
+  if (m_block_ledger.size() != blocks) m_block_ledger.assign(blocks, BlockLedger{});
+  if (m_wall_ledger.size() != blocks * nw) m_wall_ledger.assign(blocks * nw, WallLedger{});
+  const bool parallel = m_threads_pay && n > 2 * m_parallel_min && m_touched > m_parallel_min;
+  for_shares(m_cut, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
+      m_t[i].setZero();
+      m_cf[i] = 0.0;
+      m_cf_peak[i] = 0.0;
+      m_cf_partner[i] = kNoContact;
+    }
+    const std::size_t k_lo = m_pair_cut[t], k_hi = m_pair_cut[t + 1];
+    if (!parallel) {
+      // one thread: the touching pairs' list (the same pairs in the same order as the scan below, which on
+      // the threads reads only lines that seldom change instead of the list another core wrote)
+      for (const std::size_t k : m_hit_pairs) {
+        if (k >= k_hi) break;
+        if (k >= k_lo)
+          accumulate_contact(m_pair_job[k], lo, hi, m_pairs[k].first / bsize);
+        else if (m_pairs[k].second >= lo && m_pairs[k].second < hi)
+          accumulate_contact(m_pair_job[k], lo, hi, kNoBlock);
+      }
+    } else {
+      for (std::size_t k = 0; k < k_lo; ++k)
+        if (m_pair_hit[k] && m_pairs[k].second >= lo && m_pairs[k].second < hi) accumulate_contact(m_pair_job[k], lo, hi, kNoBlock);
+      for (std::size_t k = k_lo; k < k_hi; ++k)
+        if (m_pair_hit[k]) accumulate_contact(m_pair_job[k], lo, hi, m_pairs[k].first / bsize);
+    }
+    // the share's wall contacts, particle by particle and wall by wall (listed so in the narrow phase)
+    for (const ContactJob& job : m_wall_jobs[t]) accumulate_contact(job, lo, hi, job.i / bsize);
+  });
+  // the blocks' ledgers in block order (serial: a few dozen numbers)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    BlockLedger& ledger = m_block_ledger[b];
+    m_dissipated += ledger.dissipated;
+    m_wall_work += ledger.wall_work;
+    ledger = BlockLedger{};
+    for (std::size_t w = 0; w < nw; ++w) {
+      WallLedger& wl = m_wall_ledger[b * nw + w];
+      if (!wl.used) continue;
+      Wall& wall = m_walls[w];
+      wall.force += wl.force;
+      wall.torque += wl.torque;
+      wall.power += wl.power;
+      wl.used = false;
+    }
   }
-#pragma omp parallel num_threads(m_threads)
-  {
-    const auto [lo, hi] = static_share(n, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
-    sum(lo, hi, omp_get_thread_num() == 0);
-  }
+}
+
+void System::lap_split(double PhaseTimes::*a, double PhaseTimes::*b, double fraction_a) {
+  if (!m_timing) return;
+  const double now = now_s();
+  m_phase.*a += fraction_a * (now - m_lap);
+  m_phase.*b += (1.0 - fraction_a) * (now - m_lap);
+  m_lap = now;
 }
 
 void System::lap(double PhaseTimes::*phase) {
@@ -757,17 +802,23 @@ void System::compute_forces() {
   // on one thread, 80.4 s on two with every loop on the threads); from the pair list of the last rebuild
   m_threads_pay = m_threads > 1 && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
   const bool per_particle = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle: see below
-  // the loads reset and the skin test, per particle on the threads that integrate them (see step):
+  // the particles' owners: every per-particle loop of the step runs share t on thread t (owner_split.hpp)
+  m_split.set_shares(m_threads_pay ? static_cast<std::size_t>(m_threads) : 1);
+  m_split.cuts(n, m_cut);
+  even_cuts(n, m_cut.size() - 1, m_even_cut);
+  const std::size_t shares = m_cut.size() - 1;
+  m_share_count.assign(shares, 0);
+  // the skin test, per particle in the even shares (the loads are reset where they are summed):
   // neighbour list with a skin, rebuilt when a particle has moved more than half the skin
   const double skin2 = 0.25 * m_skin * m_skin;
-  const std::size_t moved = parallel_sum(n, m_threads, per_particle, 0, [&](std::size_t i) -> std::size_t {
-    m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
-    m_t[i].setZero();
-    m_cf[i] = 0.0;
-    m_cf_peak[i] = 0.0;
-    m_cf_partner[i] = kNoContact;
-    return (m_x[i] - m_x_at_build[i]).squaredNorm() > skin2 ? 1 : 0;
+  for_shares(m_even_cut, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    std::size_t moved = 0;
+    for (std::size_t i = lo; i < hi; ++i)
+      if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++moved;
+    m_share_count[t] = moved;
   });
+  std::size_t moved = 0;
+  for (std::size_t c : m_share_count) moved += c;
   for (auto& w : m_walls) {
     w.force.setZero();
     w.torque.setZero();
@@ -830,43 +881,61 @@ void System::compute_forces() {
       if (pose.within(m_x[i], r)) return true;
     return false;
   };
-  // per particle on its thread: whether it is near a wall, its angular velocity (the contacts read it),
-  // its rotation and, near a mesh wall, its world vertices. A parallel region's fork and join cost
+  // per particle on its owner thread: whether it is near a wall, its angular velocity (the contacts read
+  // it), its rotation and, near a mesh wall, its world vertices. A parallel region's fork and join cost
   // several microseconds on a VM: regions run on the threads only when their work is worth it (cheap
   // per-particle loops: 2 x the threshold; the narrow phases: that many pairs or particles near a wall)
   m_w.resize(n);
-  const std::size_t near_walls = parallel_sum(n, m_threads, per_particle, 0, [&](std::size_t i) -> std::size_t {
-    char needs = m_in_pair[i];
-    bool near = false;
-    for (std::size_t w = 0; w < nw && needs < 2; ++w)
-      if (near_wall(i, w, bound(i))) {
-        near = true;
-        needs = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(needs, 1);
+  for_shares(m_even_cut, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    std::size_t near_count = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      char needs = m_in_pair[i];
+      bool near = false;
+      for (std::size_t w = 0; w < nw && needs < 2; ++w)
+        if (near_wall(i, w, bound(i))) {
+          near = true;
+          needs = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(needs, 1);
+        }
+      if (near) ++near_count;
+      m_w[i] = angular_velocity(i);
+      const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
+      if (!poly) continue;
+      if (!needs) {
+        // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
+        if (!m_world_v[i].empty()) std::vector<Vec3>().swap(m_world_v[i]);
+        continue;
       }
-    m_w[i] = angular_velocity(i);
-    const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-    if (!poly) return near ? 1 : 0;
-    if (!needs) {
-      // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
-      if (!m_world_v[i].empty()) std::vector<Vec3>().swap(m_world_v[i]);
-      return 0;
+      const Mat3 r = m_q[i].toRotationMatrix();
+      m_world_r[i] = r;
+      if (needs < 2) continue;
+      m_world_v[i].resize(poly->vertices().size());
+      for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
     }
-    const Mat3 r = m_q[i].toRotationMatrix();
-    m_world_r[i] = r;
-    if (needs < 2) return near ? 1 : 0;
-    m_world_v[i].resize(poly->vertices().size());
-    for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
-    return 1;
+    m_share_count[t] = near_count;
   });
+  std::size_t near_walls = 0;
+  for (std::size_t c : m_share_count) near_walls += c;
   lap(&PhaseTimes::poses);
-  // narrow phase in parallel (pure functions of the poses), then the forces in the fixed pair order:
-  // the sums are the same for any number of threads, so a run is repeatable
-  std::atomic<bool> too_deep{false};  // a continuing pair contact exceeds the overlap guard
+  // the narrow phases on the owner threads (pure functions of the poses): a share's pairs (those whose
+  // lower index it owns: the list is sorted, so they are one range) and its particles' wall contacts; a
+  // contact that goes on gets its laws there (its history is its own), a new one is opened below in the
+  // fixed order. The forces are summed in the fixed order after: a run is repeatable on any threads.
+  m_pair_cut.resize(shares + 1);
+  for (std::size_t t = 0; t <= shares; ++t) {
+    const std::size_t c = m_cut[t];
+    m_pair_cut[t] = static_cast<std::size_t>(
+        std::lower_bound(m_pairs.begin(), m_pairs.end(), c, [](const std::pair<std::size_t, std::size_t>& p, std::size_t v) { return p.first < v; }) -
+        m_pairs.begin());
+  }
+  std::atomic<bool> too_deep{false};  // a continuing contact exceeds the overlap guard
   m_pair_hit.resize(np);
   m_pair_ended.resize(np, 0);
   m_pair_cp.resize(np);
   m_pair_job.resize(np);
-  parallel_for(np, m_threads, m_threads_pay && np > m_parallel_min, 64, [&](std::size_t k) {
+  m_wall_cp.resize(n * nw);
+  m_wall_jobs.resize(shares);
+  m_wall_open.resize(shares);
+  auto pair_narrow = [&](std::size_t k) {
     const auto [a, b] = m_pairs[k];
     const bool swap = m_id[b] < m_id[a];  // key order by id: the history's sign convention is fixed
     const std::size_t i = swap ? b : a, j = swap ? a : b;
@@ -895,10 +964,8 @@ void System::compute_forces() {
     } else {
       touch = polyhedron_polyhedron(*si.polyhedron, m_world_r[i], m_x[i], *sj.polyhedron, m_world_r[j], m_x[j], cp, &m_pair_warm[k]);
     }
-    if (m_pair_hit[k] != char(touch)) m_pair_hit[k] = touch;  // unwritten while unchanged: its line stays shared by the cores
+    if (m_pair_hit[k] != char(touch)) m_pair_hit[k] = touch;  // unwritten while unchanged
     if (touch) m_pair_cp[k] = cp;  // read only where the pair touches
-    // a contact that goes on: its laws here, in parallel (a pair's key is its own: no other job shares its
-    // history); one that ends is erased below as untouched, a new one is opened below in the fixed order
     Contact*& c = m_pair_contact[k];
     if (!touch) {
       if (c) c = nullptr, m_pair_ended[k] = 1;  // erased below without a search of the map
@@ -910,11 +977,89 @@ void System::compute_forces() {
     job = make_job(i, static_cast<long>(j), -1, m_pair_cp[k], c);
     if (!overlap_allowed(job)) too_deep.store(true, std::memory_order_relaxed);  // named below, in the fixed order
     evaluate_contact(job);
+  };
+  // returns the in-place contacts (continuing ones with a wall keyed 0: planes, one mesh point)
+  auto wall_narrow = [&](std::size_t t, std::size_t i) -> std::size_t {
+    const double rb = m_rb[i];
+    const ParticleTemplate& tp = m_templates[static_cast<std::size_t>(m_tmpl[i])];
+    std::size_t in_place = 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      const Wall& wall = m_walls[w];
+      const std::size_t slot = i * nw + w;
+      std::vector<ContactPoint>& cps = m_wall_cp[slot];
+      if (!cps.empty()) cps.clear();  // unwritten while empty (as m_pair_hit)
+      if (!wall.is_plane && !near_wall(i, w, rb)) continue;
+      if (wall.is_plane) {
+        const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
+        if (dist >= rb) continue;
+        ContactPoint cp;
+        if (tp.shape.is_sphere()) {
+          cp.overlap = rb - dist;
+          cp.normal = wall.plane_normal;
+          cp.point = m_x[i] - dist * wall.plane_normal;
+          cps.push_back(cp);
+        } else if (polyhedron_plane(*tp.shape.polyhedron, m_world_r[i], m_x[i], wall.plane_normal, wall.plane_offset, cp)) {
+          cps.push_back(cp);
+        }
+      } else if (!wall.pieces.empty()) {
+        // convex solids: each met as a particle would meet it (the piece index keys the history)
+        for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
+          const PiecePose& pose = m_piece_pose[w][k];
+          if (!pose.within(m_x[i], rb)) continue;
+          ContactPoint cp;
+          const TriMesh& faces = wall.pieces[k].faces;
+          const bool touch = tp.shape.is_sphere()
+                                 ? sphere_polyhedron(m_x[i], rb, pose.v, faces, pose.n, cp)
+                                 : polyhedron_convex_solid(*tp.shape.polyhedron, m_world_r[i], m_x[i], pose.v, faces, pose.n, cp);
+          if (!touch) continue;
+          cp.feature = static_cast<int>(k);
+          cps.push_back(cp);
+        }
+      } else if (tp.shape.is_sphere()) {
+        sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
+      } else {
+        polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
+      }
+      if (cps.empty()) continue;
+      std::vector<ContactJob>& jobs = m_wall_jobs[t];
+      ContactLink& link = m_wall_link[slot];
+      // the particle's one contact with the wall, touched in the last evaluation (so not erased since):
+      // its history is its own, its laws run here; every other one is opened below in the fixed order
+      if (cps.size() == 1 && wall.pieces.empty() && link.c && link.stamp + 1 == m_stamp) {
+        ContactJob& job = jobs.emplace_back(make_job(i, -1, static_cast<int>(w), cps[0], link.c));
+        if (!overlap_allowed(job)) too_deep.store(true, std::memory_order_relaxed);
+        link.stamp = m_stamp;
+        link.c->stamp = m_stamp;
+        ++in_place;
+        evaluate_contact(job);
+      } else {
+        m_wall_open[t].push_back(OpenSlot{slot, t, jobs.size()});  // its jobs: the next cps.size() of the list
+        jobs.resize(jobs.size() + cps.size());
+      }
+    }
+    return in_place;
+  };
+  double pair_time0 = 0.0, wall_time0 = 0.0;  // share 0's (the phase timer's split of the region)
+  const bool narrow_parallel = m_threads_pay && (np > m_parallel_min || near_walls > m_parallel_min);
+  for_shares(m_cut, narrow_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    const double t0 = now_s();
+    for (std::size_t k = m_pair_cut[t]; k < m_pair_cut[t + 1]; ++k) pair_narrow(k);
+    const double t1 = now_s();
+    m_wall_open[t].clear();
+    m_wall_jobs[t].clear();
+    std::size_t in_place = 0;
+    for (std::size_t i = lo; i < hi && nw > 0; ++i) in_place += wall_narrow(t, i);
+    const double t2 = now_s();
+    m_share_count[t] = in_place;
+    if (narrow_parallel) m_split.record(t, t2 - t0);
+    if (t == 0) pair_time0 = t1 - t0, wall_time0 = t2 - t1;
   });
-  lap(&PhaseTimes::pair_contacts);
+  std::size_t in_place = 0;
+  for (std::size_t c : m_share_count) in_place += c;
+  lap_split(&PhaseTimes::pair_contacts, &PhaseTimes::wall_contacts,
+            pair_time0 + wall_time0 > 0.0 ? pair_time0 / (pair_time0 + wall_time0) : 1.0);
   // the touching pairs in pair order; each keeps its job in place (a continuing one evaluated above, a new
-  // one opened here in the fixed order and evaluated with the walls' below): no job is copied
-  m_jobs.clear();
+  // one opened here in the fixed order and evaluated with the new wall contacts below): no job is copied
   m_jobs_shared = false;
   m_hit_pairs.clear();
   m_fresh_pairs.clear();
@@ -940,67 +1085,39 @@ void System::compute_forces() {
     m_pair_contact[k] = job.c;
     m_fresh_pairs.push_back(k);
   }
-  m_touched = m_hit_pairs.size();
+  m_touched = m_hit_pairs.size() + in_place;
   lap(&PhaseTimes::open_pairs);
-  // walls: per particle in parallel, applied in particle order
-  m_wall_cp.resize(n * m_walls.size());
-  parallel_for(nw == 0 ? 0 : n, m_threads, m_threads_pay && near_walls > m_parallel_min, 16, [&](std::size_t i) {
-    const double rb = m_rb[i];
-    const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
-    for (std::size_t w = 0; w < nw; ++w) {
-      const Wall& wall = m_walls[w];
-      std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
-      if (!cps.empty()) cps.clear();  // unwritten while empty (as m_pair_hit)
-      if (!wall.is_plane && !near_wall(i, w, rb)) continue;
-      if (wall.is_plane) {
-        const double dist = wall.plane_normal.dot(m_x[i]) - wall.plane_offset;
-        if (dist >= rb) continue;
-        ContactPoint cp;
-        if (t.shape.is_sphere()) {
-          cp.overlap = rb - dist;
-          cp.normal = wall.plane_normal;
-          cp.point = m_x[i] - dist * wall.plane_normal;
-          cps.push_back(cp);
-        } else if (polyhedron_plane(*t.shape.polyhedron, m_world_r[i], m_x[i], wall.plane_normal, wall.plane_offset, cp)) {
-          cps.push_back(cp);
-        }
-      } else if (!wall.pieces.empty()) {
-        // convex solids: each met as a particle would meet it (the piece index keys the history)
-        for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
-          const PiecePose& pose = m_piece_pose[w][k];
-          if (!pose.within(m_x[i], rb)) continue;
-          ContactPoint cp;
-          const TriMesh& faces = wall.pieces[k].faces;
-          const bool touch = t.shape.is_sphere()
-                                 ? sphere_polyhedron(m_x[i], rb, pose.v, faces, pose.n, cp)
-                                 : polyhedron_convex_solid(*t.shape.polyhedron, m_world_r[i], m_x[i], pose.v, faces, pose.n, cp);
-          if (!touch) continue;
-          cp.feature = static_cast<int>(k);
-          cps.push_back(cp);
-        }
-      } else if (t.shape.is_sphere()) {
-        sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
-      } else {
-        polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
-      }
+  // the wall contacts not evaluated in place, opened in the fixed order (wall, then particle), after the
+  // overlap guard of those that were (when one of them is too deep, every wall contact in that order)
+  if (too_deep.load(std::memory_order_relaxed))
+    for (std::size_t w = 0; w < nw; ++w)
+      for (std::size_t i = 0; i < n; ++i)
+        for (const ContactPoint& cp : m_wall_cp[i * nw + w]) check_overlap(make_job(i, -1, static_cast<int>(w), cp, nullptr));
+  m_open_slots.clear();
+  for (const auto& list : m_wall_open) m_open_slots.insert(m_open_slots.end(), list.begin(), list.end());
+  if (nw > 1)
+    std::sort(m_open_slots.begin(), m_open_slots.end(), [nw](const OpenSlot& a, const OpenSlot& b) {
+      return a.slot % nw != b.slot % nw ? a.slot % nw < b.slot % nw : a.slot < b.slot;
+    });
+  m_new_wall_jobs.clear();
+  for (const auto& [slot, share, first] : m_open_slots) {
+    const std::size_t i = slot / nw, w = slot % nw;
+    const std::vector<ContactPoint>& cps = m_wall_cp[slot];
+    ContactJob* jobs = m_wall_jobs[share].data() + first;
+    const bool single = cps.size() == 1 && m_walls[w].pieces.empty();  // keyed 0: the particle's one contact with the wall
+    for (std::size_t k = 0; k < cps.size(); ++k) {
+      jobs[k] = open_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(single ? 0 : cps[k].feature),
+                             single ? &m_wall_link[slot] : nullptr);
+      m_new_wall_jobs.push_back(&jobs[k]);
     }
-  });
-  lap(&PhaseTimes::wall_contacts);
-  for (std::size_t w = 0; w < nw; ++w)
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::vector<ContactPoint>& cps = m_wall_cp[i * nw + w];
-      const bool single = cps.size() == 1 && m_walls[w].pieces.empty();  // keyed 0: the particle's one contact with the wall
-      for (std::size_t k = 0; k < cps.size(); ++k)
-        open_contact(i, -1, static_cast<int>(w), cps[k], static_cast<std::uint32_t>(single ? 0 : cps[k].feature),
-                     single ? &m_wall_link[i * nw + w] : nullptr);
-    }
+  }
   lap(&PhaseTimes::open_walls);
-  // the laws in parallel (each contact reads the poses and changes only its own history), the sums in
-  // the fixed order; two contacts of one history (a mesh wall's features keyed alike) go one by one
-  const std::size_t nf = m_fresh_pairs.size(), nj = m_jobs.size();
-  const std::size_t fresh = nf + nj;  // the jobs whose laws have not run yet (new pair contacts, walls)
+  // the laws of the new contacts in parallel (each reads the poses and changes only its own history); two
+  // contacts of one history (a mesh wall's features keyed alike) go one by one
+  const std::size_t nf = m_fresh_pairs.size(), nj = m_new_wall_jobs.size();
+  const std::size_t fresh = nf + nj;
   parallel_for(fresh, m_threads, m_threads_pay && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
-    evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : m_jobs[k - nf]);
+    evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : *m_new_wall_jobs[k - nf]);
   });
   lap(&PhaseTimes::laws);
   accumulate_contacts();
@@ -1136,34 +1253,38 @@ void System::step() {
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
   lap(nullptr);  // each phase's time runs from the end of the one before
-  // per particle, so on any threads the same numbers
+  // per particle on its owner thread (the shares of the last force evaluation, for today's particles),
+  // so on any threads the same numbers
   const bool parallel = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
+  even_cuts(n, m_split.shares(), m_even_cut);
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
   constexpr std::size_t group = 2;
-  parallel_for((n + group - 1) / group, m_threads, parallel, 0, [&](std::size_t g) {
-    Quat* q[group];
-    const Vec3* l[group];
-    const Vec3* inv[group];
-    int lanes = 0;
-    for (std::size_t i = group * g; i < std::min(n, group * g + group); ++i) {
-      const auto t = static_cast<std::size_t>(m_tmpl[i]);
-      m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
-      m_l[i] += 0.5 * h * m_t[i];
-      m_x[i] += h * m_v[i];
-      if (m_isotropic[t]) {
-        rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
-      } else {
-        q[lanes] = &m_q[i];
-        l[lanes] = &m_l[i];
-        inv[lanes] = &m_inv_inertia[t];
-        ++lanes;
+  for_shares(m_even_cut, parallel, [&](std::size_t, std::size_t lo, std::size_t hi) {
+    for (std::size_t g = lo; g < hi; g += group) {
+      Quat* q[group];
+      const Vec3* l[group];
+      const Vec3* inv[group];
+      int lanes = 0;
+      for (std::size_t i = g; i < std::min(hi, g + group); ++i) {
+        const auto t = static_cast<std::size_t>(m_tmpl[i]);
+        m_v[i] += (0.5 * h * m_inv_mass[t]) * m_f[i];
+        m_l[i] += 0.5 * h * m_t[i];
+        m_x[i] += h * m_v[i];
+        if (m_isotropic[t]) {
+          rotate_isotropic(m_q[i], m_l[i], m_inv_inertia[t].x(), h);
+        } else {
+          q[lanes] = &m_q[i];
+          l[lanes] = &m_l[i];
+          inv[lanes] = &m_inv_inertia[t];
+          ++lanes;
+        }
       }
-    }
-    if (lanes == 2) {
-      rotate<2>(q, l, inv, h);
-    } else {
-      for (int j = 0; j < lanes; ++j) rotate<1>(q + j, l + j, inv + j, h);
+      if (lanes == 2) {
+        rotate<2>(q, l, inv, h);
+      } else {
+        for (int j = 0; j < lanes; ++j) rotate<1>(q + j, l + j, inv + j, h);
+      }
     }
   });
   for (auto& w : m_walls) {
@@ -1188,11 +1309,20 @@ void System::step() {
     w.angular_impulse += h * w.torque;
     w.energy += h * w.power;
   }
-  const std::size_t nonfinite = parallel_sum(n, m_threads, parallel, 0, [&](std::size_t i) -> std::size_t {
-    m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
-    m_l[i] += 0.5 * h * m_t[i];
-    return finite_state(i) ? 0 : 1;
+  const bool last_parallel = m_threads_pay && n > 2 * m_parallel_min;  // (the evaluation may have changed it)
+  m_share_count.assign(m_even_cut.size() - 1, 0);
+  for_shares(m_even_cut, last_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    std::size_t bad = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
+      m_l[i] += 0.5 * h * m_t[i];
+      if (!finite_state(i)) ++bad;
+    }
+    m_share_count[t] = bad;
   });
+  std::size_t nonfinite = 0;
+  for (std::size_t c : m_share_count) nonfinite += c;
+  m_split.rebalance();
   m_time += h;
   ++m_step;
   m_have_last = true;

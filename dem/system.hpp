@@ -27,6 +27,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/geometry.hpp"
 #include "dem/narrow_phase.hpp"
+#include "dem/owner_split.hpp"
 
 namespace st::dem {
 
@@ -211,14 +212,16 @@ class System {
   /// Wall time of each phase of a step, summed over the steps since timing was switched on (LAMMPS's
   /// breakdown at the end of a run): where a step's time goes, and which phases run on one thread only.
   struct PhaseTimes {
-    double pair_list = 0.0;      ///< forces reset and the skin test (parallel), the pair-list rebuilds (serial) [s]
+    double pair_list = 0.0;      ///< the skin test (parallel), the pair-list rebuilds (serial) [s]
     double poses = 0.0;          ///< which bodies may touch, wall boxes, angular velocities and poses (partly parallel) [s]
-    double pair_contacts = 0.0;  ///< pair narrow phase and the laws of continuing pair contacts (parallel) [s]
+    double pair_contacts = 0.0;  ///< pair narrow phase and the laws of continuing pair contacts (parallel, by owner; on
+                                 ///< the threads, the region's time split as its first thread's) [s]
     double open_pairs = 0.0;     ///< new pair contacts' histories and the overlap guard (serial) [s]
-    double wall_contacts = 0.0;  ///< wall narrow phase (parallel) [s]
-    double open_walls = 0.0;     ///< wall contacts' histories (serial) [s]
-    double laws = 0.0;           ///< laws of new pair contacts and wall contacts (parallel) [s]
-    double sums = 0.0;           ///< forces and torques summed in the fixed order, per particle on its owner thread (parallel) [s]
+    double wall_contacts = 0.0;  ///< wall narrow phase and the laws of continuing wall contacts keyed 0 (with the pairs') [s]
+    double open_walls = 0.0;     ///< new (and multi-point) wall contacts' histories and the overlap guard (serial) [s]
+    double laws = 0.0;           ///< laws of new pair and wall contacts (parallel when many) [s]
+    double sums = 0.0;           ///< loads reset and summed in the fixed order, per particle on its owner thread, and the
+                                 ///< blocks' ledgers (parallel, the ledgers serial) [s]
     double end_contacts = 0.0;   ///< erasing the contacts that ended (serial; a sweep of the map only when needed) [s]
     double integration = 0.0;    ///< the two half kicks, drift, rotation and wall motion (parallel) [s]
     double guards = 0.0;         ///< the finite-state (counted in the last half kick) and energy guards [s]
@@ -368,12 +371,15 @@ class System {
   };
   /// The history of a contact (made at first touch) and the overlap guard; serial, in the fixed order.
   /// `link`, when given, remembers the contact: valid in the next evaluation if it was touched in this one.
-  void open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub, ContactLink* link = nullptr);
+  /// Returns the contact's job, not yet evaluated.
+  ContactJob open_contact(std::size_t i, long j, int wall, const ContactPoint& cp, std::uint32_t sub, ContactLink* link = nullptr);
   /// The laws of one contact: a function of the poses and its own history, so contacts run in parallel.
   void evaluate_contact(ContactJob& job) const;
   /// Its forces onto the particles and walls in the fixed order (sums repeatable on any threads):
-  /// onto the particles in [lo, hi) and, when `global`, onto the walls and the dissipation ledger.
-  void accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, bool global);
+  /// onto the particles in [lo, hi) and, unless `block` is kNoBlock, onto that block's ledger of the
+  /// dissipation and the walls' loads (see accumulate_contacts).
+  void accumulate_contact(const ContactJob& job, std::size_t lo, std::size_t hi, std::size_t block);
+  static constexpr std::size_t kNoBlock = static_cast<std::size_t>(-1);
   /// All jobs of this step summed, on the threads by particle owner (see accumulate_contacts in system.cpp).
   void accumulate_contacts();
   /// Whether particle i's position, velocity and angular momentum are finite.
@@ -408,11 +414,36 @@ class System {
   bool m_threads_pay = false;                            // this step's loops may go to the threads (compute_forces)
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
-  std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall
-  std::vector<ContactJob> m_jobs;                        // the touching wall contacts of this step, in the fixed order
+  std::vector<std::vector<ContactPoint>> m_wall_cp;      // per particle and wall (slot i * walls + w)
+  std::vector<std::vector<ContactJob>> m_wall_jobs;      // per share: its wall contacts' jobs this step, by particle, wall, point
+  /// A slot whose contacts are opened serially: its jobs are share's list from `first` on, one per point.
+  struct OpenSlot {
+    std::size_t slot = 0, share = 0, first = 0;
+  };
+  std::vector<std::vector<OpenSlot>> m_wall_open;        // per share
+  std::vector<OpenSlot> m_open_slots;                    // all of them, in the fixed order (wall, then particle)
+  std::vector<ContactJob*> m_new_wall_jobs;              // the wall jobs opened serially this step (laws not run yet)
+  OwnerSplit m_split;                                    // which thread owns which particles (owner_split.hpp)
+  std::vector<std::size_t> m_cut;                        // this step's shares of the particles: cut[t] .. cut[t + 1]
+  std::vector<std::size_t> m_even_cut;                   // the same number of shares of equal count (the cheap loops)
+  std::vector<std::size_t> m_pair_cut;                   // the pairs whose lower index is in share t: pair_cut[t] ..
+  std::vector<std::size_t> m_share_count;                // per share: a count of this step's loop
+  /// Per block of particles (OwnerSplit::block_size): the dissipation and wall work of its contacts [J].
+  struct BlockLedger {
+    double dissipated = 0.0, wall_work = 0.0;
+  };
+  /// Per block and wall: the loads its contacts put on the wall (one cache line) [N, N m, W].
+  struct alignas(64) WallLedger {
+    Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+    double power = 0.0;
+    bool used = false;
+  };
+  std::vector<BlockLedger> m_block_ledger;
+  std::vector<WallLedger> m_wall_ledger;                 // [block * walls + w]
   std::uint64_t m_stamp = 0;    // the force evaluation now running: a contact with this stamp is touched
   std::size_t m_touched = 0;    // the contacts touched in it, each counted once
   bool m_jobs_shared = false;                            // two wall jobs of this step share a history: evaluated serially
+  double m_narrow_pair_share = 1.0;                      // of the narrow phases' time: the pairs' share (phase timer)
   std::vector<std::size_t> m_hit_pairs;                  // the touching pairs of this step, in pair order
   std::vector<std::size_t> m_fresh_pairs;                // those of them whose contact began this step
   std::vector<Vec3> m_wall_lo, m_wall_hi;                // bounding boxes of the mesh walls this step
@@ -432,6 +463,8 @@ class System {
   double m_lap = 0.0;  // when the phase now running began (steady clock) [s]
   /// Books the time since the last lap to `phase` (when timing is on).
   void lap(double PhaseTimes::*phase);
+  /// Books the time since the last lap to phases a (the share `fraction_a` of it) and b.
+  void lap_split(double PhaseTimes::*a, double PhaseTimes::*b, double fraction_a);
   std::unordered_map<std::uint64_t, std::size_t> m_index;
   std::unordered_map<Key, Contact, KeyHash> m_contacts;
   std::vector<std::pair<std::size_t, std::size_t>> m_pairs;

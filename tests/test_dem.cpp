@@ -770,16 +770,76 @@ TEST(Scenario, ImpactExampleRunsAndRestartsExactly) {
 namespace {
 
 TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
-  System one = pile(18), two = pile(18);
+  // one, two and three threads (three shares on a two-core machine: the shares then move with the measured
+  // times as they would anywhere): trajectories, the dissipation ledger and the belt's loads bit for bit
+  System one = pile(18);
   one.set_threads(1);
-  two.set_threads(2);
-  two.set_parallel_threshold(0);  // thread even this small pile
   one.run(15000);
-  two.run(15000);
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    EXPECT_EQ(one.position(i), two.position(i)) << i;
-    EXPECT_EQ(one.angular_momentum(i), two.angular_momentum(i)) << i;
+  for (int threads : {2, 3}) {
+    System many = pile(18);
+    many.set_threads(threads);
+    many.set_parallel_threshold(0);  // thread even this small pile
+    many.run(15000);
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      EXPECT_EQ(one.position(i), many.position(i)) << threads << " threads, particle " << i;
+      EXPECT_EQ(one.angular_momentum(i), many.angular_momentum(i)) << threads << " threads, particle " << i;
+      EXPECT_EQ(one.force(i), many.force(i)) << threads << " threads, particle " << i;
+    }
+    EXPECT_EQ(one.energies().dissipated, many.energies().dissipated) << threads;
+    EXPECT_EQ(one.energies().wall_work, many.energies().wall_work) << threads;
+    EXPECT_EQ(one.wall(0).impulse, many.wall(0).impulse) << threads;  // the belt's load summed over every step
+    EXPECT_EQ(one.wall(0).angular_impulse, many.wall(0).angular_impulse) << threads;
+    EXPECT_GT(many.energies().dissipated, 0.0);
+    EXPECT_GT(many.wall(0).impulse.norm(), 0.0);
   }
+}
+
+TEST(Threads, TheOwnerSharesAreWholeBlocksAndFollowTheMeasuredCost) {
+  for (std::size_t n : {1u, 7u, 64u, 1000u, 4097u}) {
+    OwnerSplit split;
+    split.set_shares(3);
+    std::vector<std::size_t> cut;
+    split.cuts(n, cut);
+    ASSERT_EQ(cut.size(), 4u);
+    EXPECT_EQ(cut.front(), 0u);
+    EXPECT_EQ(cut.back(), n);
+    const std::size_t b = OwnerSplit::block_size(n);
+    EXPECT_LE((n + b - 1) / b, 64u) << n;
+    for (std::size_t t = 1; t < 3; ++t) {
+      EXPECT_LE(cut[t - 1], cut[t]) << n;
+      EXPECT_EQ(cut[t] % b, 0u) << n;
+    }
+  }
+  // a pile at one end of the index range: the first 200 of 1000 particles cost ten times the others; the
+  // shares start equal and move toward equal cost (within one block of 16 particles, 2 % of the total)
+  const std::size_t n = 1000;
+  auto cost = [](std::size_t lo, std::size_t hi) {
+    double c = 0.0;
+    for (std::size_t i = lo; i < hi; ++i) c += i < 200 ? 10e-6 : 1e-6;
+    return c;
+  };
+  const double total = cost(0, n);
+  OwnerSplit split;
+  split.set_shares(2);
+  std::vector<std::size_t> cut;
+  split.cuts(n, cut);
+  EXPECT_EQ(cut[1], 512u);  // 32 of 63 blocks of 16
+  EXPECT_GT(cost(0, cut[1]) / total, 0.8);
+  for (int step = 0; step < 200; ++step) {
+    split.cuts(n, cut);
+    for (std::size_t t = 0; t < 2; ++t) split.record(t, cost(cut[t], cut[t + 1]));
+    split.rebalance();
+  }
+  split.cuts(n, cut);
+  EXPECT_NEAR(cost(0, cut[1]) / total, 0.5, 0.03) << cut[1];
+  // too little booked to tell: nothing moves
+  const std::vector<double> before = split.fractions();
+  split.record(0, 1e-9);
+  split.rebalance();
+  EXPECT_EQ(split.fractions(), before);
+  // a new share count starts equal again
+  split.set_shares(4);
+  EXPECT_EQ(split.fractions(), (std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}));
 }
 
 }  // namespace
