@@ -800,7 +800,9 @@ void System::compute_forces() {
   // threads pay only for enough polyhedral contact work (or very many particles): a sphere pair costs less
   // than the cache lines its data move between the cores (window C spheres, N = 1000, 2026-12-21: 32.5 s
   // on one thread, 80.4 s on two with every loop on the threads); from the pair list of the last rebuild
-  m_threads_pay = m_threads > 1 && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
+  // and a scene of a few hundred particles stays on one thread whatever its contacts (a belt transfer of
+  // about 300 polyhedra, 2026-12-21: 27.9 s on one thread, 36.8 s on two, 34.1 s with every loop on them)
+  m_threads_pay = m_threads > 1 && n > 2 * m_parallel_min && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
   const bool per_particle = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle: see below
   // the particles' owners: every per-particle loop of the step runs share t on thread t (owner_split.hpp)
   m_split.set_shares(m_threads_pay ? static_cast<std::size_t>(m_threads) : 1);
