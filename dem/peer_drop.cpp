@@ -101,7 +101,7 @@ std::string phase_table(const System::PhaseTimes& p) {
                       {"wall narrow phase + continuing laws", p.wall_contacts, "yes"},
                       {"open wall contacts", p.open_walls, "no"},
                       {"laws of new contacts", p.laws, "yes"},
-                      {"reset and sums in the fixed order (by owner)", p.sums, "yes"},
+                      {"loads reset and summed (by owner)", p.sums, "yes"},
                       {"erase ended contacts", p.end_contacts, "no"},
                       {"integration and wall motion", p.integration, "yes"},
                       {"guards (finite state counted when integrated)", p.guards, "partly"}};

@@ -615,7 +615,7 @@ TEST(Threads, ThePhaseTimerAccountsForTheStepsWallTime) {
   EXPECT_GT(p.total(), 0.9 * wall);
   const std::string table = st::dem::phase_table(p);
   EXPECT_NE(table.find("pair narrow phase"), std::string::npos);
-  EXPECT_NE(table.find("sums in the fixed order"), std::string::npos);
+  EXPECT_NE(table.find("loads reset and summed"), std::string::npos);
   sys.set_timing(false);
   EXPECT_EQ(sys.phase_times().total(), 0.0);
 }
