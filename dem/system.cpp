@@ -732,7 +732,7 @@ void System::accumulate_contacts() {
   const std::size_t bsize = OwnerSplit::block_size(n), blocks = (n + bsize - 1) / bsize;
   if (m_block_ledger.size() != blocks) m_block_ledger.assign(blocks, BlockLedger{});
   if (m_wall_ledger.size() != blocks * nw) m_wall_ledger.assign(blocks * nw, WallLedger{});
-  const bool parallel = m_threads_pay && n > 2 * m_parallel_min && m_touched > m_parallel_min;
+  const bool parallel = m_threads_pay && m_touched > m_parallel_min;
   for_shares(m_cut, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
@@ -789,7 +789,7 @@ void System::lap_split(double PhaseTimes::*a, double PhaseTimes::*b, double frac
 
 void System::lap(double PhaseTimes::*phase) {
   if (!m_timing) return;
-  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double now = now_s();
   if (phase) m_phase.*phase += now - m_lap;
   m_lap = now;
 }
@@ -803,8 +803,9 @@ void System::compute_forces() {
   // and a scene of a few hundred particles stays on one thread whatever its contacts (a belt transfer of
   // about 300 polyhedra, 2026-12-21: 27.9 s on one thread, 36.8 s on two, 34.1 s with every loop on them)
   m_threads_pay = m_threads > 1 && n > 2 * m_parallel_min && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
-  const bool per_particle = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle: see below
-  // the particles' owners: every per-particle loop of the step runs share t on thread t (owner_split.hpp)
+  const bool per_particle = m_threads_pay;  // (which implies more than 2 x the threshold of particles)
+  // the particles' owners (owner_split.hpp): the narrow phases and the sums run share t of m_cut on thread t,
+  // the cheap per-particle loops share t of the even split m_even_cut
   m_split.set_shares(m_threads_pay ? static_cast<std::size_t>(m_threads) : 1);
   m_split.cuts(n, m_cut);
   even_cuts(n, m_cut.size() - 1, m_even_cut);
@@ -1255,9 +1256,9 @@ void System::step() {
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
   lap(nullptr);  // each phase's time runs from the end of the one before
-  // per particle on its owner thread (the shares of the last force evaluation, for today's particles),
-  // so on any threads the same numbers
-  const bool parallel = m_threads_pay && n > 2 * m_parallel_min;  // cheap per particle (see compute_forces)
+  // per particle in the even shares (as many as the last force evaluation's, for today's particles), so on
+  // any threads the same numbers
+  const bool parallel = m_threads_pay;  // (see compute_forces)
   even_cuts(n, m_split.shares(), m_even_cut);
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
@@ -1311,7 +1312,7 @@ void System::step() {
     w.angular_impulse += h * w.torque;
     w.energy += h * w.power;
   }
-  const bool last_parallel = m_threads_pay && n > 2 * m_parallel_min;  // (the evaluation may have changed it)
+  const bool last_parallel = m_threads_pay;  // (the evaluation may have changed it)
   m_share_count.assign(m_even_cut.size() - 1, 0);
   for_shares(m_even_cut, last_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     std::size_t bad = 0;
