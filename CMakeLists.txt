@@ -35,6 +35,7 @@ add_subdirectory(plant)
 add_subdirectory(calibration)
 add_subdirectory(dem)
 add_subdirectory(coupling)
+add_subdirectory(study)
 add_subdirectory(app)
 
 enable_testing()

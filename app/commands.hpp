@@ -30,6 +30,8 @@ std::shared_ptr<coupling::DemContext> register_dem(bool* quiet);
 void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> ctx, bool* quiet);
 /// compare: forecasts side by side, what-if variants, transfer devices at a node with intervals.
 void add_compare(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem);
+/// study: a validation or application study of the thesis (configs/studies/*.yaml).
+void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem, bool* quiet);
 /// The summary table of the DEM matrices a command resolved.
 void print_matrix_reports(std::ostream& out, const std::vector<coupling::NodeReport>& reports);
 

@@ -40,6 +40,7 @@
 #include "plant/forecast.hpp"
 #include "plant/partition.hpp"
 #include "plant/transfer.hpp"
+#include "study/study.hpp"
 
 namespace st::plant {
 void print_device_schemas(std::ostream& out);
@@ -87,6 +88,15 @@ void print_schemas(std::ostream& out, const std::string& only) {
   if (want("dem")) {
     section("DEM scenario file (sintertwin dem)");
     dem::Scenario::print_schemas(out);
+  }
+  if (want("study")) {
+    section("study file (sintertwin study)");
+    study::StudyDefinition::schema().print(out);
+    study::StudyDefinition::option_schema().print(out);
+    section("reference file of a study (its entry: source, compared, checks)");
+    study::StudyDefinition::check_schema().print(out);
+    section("check kinds (key 'kind' of a reference check)");
+    for (const auto& k : study::check_kinds()) out << "  " << k.name << ": " << k.doc << "\n";
   }
   if (want("impact-tests")) {
     section("impact-test generator file (sintertwin generate-impact-tests)");
@@ -282,8 +292,8 @@ int run_program(int argc, char** argv, const std::shared_ptr<st::coupling::Repli
 
   std::string schema_name;
   auto* schema = app.add_subcommand("schema", "print every key of every file type, unit, device and model");
-  schema->add_option("section", schema_name, "flowsheet, units, material, impact-tests or dem (default: all)")
-      ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests", "dem"}));
+  schema->add_option("section", schema_name, "flowsheet, units, material, impact-tests, dem or study (default: all)")
+      ->check(CLI::IsMember({"flowsheet", "units", "material", "impact-tests", "dem", "study"}));
 
   std::function<int()> action;
   app::add_fit_material(app, action);
@@ -293,6 +303,7 @@ int run_program(int argc, char** argv, const std::shared_ptr<st::coupling::Repli
   app::add_shape(app, action);
   app::add_matrices(app, action, dem, &quiet);
   app::add_compare(app, action, dem);
+  app::add_study(app, action, dem, &quiet);
 
   try {
     app.parse(argc, argv);

@@ -75,6 +75,7 @@ class TransferRun final : public dem::StepObserver {
     collect(sys);
     fast_forward(sys);
     m_particle_steps += static_cast<double>(sys.size());
+    record_rotors(sys);
   }
 
   bool fed_all() const { return m_next == m_order.size(); }
@@ -87,8 +88,45 @@ class TransferRun final : public dem::StepObserver {
   double particle_steps() const { return m_particle_steps; }
   /// Collects every particle left in the scene as it is (retained material at the end of a run).
   void collect_all(dem::System& sys) { collect(sys, true); }
+  /// The rotating walls' torque records, with their work and the run's duration (from the walls' own
+  /// integrals).
+  std::vector<RotorRecord> rotors(const dem::System& sys) const {
+    std::vector<RotorRecord> out = m_rotors;
+    for (RotorRecord& r : out) {
+      const dem::Wall& w = sys.wall(m_rotor_wall[static_cast<std::size_t>(&r - out.data())]);
+      r.work = -w.energy;
+      r.duration = sys.time();
+      for (double& t : r.torque) t /= r.bin;  // impulse per bin -> mean torque
+    }
+    return out;
+  }
 
  private:
+  static constexpr double kTorqueBin = 0.01;  // [s]
+  void record_rotors(const dem::System& sys) {
+    if (m_rotor_wall.empty() && !m_rotors_found) {
+      m_rotors_found = true;
+      for (std::size_t w = 0; w < sys.wall_count(); ++w)
+        if (sys.wall(static_cast<int>(w)).motion.kind == dem::WallMotion::Kind::rotation) {
+          const dem::Wall& wall = sys.wall(static_cast<int>(w));
+          m_rotor_wall.push_back(static_cast<int>(w));
+          RotorRecord r;
+          r.wall = wall.name;
+          r.omega = wall.motion.omega;
+          r.bin = kTorqueBin;
+          m_rotors.push_back(r);
+        }
+    }
+    const double t = sys.time();
+    const auto bin = static_cast<std::size_t>(std::max(0.0, (t - 0.5 * sys.time_step())) / kTorqueBin);
+    for (std::size_t k = 0; k < m_rotor_wall.size(); ++k) {
+      const dem::Wall& w = sys.wall(m_rotor_wall[k]);
+      std::vector<double>& series = m_rotors[k].torque;
+      if (series.size() <= bin) series.resize(bin + 1, 0.0);
+      series[bin] += w.torque.dot(w.motion.axis) * sys.time_step();
+    }
+  }
+
   void classify_templates(const dem::System& sys, const dem::BreakageModel* model) {
     // a template counts in the class of its size_class (section 10.6); the flowsheet's upper edges
     m_class_of.assign(sys.template_count(), -1);
@@ -210,6 +248,9 @@ class TransferRun final : public dem::StepObserver {
   std::vector<double> m_breaking_speed;  // per template [m/s]
   std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
+  bool m_rotors_found = false;
+  std::vector<int> m_rotor_wall;
+  std::vector<RotorRecord> m_rotors;
 };
 
 /// An empty spectrum of a scenario's judged impacts: its walls by name, other particles, other; E_cs from
@@ -232,6 +273,7 @@ struct Replicate {
   double simulated = 0.0, particle_steps = 0.0, retained_mass = 0.0;
   bool running = false, finished = false;
   plant::ImpactSpectrum spectrum;  // judged impacts on the feed bodies
+  std::vector<RotorRecord> rotors;  // the scene's rotating walls
   std::exception_ptr error;       // a local failure
   std::string error_text;         // its message (a failure on another rank: only this)
   std::string expected, found;  // a failure of the node's input, raised at its YAML node by the calling thread
@@ -324,6 +366,15 @@ void append_replicate(std::string& b, int id, const Replicate& q) {
   put(b, static_cast<std::uint64_t>(q.spectrum.classes));
   put(b, q.spectrum.counts);
   put(b, q.spectrum.particles);
+  put(b, static_cast<std::uint64_t>(q.rotors.size()));
+  for (const RotorRecord& r : q.rotors) {
+    put(b, r.wall);
+    put(b, r.omega);
+    put(b, r.bin);
+    put(b, r.torque);
+    put(b, r.work);
+    put(b, r.duration);
+  }
   put(b, q.error_text);
   put(b, q.expected);
   put(b, q.found);
@@ -360,6 +411,15 @@ void read_replicates(const std::string& b, std::deque<Replicate>& reps, std::siz
     q.spectrum.classes = static_cast<std::size_t>(in.u64());
     q.spectrum.counts = in.reals();
     q.spectrum.particles = in.reals();
+    q.rotors.assign(in.u64(), {});
+    for (RotorRecord& r : q.rotors) {
+      r.wall = in.text();
+      r.omega = in.real();
+      r.bin = in.real();
+      r.torque = in.reals();
+      r.work = in.real();
+      r.duration = in.real();
+    }
     q.error_text = in.text();
     q.expected = in.text();
     q.found = in.text();
@@ -629,6 +689,36 @@ void write_matrix_file(const std::string& path, const std::string& key, const De
   h5.write("/particle_mass", m.outcomes.masses(), {static_cast<std::uint64_t>(m.outcomes.size())}, "kg");
   h5.write("/particle_outcome", m.outcomes.outcomes(), {static_cast<std::uint64_t>(m.outcomes.size()), n},
            "kg of each fed particle collected per class (bootstrap draws resample these)");
+  if (!m.replicate_particles.empty())
+    h5.write("/replicate_particles", std::vector<std::uint64_t>(m.replicate_particles.begin(), m.replicate_particles.end()),
+             {static_cast<std::uint64_t>(m.replicate_particles.size())});  // fed particles of each replicate, in the order of particle_class
+  if (!m.rotors.empty() && !m.rotors.front().empty()) {
+    // per (replicate, rotor): its torque series, concatenated in that order
+    const std::size_t nr = m.rotors.front().size();
+    std::vector<std::string> names;
+    std::vector<double> omega, bin, work, duration, torque;
+    std::vector<std::uint64_t> length;
+    for (const RotorRecord& r : m.rotors.front()) names.push_back(r.wall), omega.push_back(r.omega), bin.push_back(r.bin);
+    for (const auto& rep : m.rotors) {
+      if (rep.size() != nr) throw std::logic_error("write_matrix_file: replicates with different rotating walls");
+      for (const RotorRecord& r : rep) {
+        work.push_back(r.work);
+        duration.push_back(r.duration);
+        length.push_back(r.torque.size());
+        torque.insert(torque.end(), r.torque.begin(), r.torque.end());
+      }
+    }
+    const std::vector<std::uint64_t> shape{static_cast<std::uint64_t>(m.rotors.size()), static_cast<std::uint64_t>(nr)};
+    h5.group("/rotors");
+    h5.write_strings("/rotors/wall", names);
+    h5.write("/rotors/omega", omega, {nr}, "rad/s about the wall's axis");
+    h5.write("/rotors/bin", bin, {nr}, "s: width of a torque bin");
+    h5.write("/rotors/work", work, shape, "J per (replicate, rotor): work of the particles on the wall");
+    h5.write("/rotors/duration", duration, shape, "s per (replicate, rotor): simulated time of the run");
+    h5.write("/rotors/length", length, shape);  // torque bins per (replicate, rotor)
+    h5.write("/rotors/torque", torque, {static_cast<std::uint64_t>(torque.size())},
+             "N m: mean torque of the particles about the axis per bin, the series of (replicate, rotor) concatenated");
+  }
   h5.write("/stop_rule", {static_cast<double>(m.report.rounds), m.report.precision, m.report.precise ? 1.0 : 0.0}, {3},
            "rounds of replicates, relative precision target, 1 if every fed class reached it");
   if (!m.spectrum.edges.empty()) {
@@ -698,6 +788,35 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
     m.report.setup_seconds = run[5];
     m.outcomes = pbm::ParticleOutcomes::from_arrays(n, in->u64("/particle_class"), in->doubles("/particle_mass"), in->doubles("/particle_outcome"));
     if ((m.outcomes.matrix().matrix() - b).cwiseAbs().maxCoeff() > 1e-9) throw std::runtime_error("its particle outcomes do not give its matrix");
+    if (in->exists("/replicate_particles")) {
+      const std::vector<std::uint64_t> rp = in->u64("/replicate_particles");
+      m.replicate_particles.assign(rp.begin(), rp.end());
+      if (std::accumulate(m.replicate_particles.begin(), m.replicate_particles.end(), std::size_t{0}) != m.outcomes.size())
+        throw std::runtime_error("its replicates' particle counts do not add up to its particles");
+    }
+    if (in->exists("/rotors/wall")) {
+      const std::vector<std::string> names = in->strings("/rotors/wall");
+      const std::vector<double> omega = in->doubles("/rotors/omega"), bin = in->doubles("/rotors/bin"), work = in->doubles("/rotors/work"),
+                                duration = in->doubles("/rotors/duration"), torque = in->doubles("/rotors/torque");
+      const std::vector<std::uint64_t> length = in->u64("/rotors/length");
+      const std::size_t nr = names.size(), reps = nr == 0 ? 0 : work.size() / nr;
+      if (nr == 0 || omega.size() != nr || bin.size() != nr || work.size() != reps * nr || duration.size() != work.size() ||
+          length.size() != work.size() || std::accumulate(length.begin(), length.end(), std::uint64_t{0}) != torque.size())
+        throw std::runtime_error("its rotor records do not match one another");
+      std::size_t at = 0;
+      m.rotors.assign(reps, std::vector<RotorRecord>(nr));
+      for (std::size_t q = 0; q < reps; ++q)
+        for (std::size_t k = 0; k < nr; ++k) {
+          RotorRecord& r = m.rotors[q][k];
+          r.wall = names[k];
+          r.omega = omega[k];
+          r.bin = bin[k];
+          r.work = work[q * nr + k];
+          r.duration = duration[q * nr + k];
+          r.torque.assign(torque.begin() + static_cast<std::ptrdiff_t>(at), torque.begin() + static_cast<std::ptrdiff_t>(at + length[q * nr + k]));
+          at += length[q * nr + k];
+        }
+    }
     if (in->exists("/spectrum/edges")) {
       plant::ImpactSpectrum& sp = m.spectrum;
       sp.edges = in->doubles("/spectrum/edges");
@@ -900,6 +1019,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     me.firsts.assign(n, 0);
     me.first_sum.assign(n, 0.0);
     me.spectrum = impact_spectrum(sys, n);
+    me.rotors = run.rotors(sys);
     for (std::size_t cls : me.out.cls) me.spectrum.particles[cls] += 1.0;
     if (const dem::BreakageModel* model = sim.breakage()) {
       std::vector<int> feed_class(sys.template_count(), -1);
@@ -1016,6 +1136,12 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       if (!q.expected.empty()) x.unit_node.fail(q.expected, q.found);
     }
     all = outcomes_so_far();
+    m.replicate_particles.clear();
+    m.rotors.clear();
+    for (const Replicate& q : reps) {
+      m.replicate_particles.push_back(q.out.cls.size());
+      m.rotors.push_back(q.rotors);
+    }
     m.report.rounds = round + 1;
     m.report.precise = precise(all);
     if (m.report.precise) break;
@@ -1215,6 +1341,7 @@ class DemSource final : public plant::MatrixSource {
         if (sp.total(p) > 0.0) m_result.report.impacts_by_part.emplace_back(sp.parts[p], sp.total(p) / all);
     }
     m_ctx->reports.push_back(m_result.report);
+    if (m_ctx->on_matrix) m_ctx->on_matrix(x, m_result);
     m_design_psd = reuse.empty() ? x.inflow_psd : m_result.design_psd;  // the two-way coupling measures drift from what it was built for
     m_built = true;
   }

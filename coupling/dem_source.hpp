@@ -74,6 +74,8 @@ struct NodeReport {
   double reused_within = -1.0;
 };
 
+struct DemMatrix;
+
 /// The ranks of a distributed job (an MPI farm; the program implements it, the coupling knows only this):
 /// replicate r of a round runs on rank r % size, every rank gets every replicate's books and assembles
 /// the same matrix, rank 0 alone writes files. Results equal a serial run's for the same seeds.
@@ -94,6 +96,9 @@ struct DemContext {
   std::function<void(const BuildProgress&)> progress;
   std::vector<NodeReport> reports;       ///< one per node resolved, in order
   std::shared_ptr<ReplicateFarm> farm;   ///< set under MPI: replicates spread over the ranks
+  /// Called with every matrix the source resolves (built or read), after its report is complete: a study
+  /// keeps the matrices of the nodes it looks at (their replicates' outcomes).
+  std::function<void(const plant::TransferSpec&, const DemMatrix&)> on_matrix;
 };
 
 /// Registers `dem` in the plant's matrix sources (once; later calls only replace the context).
@@ -106,6 +111,17 @@ const core::Schema& dem_source_schema();
 /// trajectories or decisions, so old matrices are rebuilt rather than read.
 extern const char* const kDemEngineVersion;
 
+/// A rotating wall of one replicate (a turbine's blades): the torque the particles exert on it about its
+/// axis, binned in time from the start of the run, and the work they do on it.
+struct RotorRecord {
+  std::string wall;                ///< the wall's name
+  double omega = 0.0;              ///< its rotation speed about its axis [rad/s]
+  double bin = 0.0;                ///< width of a torque bin [s]
+  std::vector<double> torque;      ///< mean torque of the particles on it about its axis, per bin [N m]
+  double work = 0.0;               ///< work of the particles on it over the run (minus the work it did on them) [J]
+  double duration = 0.0;           ///< simulated time of the run [s]
+};
+
 /// A built matrix with what it came from.
 struct DemMatrix {
   pbm::BreakageMatrix matrix;              ///< with standard errors
@@ -114,6 +130,11 @@ struct DemMatrix {
   Eigen::VectorXd fed;                     ///< mass fed per class (0: not fed, identity column) [kg]
   Eigen::MatrixXd collected;               ///< mass collected per (class, feed class) [kg]
   std::vector<std::size_t> particles;      ///< fed particles per class [-]
+  /// Fed particles of each replicate, in replicate order: `outcomes` holds replicate 0's particles first,
+  /// then replicate 1's, ... (a study's spread over replicates); empty in files of earlier versions [-]
+  std::vector<std::size_t> replicate_particles;
+  /// Per replicate, its rotating walls (empty for devices without one) [-]
+  std::vector<std::vector<RotorRecord>> rotors;
   /// The breakage model's decisions on the feed bodies, summed over the replicates: per (class, feed class)
   /// the mass that the replacement probabilities at each judged E_cs put into a finer class on average
   /// (E[sum of indicators] = sum of probabilities, however many decisions a body gets), its own class the

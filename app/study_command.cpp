@@ -1,0 +1,58 @@
+/// `sintertwin study FILE`: a validation or application study of the thesis (configs/studies/*.yaml): the
+/// study's transfer point under each option by DEM replicates, the spread over replicates, the thesis's
+/// statements beside ours with verdicts; printed, and written as study.h5, study.csv, study.html and the
+/// study's section of the validation page (validation.md).
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "core/atomic_file.hpp"
+#include "coupling/dem_source.hpp"
+#include "study/study.hpp"
+
+namespace st::app {
+
+void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem, bool* quiet) {
+  struct Options {
+    std::string file, out;
+    std::vector<std::string> sets;
+  };
+  auto o = std::make_shared<Options>();
+  auto* c = app.add_subcommand("study", "run a validation or application study of the thesis (configs/studies/*.yaml): options by DEM replicates, "
+                                        "the thesis's statements beside ours; HDF5, CSV, HTML and a validation-page section");
+  c->add_option("file", o->file, "study YAML")->required();
+  c->add_option("--out", o->out, "output directory (default results/study-<file stem>)");
+  c->add_option("--set", o->sets, "override a key of the study's flowsheet in every option: unit.key=value (repeatable)");
+  c->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet); "
+                                           "a study that stopped resumes from the options it cached");
+  c->add_flag("--quiet", *quiet, "print nothing on success");
+  c->callback([&action, o, dem, quiet]() {
+    action = [o, dem, quiet]() {
+      const study::StudyDefinition s = study::StudyDefinition::load(o->file, o->sets);
+      std::string command = "sintertwin study " + o->file;
+      for (const std::string& x : o->sets) command += " --set \"" + x + "\"";
+      if (!dem->cache_dir.empty()) command += " --cache " + dem->cache_dir;
+      study::StudyResult r = study::run_study(s, *dem, [&](const std::string& line) {
+        if (!*quiet) std::cerr << "\n" << line << "\n";
+      });
+      r.command = command;
+      const std::string out = o->out.empty() ? (std::filesystem::path("results") / ("study-" + s.name)).string() : o->out;
+      core::StagedOutput staged(out);
+      study::write_study_h5(staged.path("study.h5"), r);
+      study::write_study_csv(staged.path("study.csv"), r);
+      study::write_study_html(staged.path("study.html"), r);
+      core::write_file_atomically(staged.path("validation.md"), [&](std::ostream& os) { study::write_validation_section(os, r); });
+      staged.commit();
+      if (!*quiet) {
+        std::cerr << "\n";
+        study::print_study(std::cout, r);
+        std::cout << "\nResults written to " << out << "/\n";
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace st::app
