@@ -16,40 +16,51 @@ namespace st::app {
 
 void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem, bool* quiet) {
   struct Options {
-    std::string file, out;
-    std::vector<std::string> sets;
+    std::vector<std::string> files, sets;
+    std::string out, page;
   };
   auto o = std::make_shared<Options>();
-  auto* c = app.add_subcommand("study", "run a validation or application study of the thesis (configs/studies/*.yaml): options by DEM replicates, "
-                                        "the thesis's statements beside ours; HDF5, CSV, HTML and a validation-page section");
-  c->add_option("file", o->file, "study YAML")->required();
-  c->add_option("--out", o->out, "output directory (default results/study-<file stem>)");
+  auto* c = app.add_subcommand("study", "run validation or application studies of the thesis (configs/studies/*.yaml): options by DEM replicates, "
+                                        "the thesis's statements beside ours; HDF5, CSV, HTML and the validation page");
+  c->add_option("files", o->files, "study YAML files (several: each in turn)")->required();
+  c->add_option("--out", o->out, "output directory (default results/study-<file stem>; with several files: DIR/<file stem>)");
   c->add_option("--set", o->sets, "override a key of the study's flowsheet in every option: unit.key=value (repeatable)");
   c->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet); "
                                            "a study that stopped resumes from the options it cached");
+  c->add_option("--validation-page", o->page, "also write the validation page (Markdown) of these studies, e.g. docs/validation.md");
   c->add_flag("--quiet", *quiet, "print nothing on success");
   c->callback([&action, o, dem, quiet]() {
     action = [o, dem, quiet]() {
-      const study::StudyDefinition s = study::StudyDefinition::load(o->file, o->sets);
-      std::string command = "sintertwin study " + o->file;
-      for (const std::string& x : o->sets) command += " --set \"" + x + "\"";
-      if (!dem->cache_dir.empty()) command += " --cache " + dem->cache_dir;
-      study::StudyResult r = study::run_study(s, *dem, [&](const std::string& line) {
-        if (!*quiet) std::cerr << "\n" << line << "\n";
-      });
-      r.command = command;
-      const std::string out = o->out.empty() ? (std::filesystem::path("results") / ("study-" + s.name)).string() : o->out;
-      core::StagedOutput staged(out);
-      study::write_study_h5(staged.path("study.h5"), r);
-      study::write_study_csv(staged.path("study.csv"), r);
-      study::write_study_html(staged.path("study.html"), r);
-      core::write_file_atomically(staged.path("validation.md"), [&](std::ostream& os) { study::write_validation_section(os, r); });
-      staged.commit();
-      if (!*quiet) {
-        std::cerr << "\n";
-        study::print_study(std::cout, r);
-        std::cout << "\nResults written to " << out << "/\n";
+      std::vector<study::StudyDefinition> defs;
+      for (const std::string& f : o->files) defs.push_back(study::StudyDefinition::load(f, o->sets));  // every file checked first
+      std::vector<study::StudyResult> results;
+      for (const study::StudyDefinition& s : defs) {
+        std::string command = "sintertwin study " + s.file;
+        for (const std::string& x : o->sets) command += " --set \"" + x + "\"";
+        if (!dem->cache_dir.empty()) command += " --cache " + dem->cache_dir;
+        if (!*quiet) std::cerr << "study " << s.file << ": " << s.title << "\n";
+        study::StudyResult r = study::run_study(s, *dem, [&](const std::string& line) {
+          if (!*quiet) std::cerr << "\n" << line << "\n";
+        });
+        r.command = command;
+        const std::filesystem::path base = o->out.empty() ? std::filesystem::path("results") : std::filesystem::path(o->out);
+        const std::string out =
+            o->out.empty() ? (base / ("study-" + s.name)).string() : (defs.size() > 1 ? (base / s.name).string() : o->out);
+        core::StagedOutput staged(out);
+        study::write_study_h5(staged.path("study.h5"), r);
+        study::write_study_csv(staged.path("study.csv"), r);
+        study::write_study_html(staged.path("study.html"), r);
+        core::write_file_atomically(staged.path("validation.md"), [&](std::ostream& os) { study::write_validation_section(os, r); });
+        staged.commit();
+        if (!*quiet) {
+          std::cerr << "\n";
+          study::print_study(std::cout, r);
+          std::cout << "\nResults written to " << out << "/\n\n";
+        }
+        results.push_back(std::move(r));
       }
+      if (!o->page.empty())
+        core::write_file_atomically(o->page, [&](std::ostream& os) { study::write_validation_page(os, results); });
       return 0;
     };
   });

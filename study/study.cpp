@@ -97,6 +97,13 @@ void judge(CheckResult& c, double ours, double half, double theirs, double toler
     return;
   }
   const double miss = std::abs(ours - theirs);
+  if (miss <= half + tolerance && half > std::max(std::abs(theirs), tolerance)) {
+    // the interval holds the thesis's figure, but also zero or its opposite: it tells nothing
+    c.verdict = "inconclusive";
+    c.why = fmt::format("our 95 % half width {:.3g} is wider than the thesis's figure {:.3g}: more replicates or particles needed", half,
+                        std::abs(theirs));
+    return;
+  }
   c.verdict = miss <= half + tolerance ? "agrees" : "disagrees";
   c.why = fmt::format("|ours - thesis| = {:.3g}, against our 95 % half width {:.3g} + tolerance {:.3g}", miss, half, tolerance);
 }
@@ -104,7 +111,7 @@ void judge(CheckResult& c, double ours, double half, double theirs, double toler
 /// An option's overrides of the flowsheet: the node's matrix first (so that later ones may change its
 /// keys: `node.matrix.particles=30`), then the study's, then the option's.
 std::vector<std::string> option_sets(const StudyDefinition& s, const StudyOption& o) {
-  std::vector<std::string> sets{s.node + ".matrix=" + s.matrix};
+  std::vector<std::string> sets{o.unit + ".matrix=" + s.matrix};
   sets.insert(sets.end(), s.sets.begin(), s.sets.end());
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   return sets;
@@ -193,6 +200,7 @@ const core::Schema& StudyDefinition::schema() {
           .text("title", std::nullopt, "what is studied, one line")
           .text("sections", "", "the thesis's sections it follows")
           .text("description", "", "what is simulated and why, and the simplifications made")
+          .text("discussion", "", "what the results mean and the likely reasons where they disagree with the thesis (the validation page)")
           .text("flowsheet", std::nullopt, "the flowsheet (relative to the study file)")
           .text("node", std::nullopt, "the transfer point studied (its matrix is built by the DEM in every option)")
           .integer("replicates", 3, 1, 100, "independent DEM runs (seeds) per option; figures are their mean and spread")
@@ -203,6 +211,9 @@ const core::Schema& StudyDefinition::schema() {
           .node("set", false, "overrides of the flowsheet common to every option: a list of unit.key=value")
           .node("options", true, "the options compared: a list of {label, set: [unit.key=value, ...], doc}")
           .text("baseline", "", "the option that ratios and differences refer to (default: the first)")
+          .flag("analytic", false,
+                "also resolve the node by the analytic model (the material's breakage function at the device's impacts) and put it "
+                "beside the DEM's, with the convergence of the cumulative mean towards it")
           .text("reference", "", "the file of the thesis's statements (relative to the study file); empty: none")
           .text("reference_key", "", "the study's entry in the reference file (default: the study file's stem)");
   return s;
@@ -212,6 +223,8 @@ const core::Schema& StudyDefinition::option_schema() {
   static const core::Schema s = core::Schema("study option", "one option of a study")
                                     .text("label", std::nullopt, "name of the option (tables, plots, the reference's checks)")
                                     .node("set", false, "overrides of the flowsheet: a list of unit.key=value")
+                                    .text("node", "", "the transfer point this option changes and is measured at (default: the study's); "
+                                                      "a plant study compares options at several points by the plant's return fines")
                                     .text("doc", "", "one line");
   return s;
 }
@@ -241,6 +254,7 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
   s.title = p.text("title");
   s.sections = p.text("sections");
   s.description = p.text("description");
+  s.discussion = p.text("discussion");
   s.flowsheet = core::resolve_path(path, p.text("flowsheet"));
   if (!fs::is_regular_file(s.flowsheet)) p.node("flowsheet").fail("a readable flowsheet file", "'" + s.flowsheet + "'");
   s.node = p.text("node");
@@ -281,23 +295,29 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
     o.label = q.text("label");
     o.doc = q.text("doc");
     o.sets = string_list(q.node("set"), "overrides");
+    o.unit = q.text("node").empty() ? s.node : q.text("node");
     o.node = e;
     if (!labels.insert(o.label).second) q.node("label").fail("a label no other option has", "'" + o.label + "' twice");
     s.options.push_back(std::move(o));
   }
   s.baseline = p.text("baseline").empty() ? s.options.front().label : p.text("baseline");
+  s.analytic = p.flag("analytic");
   if (!labels.count(s.baseline)) p.node("baseline").fail("the label of an option", "'" + s.baseline + "'");
-  // the node is a transfer point of the flowsheet, and every option's flowsheet loads: errors before any DEM run
+  // the nodes are transfer points of the flowsheet, and every option's flowsheet loads: errors before any DEM run
   {
-    const plant::Flowsheet f = plant::Flowsheet::load(s.flowsheet, s.sets, "study '" + s.name + "' --set:");
-    bool found = false;
-    for (const auto& u : f.units()) found = found || (u->name() == s.node && u->type() == "transfer");
-    if (!found) {
-      std::string transfers;
+    const plant::Flowsheet f = plant::Flowsheet::load(s.flowsheet);
+    std::string transfers;
+    for (const auto& u : f.units())
+      if (u->type() == "transfer") transfers += (transfers.empty() ? "'" : ", '") + u->name() + "'";
+    auto is_transfer = [&](const std::string& n) {
       for (const auto& u : f.units())
-        if (u->type() == "transfer") transfers += (transfers.empty() ? "'" : ", '") + u->name() + "'";
-      p.node("node").fail(fmt::format("a transfer unit of the flowsheet ({})", transfers.empty() ? "it has none" : transfers), "'" + s.node + "'");
-    }
+        if (u->name() == n && u->type() == "transfer") return true;
+      return false;
+    };
+    const std::string expected = fmt::format("a transfer unit of the flowsheet ({})", transfers.empty() ? "it has none" : transfers);
+    if (!is_transfer(s.node)) p.node("node").fail(expected, "'" + s.node + "'");
+    for (const StudyOption& o : s.options)
+      if (!is_transfer(o.unit)) o.node.child("node").fail(expected, "'" + o.unit + "'");
   }
   for (const StudyOption& o : s.options) {
     const std::vector<std::string> sets = option_sets(s, o);
@@ -342,6 +362,10 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
         for (const std::string& l : split_labels(c.expected))
           if (!labels.count(l)) q.node("expected").fail("labels of options of the study", "'" + l + "'");
         const bool numeric = c.kind == "fines_ratio" || c.kind == "breakage_ratio" || c.kind == "fines_difference" || c.kind == "fines_increase";
+        if (c.kind == "analytic_fines" && !s.analytic) e.fail("a study with 'analytic: true' (an analytic_fines check compares with it)");
+        if (c.kind == "converged_by" && (c.option.empty() || !std::isfinite(c.value)))
+          e.fail("an 'option' and a 'value' (a converged_by check: the option and the thesis's particle count)");
+        if (c.kind == "analytic_fines" && c.option.empty()) e.fail("an 'option' (an analytic_fines check is about one option)");
         if (numeric && !std::isfinite(c.value)) e.fail(fmt::format("a 'value' (a {} check compares a number)", c.kind));
         if (numeric && c.option.empty()) e.fail(fmt::format("an 'option' (a {} check is about one option)", c.kind));
         if ((c.kind == "lowest_fines" || c.kind == "lowest_breakage" || c.kind == "largest_power") && c.expected.empty())
@@ -384,6 +408,49 @@ const std::vector<CheckKind>& check_kinds() {
          const double half = a.fines.half_width95();
          out.ours = fmt::format("{} +- {}", pct(a.fines.mean), pct(half));
          judge(out, a.fines.mean, half, c.value, c.tolerance, "%");
+         return out;
+       }},
+      {"analytic_fines", "fines made by 'option' against the analytic model's for the same inflow (the material's breakage function at the "
+                         "device's impacts, i.e. the impact tests' table; needs 'analytic: true')",
+       [](const StudyResult& r, const ReferenceCheck& c) {
+         const OptionResult& a = *find_option(r, c.option);
+         CheckResult out{c, "", "", "", ""};
+         if (!std::isfinite(a.analytic_fines)) {
+           out.ours = pct(a.fines.mean, 3);
+           out.verdict = "not compared";
+           out.why = a.analytic_note.empty() ? "no analytic model for this option" : a.analytic_note;
+           return out;
+         }
+         out.theirs = pct(a.analytic_fines, 3) + " (analytic)";
+         const double half = a.fines.half_width95();
+         out.ours = fmt::format("{} +- {}", pct(a.fines.mean, 3), pct(half, 3));
+         judge(out, a.fines.mean, half, a.analytic_fines, c.tolerance, "%");
+         return out;
+       }},
+      {"converged_by", "the particles after which the cumulative mean PSD of 'option' stays within 'tolerance' (%^2, summed squared "
+                       "deviation over the classes, default 1) of its final mean (value: the thesis's particle count)",
+       [](const StudyResult& r, const ReferenceCheck& c) {
+         const OptionResult& a = *find_option(r, c.option);
+         const double limit = c.tolerance > 0.0 ? c.tolerance : 1.0;
+         CheckResult out{c, "", fmt::format("{:.0f} particles", c.value), "", ""};
+         std::size_t from = a.convergence_particles.empty() ? 0 : a.convergence_particles.back();
+         for (std::size_t k = a.convergence_particles.size(); k-- > 0;) {
+           if (a.convergence_to_final[k] > limit) break;
+           from = a.convergence_particles[k];
+         }
+         out.ours = fmt::format("{} particles (of {})", from, a.convergence_particles.empty() ? 0 : a.convergence_particles.back());
+         if (a.convergence_particles.size() < 3) {
+           out.verdict = "not compared";
+           out.why = "fewer than three replicates";
+           return out;
+         }
+         // settled only in the last fifth of the sample: the final mean itself is not known well enough to tell
+         const bool late = static_cast<double>(from) > 0.8 * static_cast<double>(a.convergence_particles.back());
+         out.verdict = late ? "inconclusive" : (static_cast<double>(from) <= c.value ? "agrees" : "disagrees");
+         out.why = late ? fmt::format("the cumulative mean comes within {:.3g} %^2 of the final mean only in the last fifth of the sample "
+                                      "({} particles): more replicates needed to tell",
+                                      limit, from)
+                        : fmt::format("within {:.3g} %^2 of the final mean from {} particles on", limit, from);
          return out;
        }},
       {"lowest_fines", "the option that makes the least fines (expected: the thesis's, comma separated)",
@@ -495,17 +562,32 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     Eigen::VectorXd inflow;
     double mass_flow = 0.0;
     int count = 1;
+    std::optional<Eigen::MatrixXd> analytic;
+    std::string analytic_note;
   };
   Seen seen;
+  std::string current;  // the node of the option running
   auto previous = dem.on_matrix;
   dem.on_matrix = [&](const plant::TransferSpec& x, const coupling::DemMatrix& m) {
     if (previous) previous(x, m);
-    if (x.node != s.node) return;
+    if (x.node != current) return;
     seen.set = true;
     seen.matrix = m;
     seen.inflow = x.inflow_psd;
     seen.mass_flow = x.mass_flow;
     seen.count = x.count;
+    if (s.analytic) {
+      // the same point by the analytic model: the plant's own source, for the same spec and inflow
+      const auto* e = plant::matrix_sources().find("analytic");
+      try {
+        if (!e) throw std::logic_error("the analytic matrix source is not registered");
+        const std::unique_ptr<plant::MatrixSource> src = e->make(core::read_params(core::ConfigNode(), e->schema), core::ConfigNode(), x);
+        seen.analytic = src->matrix(x).matrix();
+      } catch (const std::exception& ex) {
+        seen.analytic.reset();
+        seen.analytic_note = std::string("the analytic model cannot resolve this point: ") + ex.what();
+      }
+    }
   };
   struct Restore {
     coupling::DemContext& d;
@@ -518,6 +600,7 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     const auto t1 = std::chrono::steady_clock::now();
     const std::vector<std::string> sets = option_sets(s, o);
     seen = Seen{};
+    current = o.unit;
     plant::Flowsheet f = plant::Flowsheet::load(s.flowsheet, sets, "study option '" + o.label + "':");
     if (r.class_labels.empty()) {
       for (std::size_t i = 0; i < f.classes().size(); ++i) r.class_labels.push_back(f.classes().label(i));
@@ -533,14 +616,37 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     } catch (const std::exception& e) {
       throw std::runtime_error(fmt::format("study '{}', option '{}': {}", s.name, o.label, e.what()));
     }
-    if (!seen.set) throw std::logic_error(fmt::format("study '{}', option '{}': the node '{}' was not resolved by the DEM", s.name, o.label, s.node));
+    if (!seen.set) throw std::logic_error(fmt::format("study '{}', option '{}': the node '{}' was not resolved by the DEM", s.name, o.label, o.unit));
     OptionResult res;
     res.label = o.label;
+    res.node = o.unit;
     res.inflow = seen.inflow;
     res.inflow_mass = seen.mass_flow;
     res.report = seen.matrix.report;
     res.replicates = replicate_figures(seen.matrix, seen.inflow, seen.count, r.first_fines);
     const std::size_t n = static_cast<std::size_t>(seen.inflow.size());
+    const auto nf = static_cast<Eigen::Index>(n - r.first_fines);
+    Eigen::VectorXd analytic_after;
+    if (seen.analytic) {
+      analytic_after = seen.inflow;
+      for (int k = 0; k < std::max(1, seen.count); ++k) analytic_after = *seen.analytic * analytic_after;
+      res.analytic_increase = analytic_after - seen.inflow;
+      res.analytic_fines = res.analytic_increase->tail(nf).sum();
+    }
+    res.analytic_note = seen.analytic_note;
+    {
+      Eigen::VectorXd final_mean = Eigen::VectorXd::Zero(seen.inflow.size()), cum = final_mean;
+      for (const ReplicateFigures& q : res.replicates) final_mean += q.psd_after / static_cast<double>(res.replicates.size());
+      std::size_t particles = 0;
+      for (std::size_t k = 0; k < res.replicates.size(); ++k) {
+        cum += res.replicates[k].psd_after;
+        particles += res.replicates[k].particles;
+        const Eigen::VectorXd mean = cum / static_cast<double>(k + 1);
+        res.convergence_particles.push_back(particles);
+        res.convergence_to_final.push_back((100.0 * (mean - final_mean)).squaredNorm());
+        res.convergence_to_analytic.push_back(seen.analytic ? (100.0 * (mean - analytic_after)).squaredNorm() : kNaN);
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       std::vector<double> v;
       for (const ReplicateFigures& q : res.replicates) v.push_back(q.increase(static_cast<Eigen::Index>(i)));
@@ -596,14 +702,35 @@ void print_study(std::ostream& out, const StudyResult& r) {
   for (const OptionResult& o : r.options) out << fmt::format(" {:>22}", fmt::format("{:+.3f} +- {:.3f}", 100 * o.fines.mean, 100 * o.fines.sd));
   out << fmt::format("\n{:<12}", "broken");
   for (const OptionResult& o : r.options) out << fmt::format(" {:>22}", fmt::format("{:.3f} +- {:.3f}", 100 * o.broken.mean, 100 * o.broken.sd));
-  out << "\n(broken: the share of the feed that left its class)\n\n";
-  out << fmt::format("{:<16} {:>10} {:>10} {:>9} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", "option", "particles", "breakages", "wall s",
+  out << "\n(broken: the share of the feed that left its class)\n";
+  if (r.definition.analytic) {
+    out << "\nThe analytic model for the same inflow (the material's breakage function at the device's impacts), percentage points:\n";
+    out << fmt::format("{:<12}", "class");
+    for (const OptionResult& o : r.options) out << fmt::format(" {:>22}", o.label);
+    out << "\n";
+    for (std::size_t i = 0; i < r.class_labels.size(); ++i) {
+      out << fmt::format("{:<12}", r.class_labels[i]);
+      for (const OptionResult& o : r.options)
+        out << fmt::format(" {:>22}", o.analytic_increase ? fmt::format("{:+.3f}", 100 * (*o.analytic_increase)(static_cast<Eigen::Index>(i))) : "-");
+      out << "\n";
+    }
+    out << "\nConvergence with sample size (Figure 11.4): particles, then the sum of squared deviations of the cumulative mean PSD "
+           "from the analytic model's [%^2]\n";
+    for (const OptionResult& o : r.options) {
+      out << fmt::format("  {}:", o.label);
+      for (std::size_t k = 0; k < o.convergence_particles.size(); ++k)
+        out << fmt::format(" {} {:.3g}{}", o.convergence_particles[k], o.convergence_to_analytic[k], k + 1 < o.convergence_particles.size() ? "," : "");
+      out << "\n";
+    }
+  }
+  out << "\n";
+  out << fmt::format("{:<16} {:<14} {:>10} {:>10} {:>9} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", "option", "node", "particles", "breakages", "wall s",
                      "fines %", "plant return fines t/h", "torque N m", "peak N m", "power W", "output W");
   for (const OptionResult& o : r.options) {
     const std::string rf = o.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * o.return_fines, 3.6 * o.return_fines95->first,
                                                          3.6 * o.return_fines95->second)
                                             : fmt::format("{:.3f}", 3.6 * o.return_fines);
-    out << fmt::format("{:<16} {:>10} {:>10} {:>9.1f} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", o.label, o.report.particles, o.report.breakages,
+    out << fmt::format("{:<16} {:<14} {:>10} {:>10} {:>9.1f} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", o.label, o.node, o.report.particles, o.report.breakages,
                        o.wall_seconds, fmt::format("{:.3f}", 100 * o.fines.mean), rf,
                        o.torque_mean ? fmt::format("{:.2f}", o.torque_mean->mean) : "-",
                        o.torque_peak ? fmt::format("{:.2f}", o.torque_peak->mean) : "-", o.power ? fmt::format("{:.1f}", o.power->mean) : "-",
@@ -682,6 +809,9 @@ void write_study_h5(const std::string& path, const StudyResult& r) {
   }
   h5.write_strings("/classes", r.class_labels);
   h5.write_strings("/options", labels);
+  std::vector<std::string> nodes;
+  for (const OptionResult& o : r.options) nodes.push_back(o.node);
+  h5.write_strings("/nodes", nodes);
   h5.write("/inflow_psd", inflow, {no, nc}, "mass fraction per (option, class)");
   h5.write("/increase", inc, {no, nr, nc}, "increase of mass fraction per (option, replicate, class)");
   h5.write("/increase_mean", inc_mean, {no, nc}, "mean over replicates");
@@ -697,7 +827,26 @@ void write_study_h5(const std::string& path, const StudyResult& r) {
   h5.write("/plant_return_fines", rf, {no}, "kg/s");
   h5.write("/plant_return_fines_lo95", rf_lo, {no}, "kg/s");
   h5.write("/plant_return_fines_hi95", rf_hi, {no}, "kg/s");
-  h5.write("/wall_seconds", wall, {no}, "s: building each option's matrices (0: read from the cache)");
+  h5.write("/wall_seconds", wall, {no}, "s: building each option's DEM matrix, as its file records it");
+  {
+    std::vector<double> ai, af, cf, ca;
+    std::vector<std::uint64_t> cp;
+    for (const OptionResult& o : r.options) {
+      for (std::size_t i = 0; i < nc; ++i) ai.push_back(o.analytic_increase ? (*o.analytic_increase)(static_cast<Eigen::Index>(i)) : kNaN);
+      af.push_back(o.analytic_fines);
+      for (std::size_t k = 0; k < nr; ++k) {
+        cp.push_back(o.convergence_particles.at(k));
+        cf.push_back(o.convergence_to_final.at(k));
+        ca.push_back(o.convergence_to_analytic.at(k));
+      }
+    }
+    h5.write("/analytic_increase", ai, {no, nc}, "the analytic model's increase per (option, class) for the same inflow (NaN: not asked or none)");
+    h5.write("/analytic_fines", af, {no}, "-");
+    h5.group("/convergence");
+    h5.write("/convergence/particles", cp, {no, nr});  // fed particles of the first k replicates
+    h5.write("/convergence/to_final", cf, {no, nr}, "%^2: squared deviation of the cumulative mean PSD from the final mean, summed over classes");
+    h5.write("/convergence/to_analytic", ca, {no, nr}, "%^2: the same from the analytic model's PSD (eq. 11.1)");
+  }
   std::vector<std::string> ct, co, cth, cv, cw;
   for (const CheckResult& c : r.checks) ct.push_back(c.check.text), co.push_back(c.ours), cth.push_back(c.theirs), cv.push_back(c.verdict), cw.push_back(c.why);
   if (!r.checks.empty()) {
@@ -781,7 +930,7 @@ void write_study_html(const std::string& path, const StudyResult& r) {
     for (const OptionResult& op : r.options) o << fmt::format("<td>{:.3f} &plusmn; {:.3f}</td>", 100 * op.broken.mean, 100 * op.broken.sd);
     o << "</tr></table>\n";
     // options
-    o << "<h2>Options</h2>\n<table><tr><th>option</th><th>fed particles</th><th>breakages</th><th>build s</th><th>fines made %</th>"
+    o << "<h2>Options</h2>\n<table><tr><th>option</th><th>node</th><th>fed particles</th><th>breakages</th><th>build s</th><th>fines made %</th>"
          "<th>plant return fines t/h (95 %)</th><th>rotor torque N m</th><th>peak torque N m</th><th>power W</th><th>power output W (peak)</th></tr>\n";
     for (const OptionResult& op : r.options) {
       const std::string rf = op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
@@ -790,12 +939,58 @@ void write_study_html(const std::string& path, const StudyResult& r) {
       auto sp = [](const std::optional<Spread>& x, const char* f) {
         return x ? fmt::format(fmt::runtime(f), x->mean) + fmt::format(" &plusmn; {:.2g}", x->sd) : std::string("-");
       };
-      o << fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.3f} &plusmn; {:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                       html_escape(op.label), op.report.particles, op.report.breakages, op.wall_seconds,
+      o << fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.3f} &plusmn; {:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                       html_escape(op.label), html_escape(op.node), op.report.particles, op.report.breakages, op.wall_seconds,
                        100 * op.fines.mean, 100 * op.fines.sd, rf, sp(op.torque_mean, "{:.2f}"), sp(op.torque_peak, "{:.2f}"), sp(op.power, "{:.1f}"),
                        sp(op.power_peak, "{:.1f}"));
     }
     o << "</table>\n";
+    if (s.analytic) {
+      o << "<h2>The analytic model beside the DEM</h2>\n<p>The same inflow through the analytic model: the material's breakage function "
+           "at the device's impacts (what the impact tests' tables give).</p>\n<table><tr><th>class</th>";
+      for (const OptionResult& op : r.options) o << "<th>" << html_escape(op.label) << " DEM %</th><th>analytic %</th>";
+      o << "</tr>\n";
+      for (std::size_t i = 0; i < r.class_labels.size(); ++i) {
+        o << "<tr><td>" << html_escape(r.class_labels[i]) << "</td>";
+        for (const OptionResult& op : r.options)
+          o << fmt::format("<td>{:+.3f} &plusmn; {:.3f}</td><td>{}</td>", 100 * op.increase[i].mean, 100 * op.increase[i].sd,
+                           op.analytic_increase ? fmt::format("{:+.3f}", 100 * (*op.analytic_increase)(static_cast<Eigen::Index>(i))) : "-");
+        o << "</tr>\n";
+      }
+      o << "</table>\n";
+      // convergence: the squared deviation from the analytic PSD against the particles (log scale)
+      double ymax = 1e-12, ymin = 1e300, xmax = 1;
+      for (const OptionResult& op : r.options)
+        for (std::size_t k = 0; k < op.convergence_particles.size(); ++k)
+          if (std::isfinite(op.convergence_to_analytic[k]) && op.convergence_to_analytic[k] > 0) {
+            ymax = std::max(ymax, op.convergence_to_analytic[k]);
+            ymin = std::min(ymin, op.convergence_to_analytic[k]);
+            xmax = std::max(xmax, static_cast<double>(op.convergence_particles[k]));
+          }
+      if (ymin < 1e300) {
+        ymin = std::min(ymin, ymax / 10.0);
+        const int L = 70, W = 480, H = 220, T = 10;
+        auto X = [&](double x) { return L + W * x / xmax; };
+        auto Y = [&](double y) { return T + H * (1.0 - (std::log10(y) - std::log10(ymin)) / (std::log10(ymax) - std::log10(ymin))); };
+        o << "<h2>Convergence with sample size (Figure 11.4)</h2>\n<p>Sum over the classes of the squared deviation of the cumulative "
+             "mean PSD from the analytic model's (eq. 11.1 with it in place of the lost test results), against the particles fed.</p>\n";
+        o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\">\n", L + W + 20, T + H + 40);
+        o << fmt::format("<path d=\"M{},{}V{}H{}\" stroke=\"#444\" fill=\"none\"/>\n", L, T, T + H, L + W);
+        o << fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{:.3g}</text><text x=\"{}\" y=\"{}\" font-size=\"11\" "
+                         "text-anchor=\"end\">{:.3g}</text>\n", L - 4, T + 10, ymax, L - 4, T + H, ymin);
+        o << fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{:.0f} particles</text>\n", L + W, T + H + 16, xmax);
+        for (std::size_t k = 0; k < r.options.size(); ++k) {
+          const OptionResult& op = r.options[k];
+          std::string d;
+          for (std::size_t q = 0; q < op.convergence_particles.size(); ++q)
+            if (std::isfinite(op.convergence_to_analytic[q]) && op.convergence_to_analytic[q] > 0)
+              d += fmt::format("{}{:.1f},{:.1f}", d.empty() ? "M" : "L", X(static_cast<double>(op.convergence_particles[q])),
+                               Y(op.convergence_to_analytic[q]));
+          if (!d.empty()) o << fmt::format("<path class=\"convergence\" d=\"{}\" stroke=\"{}\" fill=\"none\"/>\n", d, colours[k % 8]);
+        }
+        o << "</svg>\n";
+      }
+    }
     // fines per option: horizontal bars with error bars
     {
       double fmax = 1e-9;
@@ -826,6 +1021,7 @@ void write_study_html(const std::string& path, const StudyResult& r) {
       o << "</table>\n";
       if (!s.comparison_note.empty()) o << "<p>" << html_escape(s.comparison_note) << "</p>\n";
     }
+    if (!s.discussion.empty()) o << "<h2>Discussion</h2>\n<p>" << html_escape(s.discussion) << "</p>\n";
     o << "<p>Command: <code>" << html_escape(r.command) << "</code></p>\n</body></html>\n";
   });
 }
@@ -834,11 +1030,13 @@ void write_validation_section(std::ostream& o, const StudyResult& r) {
   const StudyDefinition& s = r.definition;
   o << "## " << s.title << "\n\n";
   if (!s.sections.empty()) o << "Thesis: " << s.sections << ". ";
-  o << fmt::format("Command: `{}`; DEM builds {:.0f} s on {} ({} replicates per option; the matrices are cached, a second run takes {:.0f} s).\n\n",
-                   r.command, r.build_seconds, r.machine, s.replicates, r.wall_seconds);
-  o << "| option | fines made (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h |\n|---|---|---|---|\n";
+  o << fmt::format("Command: `{}`; {} replicates per option; the DEM builds took {:.0f} s on {} (as the cached matrices record them; this run "
+                   "{:.0f} s).\n\n",
+                   r.command, s.replicates, r.build_seconds, r.machine, r.wall_seconds);
+  o << "| option | node | fines made there (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h (95 %) |\n"
+       "|---|---|---|---|---|\n";
   for (const OptionResult& op : r.options)
-    o << fmt::format("| {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |\n", op.label, 100 * op.fines.mean, 100 * op.fines.sd, 100 * op.broken.mean,
+    o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |\n", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd, 100 * op.broken.mean,
                      100 * op.broken.sd,
                      op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first, 3.6 * op.return_fines95->second)
                                        : fmt::format("{:.3f}", 3.6 * op.return_fines));
@@ -849,7 +1047,28 @@ void write_validation_section(std::ostream& o, const StudyResult& r) {
                        c.verdict, c.why);
   }
   if (!s.comparison_note.empty()) o << "\n" << s.comparison_note << "\n";
+  if (!s.discussion.empty()) o << "\n" << s.discussion << "\n";
   o << "\n";
+}
+
+void write_validation_page(std::ostream& o, const std::vector<StudyResult>& studies) {
+  o << "# Validation: the thesis's cases against ours\n\n"
+       "Written by `sintertwin study ... --validation-page docs/validation.md` from the studies of `configs/studies/`. For every "
+       "study: the thesis's statement or number, ours (mean over DEM replicates with its 95 % interval, Student t), the command "
+       "that produced it, the run time and machine, and a verdict by the rule of its check kind (`sintertwin schema study`): "
+       "*agrees* (the thesis's figure inside our interval widened by the stated tolerance), *disagrees*, *inconclusive* (our "
+       "interval too wide to tell, or the options not separated) or *not compared* (the thesis's data are lost, or our figure "
+       "is undefined). The thesis's figures are lost; where a figure would be needed, each section says what was compared "
+       "instead.\n\n";
+  o << "| study | agrees | disagrees | inconclusive | not compared |\n|---|---|---|---|---|\n";
+  for (const StudyResult& r : studies) {
+    int n[4] = {0, 0, 0, 0};
+    for (const CheckResult& c : r.checks)
+      ++n[c.verdict == "agrees" ? 0 : c.verdict == "disagrees" ? 1 : c.verdict == "inconclusive" ? 2 : 3];
+    o << fmt::format("| {} | {} | {} | {} | {} |\n", r.definition.title, n[0], n[1], n[2], n[3]);
+  }
+  o << "\n";
+  for (const StudyResult& r : studies) write_validation_section(o, r);
 }
 
 }  // namespace st::study

@@ -38,6 +38,7 @@ struct StudyOption {
   std::string label;               ///< as printed and as the reference's checks name it
   std::vector<std::string> sets;   ///< "unit.key=value", applied after the study's own
   std::string doc;                 ///< one line
+  std::string unit;                ///< the transfer point this option changes and is measured at (default: the study's node)
   core::ConfigNode node;           ///< where it was given (located errors)
 };
 
@@ -58,6 +59,7 @@ struct StudyDefinition {
   std::string file;                ///< the study file
   std::string name;                ///< its stem
   std::string title, sections, description;
+  std::string discussion;          ///< what the results mean, and the likely reasons where they disagree (the validation page)
   std::string flowsheet;           ///< resolved against the study file
   std::string node;                ///< the transfer point studied
   int replicates = 3;              ///< independent DEM runs (seeds) per option [-]
@@ -66,6 +68,9 @@ struct StudyDefinition {
   std::vector<std::string> sets;   ///< overrides common to every option
   std::vector<StudyOption> options;
   std::string baseline;            ///< the option ratios and differences refer to by default
+  /// Also resolve the node by the analytic model (the material's breakage function at the device's
+  /// impacts: what the impact tests give) and put it beside the DEM's
+  bool analytic = false;
   std::string reference_file;      ///< resolved; empty: no reference
   std::string reference_key;       ///< the study's entry in it
   std::string reference_source;    ///< the entry's `source` line
@@ -108,6 +113,7 @@ Spread spread_of(const std::vector<double>& values);
 
 struct OptionResult {
   std::string label;
+  std::string node;                ///< the transfer point measured
   Eigen::VectorXd inflow;          ///< the node's inflow PSD [-]
   std::vector<ReplicateFigures> replicates;
   std::vector<Spread> increase;    ///< per class [-]
@@ -115,6 +121,15 @@ struct OptionResult {
   Spread broken;                   ///< [-]
   std::optional<Spread> torque_mean, torque_peak, power, power_peak;  ///< [N m], [N m], [W], [W]
   double rotor_speed = 0.0;        ///< rotation speed of the rotating wall [rad/s]
+  /// The analytic model's increase per class and fines for the same inflow (`analytic: true`) [-]
+  std::optional<Eigen::VectorXd> analytic_increase;
+  double analytic_fines = std::numeric_limits<double>::quiet_NaN();
+  std::string analytic_note;       ///< why there is none (a device without an impact model)
+  /// Convergence with sample size (Figure 11.4): after k replicates, their particles and the sum over the
+  /// classes of the squared deviation of the cumulative mean PSD from the final mean, and from the
+  /// analytic model's (eq. 11.1 with those in place of the lost test results T_i) [-], [%^2], [%^2]
+  std::vector<std::size_t> convergence_particles;
+  std::vector<double> convergence_to_final, convergence_to_analytic;
   double return_fines = 0.0;       ///< the plant's return fines [kg/s]
   std::optional<std::pair<double, double>> return_fines95;  ///< its 95 % interval [kg/s]
   double inflow_mass = 0.0;        ///< the node's inflow [kg/s]
@@ -171,5 +186,7 @@ void write_study_h5(const std::string& path, const StudyResult& r);
 void write_study_html(const std::string& path, const StudyResult& r);
 /// validation.md: the study's section of the validation page (docs/validation.md).
 void write_validation_section(std::ostream& out, const StudyResult& r);
+/// The validation page of several studies: what it is, a summary of the verdicts, then each study's section.
+void write_validation_page(std::ostream& out, const std::vector<StudyResult>& studies);
 
 }  // namespace st::study

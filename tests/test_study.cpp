@@ -175,6 +175,16 @@ TEST(Study, RunsItsOptionsByReplicatesAndWritesItsReport) {
   const std::string rows((std::istreambuf_iterator<char>(csv)), {});
   EXPECT_NE(rows.find(fmt::format("high,fines,,2,{},-", r.options[1].replicates[2].fines)), std::string::npos);
   EXPECT_NE(md.str().find("| **agrees** |"), std::string::npos) << md.str();
+  // the validation page: the verdicts counted per study, then the study's section
+  std::ostringstream page_md;
+  study::write_validation_page(page_md, {r});
+  int agrees = 0, not_compared = 0, inconclusive = 0, disagrees = 0;
+  for (const study::CheckResult& c : r.checks)
+    (c.verdict == "agrees" ? agrees : c.verdict == "inconclusive" ? inconclusive : c.verdict == "disagrees" ? disagrees : not_compared)++;
+  EXPECT_NE(page_md.str().find(fmt::format("| two drop heights | {} | {} | {} | {} |", agrees, disagrees, inconclusive, not_compared)),
+            std::string::npos)
+      << page_md.str();
+  EXPECT_NE(page_md.str().find(md.str()), std::string::npos);
   // run again: every option read from the cache (a stopped study resumes), the same figures
   const study::StudyResult again = study::run_study(s, *ctx);
   for (std::size_t k = 0; k < 2; ++k) {

@@ -27,3 +27,57 @@ conveying:
       text: "satisfying agreement of test and simulation results; for the fines (< 6.3 mm) a very good agreement"
       source: "sections 11.2, 11.3, Figures 11.7 and 11.9"
       compared: "the figures' data are lost: the measured fines increase per device is not given in numbers, only the 50 % statement above"
+
+turbine:
+  source: "sections 12.3, 12.4.4"
+  compared: >-
+    Figures 12.14-12.16 (increase per class, torque curves, fines, torque and power against speed) are
+    figures whose data are lost; the statements of section 12.4.4 are compared. The thesis's fines
+    differences are in mass fraction of the feed, as ours.
+  checks:
+    - kind: fines_difference
+      option: 5 rpm
+      baseline: no turbine
+      value: 1 %
+      tolerance: 0.25 %
+      text: "about 1 % more fines are produced at 5 rpm compared to the case without turbine"
+      source: "section 12.4.4, Figure 12.14"
+    - kind: fines_difference
+      option: 30 rpm
+      baseline: no turbine
+      value: -0.5 %
+      tolerance: 0.25 %
+      text: "0.5 % less fines are produced at 30 rpm compared to the case without turbine"
+      source: "section 12.4.4, Figure 12.14"
+    - kind: lowest_fines
+      expected: 30 rpm
+      text: "a minimum for the fines production is noticed at 30 rpm"
+      source: "section 12.4.4, Figure 12.16"
+    - kind: largest_power
+      expected: 30 rpm, 40 rpm
+      text: "highest values for power output are noticed at 30 and 40 rpm (maximum smoothed torque times speed)"
+      source: "section 12.4.4, Figures 12.15, 12.16"
+    - kind: statement
+      text: "the best results against segregation were achieved with a cross flow turbine at low rotation speeds of 5 rpm"
+      source: "section 12.3, Figures 12.3-12.5 (EDEM, M. Prenner)"
+      compared: "not by this study: segregation needs the bunker's discharge (the segregation model of the bunker unit is not built yet)"
+
+shatter:
+  source: "section 11.1"
+  compared: >-
+    Figure 11.3 (tests and simulations, PSD after the drop) and Figure 11.4 (deviation against particle
+    count) are figures whose data are lost. Our PSD is compared with the material's own table at 37.3
+    J/kg (the analytic model of the same drop, the breakage function of configs/materials/sinter_C.yaml),
+    and the convergence is measured against the final mean and against that table.
+  checks:
+    - kind: analytic_fines
+      option: 3.8 m
+      tolerance: 0.25 %
+      text: "the comparison of test and simulation results shows satisfying agreement (here: the material's table at 37.3 J/kg)"
+      source: "section 11.1, Figure 11.3"
+    - kind: converged_by
+      option: 3.8 m
+      value: 3000
+      tolerance: 1
+      text: "no significant change of simulation results is noticed over 3000 particles"
+      source: "section 11.1, Figure 11.4"

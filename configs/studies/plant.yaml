@@ -1,0 +1,39 @@
+# The plant path: which transfer device, where, and does a turbine at the bunker inlet pay?
+#
+# What is simulated and why: the default sinter path (configs/plant/default.yaml, 300 t/h of sinter A from
+# the strand to the blast furnace), its transfer points resolved by the DEM, with each option changing one
+# point: the conventional chute at tp_1 replaced by a rock box or a FlowScrape, the rock box at tp_2 by a
+# chute or a FlowScrape, and the cross-flow turbine of chapter 12 at the bunker inlet at 30 rpm (energy
+# recovery) or 5 rpm (against segregation). The figure that decides is the plant's return fines, with the
+# 95 % interval of the forecast (bootstrap draws of every DEM matrix's fed particles, solved through the
+# flowsheet); the fines made at the changed point are given with their spread over three replicates.
+#
+# The thesis has no plant-wide figures to compare with; its device statements are checked by the
+# conveying and turbine studies. The matrices of the points an option does not change are the flowsheet's
+# own (3000 breakable particles in rounds of 4 replicates, cached); the changed point gets 3 replicates of
+# 1000 (`matrix`).
+#
+# Run:  sintertwin study configs/studies/plant.yaml --cache configs/plant/default.dem-cache
+#       (the default plant's cache: the unchanged points are read from it when `make run` built it)
+title: "The plant path: transfer devices at tp_1 and tp_2 and a turbine at the bunker inlet (default plant, 300 t/h)"
+sections: "2.3, 7, 12 (application)"
+description: >-
+  The default sinter path with one change per option at tp_1, tp_2 or the bunker inlet; plant return fines with
+  their 95 % intervals from the DEM matrices, fines made at the changed point over three replicates.
+flowsheet: plant_path.yaml
+node: tp_1
+replicates: 3
+matrix: {particles: 3000}
+options:
+  - {label: as built, doc: "chute at tp_1, rock box at tp_2, no turbine", node: tp_1}
+  - {label: tp_1 rock box, node: tp_1, set: ["tp_1.device={model: rock_box, outlet_drop: 0.6 m}"]}
+  - {label: tp_1 FlowScrape, node: tp_1, set: ["tp_1.device={model: dynamic_chute}"]}
+  - {label: tp_2 chute, node: tp_2, set: ["tp_2.device={model: chute_baffle, baffle_drop: 0.8 m}"]}
+  - {label: tp_2 FlowScrape, node: tp_2, set: ["tp_2.device={model: dynamic_chute}"]}
+  - {label: turbine 30 rpm, node: bunker_inlet,
+     set: ["bunker_inlet.device={model: cross_flow_turbine, rotational_speed: 30 rpm}", "bunker_inlet.drop_height=2.0 m",
+           "bunker_inlet.surface=sinter_bed", "bunker.drop_above_rim=0 m"]}
+  - {label: turbine 5 rpm, node: bunker_inlet,
+     set: ["bunker_inlet.device={model: cross_flow_turbine, rotational_speed: 5 rpm}", "bunker_inlet.drop_height=2.0 m",
+           "bunker_inlet.surface=sinter_bed", "bunker.drop_above_rim=0 m"]}
+baseline: as built
