@@ -16,7 +16,7 @@ namespace st::app {
 
 void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coupling::DemContext> dem, bool* quiet) {
   struct Options {
-    std::vector<std::string> files, sets;
+    std::vector<std::string> files, sets, matrix, only;
     std::string out, page;
   };
   auto o = std::make_shared<Options>();
@@ -25,6 +25,8 @@ void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coup
   c->add_option("files", o->files, "study YAML files (several: each in turn)")->required();
   c->add_option("--out", o->out, "output directory (default results/study-<file stem>; with several files: DIR/<file stem>)");
   c->add_option("--set", o->sets, "override a key of the study's flowsheet in every option: unit.key=value (repeatable)");
+  c->add_option("--matrix", o->matrix, "merge key=value into the study's DEM matrix keys, e.g. particles=60 for a quick look (repeatable)");
+  c->add_option("--options", o->only, "run only these options (labels), e.g. --options \"no turbine\" --options \"30 rpm\" (repeatable)");
   c->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet); "
                                            "a study that stopped resumes from the options it cached");
   c->add_option("--validation-page", o->page, "also write the validation page (Markdown) of these studies, e.g. docs/validation.md");
@@ -32,11 +34,21 @@ void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coup
   c->callback([&action, o, dem, quiet]() {
     action = [o, dem, quiet]() {
       std::vector<study::StudyDefinition> defs;
-      for (const std::string& f : o->files) defs.push_back(study::StudyDefinition::load(f, o->sets));  // every file checked first
+      for (const std::string& f : o->files) {  // every file checked first
+        defs.push_back(study::StudyDefinition::load(f, o->sets, o->matrix));
+        try {
+          defs.back().select(o->only);
+        } catch (const std::invalid_argument& e) {
+          std::cerr << "error: " << e.what() << "\n";
+          return 2;
+        }
+      }
       std::vector<study::StudyResult> results;
       for (const study::StudyDefinition& s : defs) {
         std::string command = "sintertwin study " + s.file;
         for (const std::string& x : o->sets) command += " --set \"" + x + "\"";
+        for (const std::string& x : o->matrix) command += " --matrix " + x;
+        for (const std::string& x : o->only) command += " --options \"" + x + "\"";
         if (!dem->cache_dir.empty()) command += " --cache " + dem->cache_dir;
         if (!*quiet) std::cerr << "study " << s.file << ": " << s.title << "\n";
         study::StudyResult r = study::run_study(s, *dem, [&](const std::string& line) {

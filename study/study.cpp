@@ -89,23 +89,30 @@ std::vector<std::string> split_labels(const std::string& s) {
 }
 
 /// Agreement of a number with ours: inside our 95 % interval widened by the check's tolerance.
-void judge(CheckResult& c, double ours, double half, double theirs, double tolerance, const std::string& unit_fmt) {
-  (void)unit_fmt;
+/// `null`: the figure of no effect (0 for a difference, 1 for a ratio; NaN: none): an interval that holds
+/// both the thesis's figure and no effect cannot tell them apart.
+void judge(CheckResult& c, double ours, double half, double theirs, double tolerance, double null, bool fraction) {
+  auto show = [fraction](double v) { return fraction ? pct(v, 3) : fmt::format("{:.3g}", v); };
   if (!std::isfinite(ours) || !std::isfinite(half)) {
     c.verdict = "not compared";
     c.why = "our figure is undefined (too few replicates or no fines made by the baseline)";
     return;
   }
   const double miss = std::abs(ours - theirs);
-  if (miss <= half + tolerance && half > std::max(std::abs(theirs), tolerance)) {
-    // the interval holds the thesis's figure, but also zero or its opposite: it tells nothing
+  if (miss <= half + tolerance && std::isfinite(null) && theirs != null && std::abs(ours - null) <= half) {
     c.verdict = "inconclusive";
-    c.why = fmt::format("our 95 % half width {:.3g} is wider than the thesis's figure {:.3g}: more replicates or particles needed", half,
-                        std::abs(theirs));
+    c.why = fmt::format("our 95 % interval {} +- {} holds the thesis's {} and also {} (no effect): more replicates or particles needed",
+                        show(ours), show(half), show(theirs), show(null));
+    return;
+  }
+  if (miss <= half + tolerance && !std::isfinite(null) && half > std::max(std::abs(theirs), tolerance)) {
+    c.verdict = "inconclusive";
+    c.why = fmt::format("our 95 % half width {} is wider than the thesis's figure {}: more replicates or particles needed", show(half),
+                        show(std::abs(theirs)));
     return;
   }
   c.verdict = miss <= half + tolerance ? "agrees" : "disagrees";
-  c.why = fmt::format("|ours - thesis| = {:.3g}, against our 95 % half width {:.3g} + tolerance {:.3g}", miss, half, tolerance);
+  c.why = fmt::format("|ours - thesis| = {}, against our 95 % half width {} + tolerance {}", show(miss), show(half), show(tolerance));
 }
 
 /// An option's overrides of the flowsheet: the node's matrix first (so that later ones may change its
@@ -133,7 +140,7 @@ CheckResult ratio_check(const ReferenceCheck& c, const Spread& a, const Spread& 
   const double rb = b.sd / std::sqrt(static_cast<double>(b.n)) / b.mean;
   const double half = t975(std::min(a.n, b.n) - 1) * std::abs(ratio) * std::sqrt(ra * ra + rb * rb);
   out.ours = fmt::format("{:.2f} +- {:.2f}", ratio, half);
-  judge(out, ratio, half, c.value, c.tolerance, "");
+  judge(out, ratio, half, c.value, c.tolerance, 1.0, false);
   return out;
 }
 
@@ -244,7 +251,8 @@ const core::Schema& StudyDefinition::check_schema() {
   return s;
 }
 
-StudyDefinition StudyDefinition::load(const std::string& path, const std::vector<std::string>& overrides) {
+StudyDefinition StudyDefinition::load(const std::string& path, const std::vector<std::string>& overrides,
+                                      const std::vector<std::string>& matrix_keys) {
   const core::ConfigNode root = core::load_yaml_file(path);
   root.require_map("a study: a map of keys (see `sintertwin schema study`)");
   const core::Params p = core::read_params(root, schema());
@@ -276,6 +284,16 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
       }
       m = YAML::Clone(mn.yaml());
     }
+  }
+  for (const std::string& kv : matrix_keys) {
+    const auto eq = kv.find('=');
+    const std::string key = eq == std::string::npos ? std::string() : kv.substr(0, eq);
+    if (key.empty() || key.find_first_of(" .{}[]:") != std::string::npos)
+      throw core::ConfigError(core::Location{"--matrix", 0, 0}, kv, "key=value (a key of the dem source)", "'" + kv + "'");
+    if (key == "replicates" || key == "seed" || key == "precision" || key == "max_particles" || key == "source")
+      throw core::ConfigError(core::Location{"--matrix", 0, 0}, kv, "a key of the dem source other than source, replicates, seed, precision and max_particles",
+                              "'" + key + "'");
+    m[key] = YAML::Load(kv.substr(eq + 1));
   }
   m["source"] = "dem";
   m["replicates"] = s.replicates;
@@ -378,6 +396,35 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
   return s;
 }
 
+void StudyDefinition::select(const std::vector<std::string>& keep) {
+  if (keep.empty()) return;
+  std::vector<StudyOption> chosen;
+  for (const std::string& l : keep) {
+    auto it = std::find_if(options.begin(), options.end(), [&](const StudyOption& o) { return o.label == l; });
+    if (it == options.end()) {
+      std::string all;
+      for (const StudyOption& o : options) all += (all.empty() ? "'" : ", '") + o.label + "'";
+      throw std::invalid_argument(fmt::format("--options: '{}' is not an option of {} (its options: {})", l, file, all));
+    }
+    chosen.push_back(*it);
+  }
+  options = std::move(chosen);
+  auto has = [&](const std::string& l) {
+    return l.empty() || std::any_of(options.begin(), options.end(), [&](const StudyOption& o) { return o.label == l; });
+  };
+  if (!has(baseline)) baseline = options.front().label;
+  std::vector<ReferenceCheck> kept;
+  for (const ReferenceCheck& c : checks) {
+    const bool ranking = c.kind == "lowest_fines" || c.kind == "lowest_breakage" || c.kind == "largest_power";
+    if (ranking || !has(c.option) || !has(c.baseline)) {
+      ++dropped_checks;
+      continue;
+    }
+    kept.push_back(c);
+  }
+  checks = std::move(kept);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // the checks
 
@@ -398,7 +445,7 @@ const std::vector<CheckKind>& check_kinds() {
          const double sa = a.fines.sd / std::sqrt(static_cast<double>(a.fines.n)), sb = b.fines.sd / std::sqrt(static_cast<double>(b.fines.n));
          const double half = t975(std::min(a.fines.n, b.fines.n) - 1) * std::sqrt(sa * sa + sb * sb);
          out.ours = fmt::format("{} +- {}", pct(d), pct(half));
-         judge(out, d, half, c.value, c.tolerance, "%");
+         judge(out, d, half, c.value, c.tolerance, 0.0, true);
          return out;
        }},
       {"fines_increase", "fines made by 'option' as a mass fraction of the feed (value may carry %)",
@@ -407,7 +454,7 @@ const std::vector<CheckKind>& check_kinds() {
          const OptionResult& a = *find_option(r, c.option);
          const double half = a.fines.half_width95();
          out.ours = fmt::format("{} +- {}", pct(a.fines.mean), pct(half));
-         judge(out, a.fines.mean, half, c.value, c.tolerance, "%");
+         judge(out, a.fines.mean, half, c.value, c.tolerance, 0.0, true);
          return out;
        }},
       {"analytic_fines", "fines made by 'option' against the analytic model's for the same inflow (the material's breakage function at the "
@@ -424,7 +471,7 @@ const std::vector<CheckKind>& check_kinds() {
          out.theirs = pct(a.analytic_fines, 3) + " (analytic)";
          const double half = a.fines.half_width95();
          out.ours = fmt::format("{} +- {}", pct(a.fines.mean, 3), pct(half, 3));
-         judge(out, a.fines.mean, half, a.analytic_fines, c.tolerance, "%");
+         judge(out, a.fines.mean, half, a.analytic_fines, c.tolerance, kNaN, true);
          return out;
        }},
       {"converged_by", "the particles after which the cumulative mean PSD of 'option' stays within 'tolerance' (%^2, summed squared "
@@ -724,18 +771,22 @@ void print_study(std::ostream& out, const StudyResult& r) {
     }
   }
   out << "\n";
-  out << fmt::format("{:<16} {:<14} {:>10} {:>10} {:>9} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", "option", "node", "particles", "breakages", "wall s",
+  out << fmt::format("{:<16} {:<14} {:<6} {:>10} {:>10} {:>9} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", "option", "node", "matrix", "particles",
+                     "breakages", "wall s",
                      "fines %", "plant return fines t/h", "torque N m", "peak N m", "power W", "output W");
   for (const OptionResult& o : r.options) {
     const std::string rf = o.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * o.return_fines, 3.6 * o.return_fines95->first,
                                                          3.6 * o.return_fines95->second)
                                             : fmt::format("{:.3f}", 3.6 * o.return_fines);
-    out << fmt::format("{:<16} {:<14} {:>10} {:>10} {:>9.1f} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", o.label, o.node, o.report.particles, o.report.breakages,
+    out << fmt::format("{:<16} {:<14} {:<6} {:>10} {:>10} {:>9.1f} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", o.label, o.node,
+                       o.report.from_cache ? "cache" : "built", o.report.particles, o.report.breakages,
                        o.wall_seconds, fmt::format("{:.3f}", 100 * o.fines.mean), rf,
                        o.torque_mean ? fmt::format("{:.2f}", o.torque_mean->mean) : "-",
                        o.torque_peak ? fmt::format("{:.2f}", o.torque_peak->mean) : "-", o.power ? fmt::format("{:.1f}", o.power->mean) : "-",
                        o.power_peak ? fmt::format("{:.1f}", o.power_peak->mean) : "-");
   }
+  if (r.definition.dropped_checks > 0)
+    out << fmt::format("\n({} of the thesis's checks left out: they compare options not run here, or rank all options)\n", r.definition.dropped_checks);
   if (!r.checks.empty()) {
     out << "\nThe thesis against ours:\n";
     for (const CheckResult& c : r.checks) {

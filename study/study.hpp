@@ -79,7 +79,14 @@ struct StudyDefinition {
 
   /// Loads and checks a study file; `overrides` ("unit.key=value") are added to every option (command
   /// line --set). Throws core::ConfigError (located) on bad input.
-  static StudyDefinition load(const std::string& path, const std::vector<std::string>& overrides = {});
+  /// `matrix_keys` ("key=value") are merged into the study's `matrix` (a quick look: `particles=30`).
+  static StudyDefinition load(const std::string& path, const std::vector<std::string>& overrides = {},
+                              const std::vector<std::string>& matrix_keys = {});
+  /// Keeps only the options of `labels` (a quick look at a few); checks that compare options left out,
+  /// and the rankings over all options, are dropped and counted in `dropped_checks`. Throws
+  /// std::invalid_argument naming a label that is not an option.
+  void select(const std::vector<std::string>& labels);
+  int dropped_checks = 0;          ///< checks dropped by select() [-]
   static const core::Schema& schema();
   static const core::Schema& option_schema();
   static const core::Schema& check_schema();

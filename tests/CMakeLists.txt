@@ -243,3 +243,39 @@ set_tests_properties(example_angle_of_repose_capped PROPERTIES PASS_REGULAR_EXPR
                      "10 bodies \\(sphere, rotation capped\\), hertz_mindlin, no rolling friction, mu_s 0.15, seed 7, pile radius [0-9]+ mm: cone angle")
 add_test(NAME example_angle_of_repose_bad_rotation COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:angle_of_repose>;--rotation;sometimes" -DCODE=2
          "-DSTDERR=--rotation expects free or capped, found 'sometimes'" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# the shipped studies (configs/studies) in small versions: 36 breakable particles per option, one breakage
+# level, the force calibration with 20 impacts per speed; each writes its report; then the validation page
+# of two is assembled from their cached matrices (the same keys: nothing is built again)
+set(STUDY_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_study)
+file(REMOVE_RECURSE ${STUDY_OUT})
+set(STUDY_SMALL --cache ${STUDY_OUT}/cache --matrix particles=36 --matrix levels=1 --matrix calibration_impacts=20
+    --set "transfer_matrix={source: dem, particles: 12, replicates: 2, precision: 0, calibration_impacts: 20}")
+# the turbine and the plant in two of their options (a turbine at 5 rpm holds its stream for seconds; the
+# plant's options rebuild the points downstream of the one they change)
+set(STUDY_OPTIONS_conveying "")
+set(STUDY_OPTIONS_shatter "")
+set(STUDY_OPTIONS_turbine --options "no turbine" --options "30 rpm")
+set(STUDY_OPTIONS_plant --options "as built" --options "tp_1 FlowScrape")
+foreach(study conveying turbine shatter plant)
+  add_test(NAME cli_study_${study}_small COMMAND sintertwin study ${PROJECT_SOURCE_DIR}/configs/studies/${study}.yaml ${STUDY_SMALL}
+           ${STUDY_OPTIONS_${study}} --quiet --out ${STUDY_OUT}/${study})
+  set_tests_properties(cli_study_${study}_small PROPERTIES FIXTURES_SETUP study_small RESOURCE_LOCK study_cache)
+endforeach()
+add_test(NAME cli_study_validation_page COMMAND sintertwin study ${PROJECT_SOURCE_DIR}/configs/studies/conveying.yaml
+         ${PROJECT_SOURCE_DIR}/configs/studies/shatter.yaml ${STUDY_SMALL} --out ${STUDY_OUT}/page
+         --validation-page ${STUDY_OUT}/validation.md)
+# read from the cache: every option's node is 'cache' in the DEM table, none 'built'
+set_tests_properties(cli_study_validation_page PROPERTIES FIXTURES_REQUIRED study_small FIXTURES_SETUP study_page RESOURCE_LOCK study_cache
+                     PASS_REGULAR_EXPRESSION "Results written to .*/page/shatter/" FAIL_REGULAR_EXPRESSION " built +[0-9]")
+add_test(NAME cli_study_validation_page_contents COMMAND ${CMAKE_COMMAND} -DFILE=${STUDY_OUT}/validation.md
+         "-DTEXTS=# Validation: the thesis's cases against ours;| study | agrees | disagrees | inconclusive | not compared |;| Conveying trials;## Conveying trials;## Shatter test;| **"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_file.cmake)
+set_tests_properties(cli_study_validation_page_contents PROPERTIES FIXTURES_REQUIRED study_page)
+foreach(study conveying turbine shatter plant)
+  foreach(out study.h5 study.csv study.html validation.md)
+    list(APPEND STUDY_FILES ${STUDY_OUT}/${study}/${out})
+  endforeach()
+endforeach()
+add_test(NAME cli_study_outputs_written COMMAND ${CMAKE_COMMAND} -E sha256sum ${STUDY_FILES})
+set_tests_properties(cli_study_outputs_written PROPERTIES FIXTURES_REQUIRED study_small)
