@@ -218,11 +218,20 @@ void validate_file(const std::string& f) {
   } else if (has("materials") && has("interactions")) {
     std::cout << fmt::format("{}: a DEM parameter file (materials and pairs): checked with the scenario that names it "
                              "('parameters: FILE'), by sintertwin validate SCENARIO.yaml or sintertwin dem\n", f);
+  } else if (has("options") && has("flowsheet")) {
+    const study::StudyDefinition s = study::StudyDefinition::load(f);  // the flowsheet of every option and the reference too
+    std::cout << fmt::format("{}: ok (study '{}': {} options at '{}', {} replicates, {} checks of the thesis)\n", f, s.title, s.options.size(),
+                             s.node, s.replicates, s.checks.size());
+  } else if (!root.entries().empty() && std::all_of(root.entries().begin(), root.entries().end(), [](const auto& kv) {
+               return kv.second.is_map() && kv.second.child("checks").defined();
+             })) {
+    std::cout << fmt::format("{}: a reference file of studies (the thesis's statements per study): each entry is checked with the "
+                             "study that names it, by sintertwin validate STUDY.yaml or sintertwin study\n", f);
   } else if (has("coefficient") && has("exponent")) {
     std::cout << fmt::format("{}: a force calibration (sintertwin calibrate-force): checked with the scenario whose breakage "
                              "section names it ('calibration: FILE')\n", f);
   } else {
-    root.fail("a file type of this program: a flowsheet ('units'), a DEM scenario ('templates'), a material "
+    root.fail("a file type of this program: a flowsheet ('units'), a study ('options', 'flowsheet'), a DEM scenario ('templates'), a material "
               "('breakage_function'), an impact-test spec ('shots_per_level'), a DEM parameter file ('materials' and "
               "'interactions') or a force calibration ('coefficient')",
               "none of their keys");

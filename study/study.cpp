@@ -598,6 +598,21 @@ std::vector<ReplicateFigures> replicate_figures(const coupling::DemMatrix& m, co
   return reps;
 }
 
+std::pair<std::vector<double>, std::vector<double>> smoothed_torque(const coupling::RotorRecord& r, double window) {
+  std::vector<double> t, v;
+  const double sign = r.omega < 0.0 ? -1.0 : 1.0;
+  const auto n = r.torque.size();
+  const auto half = static_cast<std::size_t>(std::max(0L, std::lround(0.5 * window / r.bin)));
+  for (std::size_t b = 0; b < n; ++b) {
+    const std::size_t lo = b >= half ? b - half : 0, hi = std::min(n, b + half + 1);
+    double sum = 0.0;
+    for (std::size_t k = lo; k < hi; ++k) sum += r.torque[k];
+    t.push_back((static_cast<double>(b) + 0.5) * r.bin);
+    v.push_back(sign * sum / static_cast<double>(hi - lo));
+  }
+  return {t, v};
+}
+
 StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const std::function<void(const std::string&)>& log) {
   const auto t0 = std::chrono::steady_clock::now();
   StudyResult r;
@@ -713,6 +728,7 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
       res.power = spread_of(pw);
       res.power_peak = spread_of(pp);
       res.rotor_speed = seen.matrix.rotors.front().front().omega;
+      std::tie(res.torque_time, res.torque_smoothed) = smoothed_torque(seen.matrix.rotors.front().front(), 0.1);
     }
     res.return_fines = fc.return_fines;
     if (fc.intervals) res.return_fines95 = std::make_pair(fc.intervals->return_fines.lo, fc.intervals->return_fines.hi);
@@ -893,6 +909,15 @@ void write_study_h5(const std::string& path, const StudyResult& r) {
     }
     h5.write("/analytic_increase", ai, {no, nc}, "the analytic model's increase per (option, class) for the same inflow (NaN: not asked or none)");
     h5.write("/analytic_fines", af, {no}, "-");
+    bool h5_has_group = false;
+    for (std::size_t k = 0; k < r.options.size(); ++k)
+      if (!r.options[k].torque_time.empty()) {
+        if (!h5_has_group) h5.group("/torque_curves"), h5_has_group = true;
+        const auto len = static_cast<std::uint64_t>(r.options[k].torque_time.size());
+        std::vector<double> tv;
+        for (std::size_t q = 0; q < r.options[k].torque_time.size(); ++q) tv.push_back(r.options[k].torque_time[q]), tv.push_back(r.options[k].torque_smoothed[q]);
+        h5.write(fmt::format("/torque_curves/{}", k), tv, {len, 2}, "s, N m: the first replicate's smoothed torque (0.1 s) against time; option index as in /options");
+      }
     h5.group("/convergence");
     h5.write("/convergence/particles", cp, {no, nr});  // fed particles of the first k replicates
     h5.write("/convergence/to_final", cf, {no, nr}, "%^2: squared deviation of the cumulative mean PSD from the final mean, summed over classes");
@@ -996,6 +1021,38 @@ void write_study_html(const std::string& path, const StudyResult& r) {
                        sp(op.power_peak, "{:.1f}"));
     }
     o << "</table>\n";
+    {
+      // Figure 12.15: the smoothed torque curves per option
+      double tmax = 0.0, vmax2 = 0.0, vmin2 = 0.0;
+      for (const OptionResult& op : r.options)
+        for (std::size_t q = 0; q < op.torque_time.size(); ++q) {
+          tmax = std::max(tmax, op.torque_time[q]);
+          vmax2 = std::max(vmax2, op.torque_smoothed[q]);
+          vmin2 = std::min(vmin2, op.torque_smoothed[q]);
+        }
+      if (tmax > 0.0 && vmax2 > vmin2) {
+        const int L = 70, W = 520, H = 220, T = 10;
+        auto X = [&](double x) { return L + W * x / tmax; };
+        auto Y = [&](double y) { return T + H * (vmax2 - y) / (vmax2 - vmin2); };
+        o << "<h2>Torque on the rotating wall (smoothed, 0.1 s)</h2>\n<p>The first replicate of each option, in the sense of rotation: "
+             "positive when the stream drives it (Figure 12.15's curves).</p>\n";
+        o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\">\n", L + W + 160, T + H + 30);
+        o << fmt::format("<path d=\"M{},{}V{}H{}\" stroke=\"#444\" fill=\"none\"/><line x1=\"{}\" y1=\"{:.1f}\" x2=\"{}\" y2=\"{:.1f}\" "
+                         "stroke=\"#bbb\"/>\n", L, T, T + H, L + W, L, Y(0.0), L + W, Y(0.0));
+        o << fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{:.0f} N m</text><text x=\"{}\" y=\"{:.1f}\" "
+                         "font-size=\"11\" text-anchor=\"end\">{:.0f}</text><text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{:.2f} s</text>\n",
+                         L - 4, T + 10, vmax2, L - 4, Y(vmin2), vmin2, L + W, T + H + 16, tmax);
+        for (std::size_t k = 0; k < r.options.size(); ++k) {
+          const OptionResult& op = r.options[k];
+          if (op.torque_time.empty()) continue;
+          std::string d;
+          for (std::size_t q = 0; q < op.torque_time.size(); ++q) d += fmt::format("{}{:.1f},{:.1f}", q == 0 ? "M" : "L", X(op.torque_time[q]), Y(op.torque_smoothed[q]));
+          o << fmt::format("<path class=\"torque\" d=\"{}\" stroke=\"{}\" fill=\"none\"/><text x=\"{}\" y=\"{}\" font-size=\"12\" fill=\"{}\">{}</text>\n", d,
+                           colours[k % 8], L + W + 10, T + 14 + 16 * static_cast<int>(k), colours[k % 8], html_escape(op.label));
+        }
+        o << "</svg>\n";
+      }
+    }
     if (s.analytic) {
       o << "<h2>The analytic model beside the DEM</h2>\n<p>The same inflow through the analytic model: the material's breakage function "
            "at the device's impacts (what the impact tests' tables give).</p>\n<table><tr><th>class</th>";
@@ -1084,13 +1141,22 @@ void write_validation_section(std::ostream& o, const StudyResult& r) {
   o << fmt::format("Command: `{}`; {} replicates per option; the DEM builds took {:.0f} s on {} (as the cached matrices record them; this run "
                    "{:.0f} s).\n\n",
                    r.command, s.replicates, r.build_seconds, r.machine, r.wall_seconds);
-  o << "| option | node | fines made there (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h (95 %) |\n"
-       "|---|---|---|---|---|\n";
-  for (const OptionResult& op : r.options)
-    o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |\n", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd, 100 * op.broken.mean,
-                     100 * op.broken.sd,
-                     op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first, 3.6 * op.return_fines95->second)
+  bool rotor = false;
+  for (const OptionResult& op : r.options) rotor = rotor || op.power_peak.has_value();
+  o << "| option | node | fines made there (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h (95 %) |"
+    << (rotor ? " torque N m (mean, peak) | power output W (peak torque x speed) |\n|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|\n");
+  for (const OptionResult& op : r.options) {
+    o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd,
+                     100 * op.broken.mean, 100 * op.broken.sd,
+                     op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
+                                                     3.6 * op.return_fines95->second)
                                        : fmt::format("{:.3f}", 3.6 * op.return_fines));
+    if (rotor)
+      o << (op.power_peak ? fmt::format(" {:.1f}, {:.1f} | {:.1f} +- {:.1f} |", op.torque_mean->mean, op.torque_peak->mean, op.power_peak->mean,
+                                        op.power_peak->sd)
+                          : std::string(" - | - |"));
+    o << "\n";
+  }
   if (!r.checks.empty()) {
     o << "\n| the thesis | thesis | ours | verdict | why |\n|---|---|---|---|---|\n";
     for (const CheckResult& c : r.checks)

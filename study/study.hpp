@@ -128,6 +128,9 @@ struct OptionResult {
   Spread broken;                   ///< [-]
   std::optional<Spread> torque_mean, torque_peak, power, power_peak;  ///< [N m], [N m], [W], [W]
   double rotor_speed = 0.0;        ///< rotation speed of the rotating wall [rad/s]
+  /// The first replicate's torque on the rotating wall in the sense of rotation, smoothed (0.1 s moving
+  /// mean), against time from the start of its run: Figure 12.15's curves [s], [N m]
+  std::vector<double> torque_time, torque_smoothed;
   /// The analytic model's increase per class and fines for the same inflow (`analytic: true`) [-]
   std::optional<Eigen::VectorXd> analytic_increase;
   double analytic_fines = std::numeric_limits<double>::quiet_NaN();
@@ -182,6 +185,9 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
 /// `replicate_particles`), each replicate's matrix applied `count` times to `inflow`.
 std::vector<ReplicateFigures> replicate_figures(const coupling::DemMatrix& m, const Eigen::VectorXd& inflow, int count,
                                                 std::size_t first_fines);
+/// A rotor record's torque in the sense of rotation, smoothed by a centred moving mean over `window`
+/// seconds: times of the bin centres [s] and the smoothed torque [N m].
+std::pair<std::vector<double>, std::vector<double>> smoothed_torque(const coupling::RotorRecord& r, double window);
 
 void print_study(std::ostream& out, const StudyResult& r);
 /// study.csv: one row per (option, class) and per (option, figure), full precision.

@@ -27,6 +27,11 @@ set_tests_properties(cli_run_default_analytic PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli_schema COMMAND sintertwin schema)
 file(GLOB SHIPPED_FLOWSHEETS ${PROJECT_SOURCE_DIR}/configs/plant/*.yaml)
 add_test(NAME cli_validate_shipped COMMAND sintertwin validate ${SHIPPED_FLOWSHEETS})
+# the shipped studies with their flowsheets (every option's) and the thesis's reference file
+file(GLOB SHIPPED_STUDY_FILES ${PROJECT_SOURCE_DIR}/configs/studies/*.yaml)
+list(FILTER SHIPPED_STUDY_FILES EXCLUDE REGEX "thesis_reference\\.yaml$")
+add_test(NAME cli_validate_studies COMMAND sintertwin validate ${SHIPPED_STUDY_FILES})
+set_tests_properties(cli_validate_studies PROPERTIES PASS_REGULAR_EXPRESSION "plant.yaml: ok \\(study")
 add_test(NAME cli_bad_input_fails COMMAND sintertwin validate ${PROJECT_SOURCE_DIR}/tests/data/bad_unknown_key.yaml)
 set_tests_properties(cli_bad_input_fails PROPERTIES WILL_FAIL TRUE)
 

@@ -24,6 +24,15 @@ description: >-
   Sinter B 31.5-50 mm on a belt at 1.5 m/s through a FlowScrape or a conventional chute (1.6 m total drop)
   onto a belt at 1.5 m/s; three replicates of 2773 breakable polyhedra per device, breakage levels of section
   10.7, Tables 11.3/11.4; each device fed the PSD measured before its own trials.
+discussion: >-
+  The FlowScrape breaks far less than the chute, as the trials showed: 0.58 +- 0.17 % of the feed left its class
+  against 8.1 +- 0.6 % (38 against 580 breakages in 8805 and 8784 fed particles). The fines cannot test the
+  thesis's 50 %: both devices make almost none (0.000 and 0.018 +- 0.030 %), so the ratio is unbounded. The likely
+  reasons: the breakage function of configs/materials/sinter_B.yaml (plausible parameters, not fitted: Figure
+  6.36's data are lost) makes nearly no fines at the 5-20 J/kg of a 1.6 m transfer (the analytic model says 0.02 %
+  for the chute too), and the thesis names abrasion among the particles as a relevant source of the trials'
+  fines, which a volume-breakage model does not represent. Fitting sinter B's fines to impact tests
+  (sintertwin fit-material) is what would make the ratio testable.
 flowsheet: conveying_trial.yaml
 node: transfer
 replicates: 3

@@ -20,6 +20,16 @@ sections: "2.3, 7, 12 (application)"
 description: >-
   The default sinter path with one change per option at tp_1, tp_2 or the bunker inlet; plant return fines with
   their 95 % intervals from the DEM matrices, fines made at the changed point over three replicates.
+discussion: >-
+  A FlowScrape at tp_1 lowers the plant's return fines from 69.18 [68.22, 70.29] t/h as built to 66.28 [65.63, 66.87]
+  t/h (the 95 % intervals apart): it makes 0.04 +- 0.05 % fines of its feed against the chute's 0.72 +- 0.24 %. At tp_2
+  a FlowScrape gives 67.88 [67.25, 68.54] t/h, a rock box at tp_1 67.84 [67.09, 68.60]; a chute instead of the rock box
+  at tp_2 raises them to 70.72 [69.82, 71.63]. The turbine at the bunker inlet changes the plant's return fines by less
+  than the intervals (69.11 at 30 rpm, 69.26 at 5 rpm): its blades break about 3 % of the stream, and it takes the
+  drop above the bunker's rim away. At 30 rpm it takes about 90 W on average from the 300 t/h stream (355 W at the peak
+  of its smoothed torque), at 5 rpm 17 W. The intervals are each option's own; the difference between two options
+  has its own interval (sintertwin compare --node gives it from paired draws).
+  The build time above was measured while the machine also compiled and tested code.
 flowsheet: plant_path.yaml
 node: tp_1
 replicates: 3

@@ -20,6 +20,14 @@ description: >-
   7.5 kg of sinter C 25-40 mm (160 bodies of 40 mm, 18 x 18 UV-sphere polyhedra) fall 3.8 m onto a steel plate,
   25 replicates; the fragment size distribution after the drop against the material's table at 37.3 J/kg and its
   convergence with the number of particles.
+discussion: >-
+  The fines after the drop (0.40 +- 0.25 %) agree with the material's table at 37.3 J/kg (0.455 %). The coarse class
+  loses less than the table says (17.5 +- 3.2 % against 20.8 %): each body's impact is judged by its peak force
+  (eq. 10.3) at a random orientation of the polyhedron, and the stream is collected after its impacts on the plate
+  instead of piling up as the column did, so impacts on the heap are missing. The cumulative mean is within 1 %^2 of
+  its final value from 2240 particles on, below the thesis's 3000; against the table the deviation levels off at
+  15 to 20 %^2, the systematic difference above, as the thesis's Figure 11.4 levels off at a constant deviation from
+  its tests.
 flowsheet: shatter_drop.yaml
 node: drop
 replicates: 25

@@ -28,6 +28,16 @@ description: >-
   300 t/h of sinter A (Table 6.4) into a bunker: the drop onto the pile peak without a turbine (1.7 m), or
   0.5 m onto the blades of a 1.2 m cross-flow turbine at 5 to 50 rpm and from it 0.3 m onto the bed; breakable bodies
   of 16 mm and up with breakage levels of section 12.4.2, three replicates of 300 breakable particles per option.
+discussion: >-
+  The power output (peak smoothed torque times speed) is largest at 30 and 40 rpm (about 190 W each, against
+  47 W at 5 rpm and 160 W at 50 rpm), as the thesis found; at 50 rpm the blades drive the stream on average (mean
+  torque below zero). The fines made are small at every speed (0.08 to 0.39 % of the feed) and their differences to
+  the drop without turbine lie within our intervals from three replicates of 300 breakable particles, which hold both
+  the thesis's +1 % and -0.5 % and no effect: inconclusive. The likely reasons: the breakage function of
+  configs/materials/sinter_A.yaml makes few fines at the energies of a 1.7 m drop, abrasion (the thesis's main source
+  of the turbine's fines) is not modelled, and the fines and the 6.3-10 mm class that form the damping bed on the
+  blades are not simulated.
+  The build time above was measured while the machine also compiled and tested code (the conveying study, run alone, took 542 s).
 flowsheet: bunker_filling.yaml
 node: bunker_inlet
 replicates: 3
