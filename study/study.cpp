@@ -16,6 +16,7 @@
 #include "core/atomic_file.hpp"
 #include "core/hdf5.hpp"
 #include "core/text.hpp"
+#include "plant/compare.hpp"
 #include "plant/flowsheet.hpp"
 #include "plant/forecast.hpp"
 
@@ -656,6 +657,7 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     std::function<void(const plant::TransferSpec&, const coupling::DemMatrix&)> f;
     ~Restore() { d.on_matrix = f; }
   } restore{dem, previous};
+  std::vector<plant::Forecast> forecasts;  // per option: the paired differences to the baseline
   for (std::size_t k = 0; k < s.options.size(); ++k) {
     const StudyOption& o = s.options[k];
     if (log) log(fmt::format("option {} of {}: {}", k + 1, s.options.size(), o.label));
@@ -736,6 +738,18 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     res.wall_seconds = res.report.wall_seconds;  // the DEM build's, as its matrix file records it (also when read)
     r.build_seconds += res.wall_seconds;
     r.options.push_back(std::move(res));
+    forecasts.push_back(std::move(fc));
+  }
+  std::size_t base = 0;
+  for (std::size_t k = 0; k < r.options.size(); ++k)
+    if (r.options[k].label == s.baseline) base = k;
+  for (std::size_t k = 0; k < r.options.size(); ++k) {
+    OptionResult& o = r.options[k];
+    o.return_fines_difference = o.return_fines - r.options[base].return_fines;
+    if (forecasts[k].intervals && forecasts[base].intervals) {
+      const plant::Interval iv = plant::difference_interval(forecasts[k], forecasts[base], std::numeric_limits<std::size_t>::max(), 0.95);
+      o.return_fines_difference95 = std::make_pair(iv.lo, iv.hi);
+    }
   }
   for (const ReferenceCheck& c : s.checks)
     for (const CheckKind& k : check_kinds())
@@ -801,6 +815,12 @@ void print_study(std::ostream& out, const StudyResult& r) {
                        o.torque_peak ? fmt::format("{:.2f}", o.torque_peak->mean) : "-", o.power ? fmt::format("{:.1f}", o.power->mean) : "-",
                        o.power_peak ? fmt::format("{:.1f}", o.power_peak->mean) : "-");
   }
+  out << fmt::format("\nPlant return fines against '{}' (95 % interval of paired draws), t/h:\n", r.definition.baseline);
+  for (const OptionResult& o : r.options)
+    out << fmt::format("  {:<16} {:+.3f}{}\n", o.label, 3.6 * o.return_fines_difference,
+                       o.return_fines_difference95
+                           ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * o.return_fines_difference95->first, 3.6 * o.return_fines_difference95->second)
+                           : std::string());
   if (r.definition.dropped_checks > 0)
     out << fmt::format("\n({} of the thesis's checks left out: they compare options not run here, or rank all options)\n", r.definition.dropped_checks);
   if (!r.checks.empty()) {
@@ -894,6 +914,17 @@ void write_study_h5(const std::string& path, const StudyResult& r) {
   h5.write("/plant_return_fines", rf, {no}, "kg/s");
   h5.write("/plant_return_fines_lo95", rf_lo, {no}, "kg/s");
   h5.write("/plant_return_fines_hi95", rf_hi, {no}, "kg/s");
+  {
+    std::vector<double> dv, dlo, dhi;
+    for (const OptionResult& o : r.options) {
+      dv.push_back(o.return_fines_difference);
+      dlo.push_back(o.return_fines_difference95 ? o.return_fines_difference95->first : kNaN);
+      dhi.push_back(o.return_fines_difference95 ? o.return_fines_difference95->second : kNaN);
+    }
+    h5.write("/plant_return_fines_difference", dv, {no}, "kg/s: option minus the baseline option");
+    h5.write("/plant_return_fines_difference_lo95", dlo, {no}, "kg/s: paired bootstrap draws");
+    h5.write("/plant_return_fines_difference_hi95", dhi, {no}, "kg/s: paired bootstrap draws");
+  }
   h5.write("/wall_seconds", wall, {no}, "s: building each option's DEM matrix, as its file records it");
   {
     std::vector<double> ai, af, cf, ca;
@@ -1007,7 +1038,7 @@ void write_study_html(const std::string& path, const StudyResult& r) {
     o << "</tr></table>\n";
     // options
     o << "<h2>Options</h2>\n<table><tr><th>option</th><th>node</th><th>fed particles</th><th>breakages</th><th>build s</th><th>fines made %</th>"
-         "<th>plant return fines t/h (95 %)</th><th>rotor torque N m</th><th>peak torque N m</th><th>power W</th><th>power output W (peak)</th></tr>\n";
+         "<th>plant return fines t/h (95 %)</th><th>against the baseline t/h (95 %, paired)</th><th>rotor torque N m</th><th>peak torque N m</th><th>power W</th><th>power output W (peak)</th></tr>\n";
     for (const OptionResult& op : r.options) {
       const std::string rf = op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
                                                             3.6 * op.return_fines95->second)
@@ -1015,9 +1046,13 @@ void write_study_html(const std::string& path, const StudyResult& r) {
       auto sp = [](const std::optional<Spread>& x, const char* f) {
         return x ? fmt::format(fmt::runtime(f), x->mean) + fmt::format(" &plusmn; {:.2g}", x->sd) : std::string("-");
       };
-      o << fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.3f} &plusmn; {:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+      const std::string diff = fmt::format("{:+.3f}", 3.6 * op.return_fines_difference) +
+                               (op.return_fines_difference95 ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * op.return_fines_difference95->first,
+                                                                           3.6 * op.return_fines_difference95->second)
+                                                             : std::string());
+      o << fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.3f} &plusmn; {:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                        html_escape(op.label), html_escape(op.node), op.report.particles, op.report.breakages, op.wall_seconds,
-                       100 * op.fines.mean, 100 * op.fines.sd, rf, sp(op.torque_mean, "{:.2f}"), sp(op.torque_peak, "{:.2f}"), sp(op.power, "{:.1f}"),
+                       100 * op.fines.mean, 100 * op.fines.sd, rf, diff, sp(op.torque_mean, "{:.2f}"), sp(op.torque_peak, "{:.2f}"), sp(op.power, "{:.1f}"),
                        sp(op.power_peak, "{:.1f}"));
     }
     o << "</table>\n";
@@ -1143,14 +1178,19 @@ void write_validation_section(std::ostream& o, const StudyResult& r) {
                    r.command, s.replicates, r.build_seconds, r.machine, r.wall_seconds);
   bool rotor = false;
   for (const OptionResult& op : r.options) rotor = rotor || op.power_peak.has_value();
-  o << "| option | node | fines made there (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h (95 %) |"
-    << (rotor ? " torque N m (mean, peak) | power output W (peak torque x speed) |\n|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|\n");
+  o << "| option | node | fines made there (mean +- sd over replicates) | feed broken out of its class | plant return fines t/h (95 %) | "
+       "against " << s.baseline << " t/h (95 %, paired) |"
+    << (rotor ? " torque N m (mean, peak) | power output W (peak torque x speed) |\n|---|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|---|\n");
   for (const OptionResult& op : r.options) {
     o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd,
                      100 * op.broken.mean, 100 * op.broken.sd,
                      op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
                                                      3.6 * op.return_fines95->second)
                                        : fmt::format("{:.3f}", 3.6 * op.return_fines));
+    o << fmt::format(" {:+.3f}{} |", 3.6 * op.return_fines_difference,
+                     op.return_fines_difference95 ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * op.return_fines_difference95->first,
+                                                                3.6 * op.return_fines_difference95->second)
+                                                  : std::string());
     if (rotor)
       o << (op.power_peak ? fmt::format(" {:.1f}, {:.1f} | {:.1f} +- {:.1f} |", op.torque_mean->mean, op.torque_peak->mean, op.power_peak->mean,
                                         op.power_peak->sd)

@@ -142,6 +142,10 @@ struct OptionResult {
   std::vector<double> convergence_to_final, convergence_to_analytic;
   double return_fines = 0.0;       ///< the plant's return fines [kg/s]
   std::optional<std::pair<double, double>> return_fines95;  ///< its 95 % interval [kg/s]
+  /// The plant's return fines minus the baseline option's, with the 95 % interval of paired bootstrap draws
+  /// (draw k of both: the matrices they share cancel, as in `compare --node`) [kg/s]
+  double return_fines_difference = 0.0;
+  std::optional<std::pair<double, double>> return_fines_difference95;
   double inflow_mass = 0.0;        ///< the node's inflow [kg/s]
   coupling::NodeReport report;     ///< the node's DEM matrix
   double wall_seconds = 0.0;       ///< building this option's DEM matrix, as its file records it (also when read from the cache) [s]

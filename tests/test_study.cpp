@@ -131,6 +131,14 @@ TEST(Study, RunsItsOptionsByReplicatesAndWritesItsReport) {
     ASSERT_TRUE(o.return_fines95.has_value());
     EXPECT_LE(o.return_fines95->first, o.return_fines95->second);
   }
+  // the plant's return fines against the baseline: paired draws, so the baseline's own difference is exactly zero
+  EXPECT_EQ(r.options[0].return_fines_difference, 0.0);
+  ASSERT_TRUE(r.options[0].return_fines_difference95.has_value());
+  EXPECT_EQ(r.options[0].return_fines_difference95->first, 0.0);
+  EXPECT_EQ(r.options[0].return_fines_difference95->second, 0.0);
+  EXPECT_DOUBLE_EQ(r.options[1].return_fines_difference, r.options[1].return_fines - r.options[0].return_fines);
+  ASSERT_TRUE(r.options[1].return_fines_difference95.has_value());
+  EXPECT_LE(r.options[1].return_fines_difference95->first, r.options[1].return_fines_difference95->second);
   // the higher drop breaks more of the feed (5 m on steel against 1 m: 49 against 10 J/kg): the coarse class loses more
   EXPECT_LT(r.options[1].increase[coarse].mean, r.options[0].increase[coarse].mean);
   // the checks: our numbers judged as their kinds say

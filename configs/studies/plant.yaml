@@ -27,8 +27,10 @@ discussion: >-
   at tp_2 raises them to 70.72 [69.82, 71.63]. The turbine at the bunker inlet changes the plant's return fines by less
   than the intervals (69.11 at 30 rpm, 69.26 at 5 rpm): its blades break about 3 % of the stream, and it takes the
   drop above the bunker's rim away. At 30 rpm it takes about 90 W on average from the 300 t/h stream (355 W at the peak
-  of its smoothed torque), at 5 rpm 17 W. The intervals are each option's own; the difference between two options
-  has its own interval (sintertwin compare --node gives it from paired draws).
+  of its smoothed torque), at 5 rpm 17 W. Against the plant as built, by paired bootstrap draws (the matrices the
+  options share cancel): FlowScrape at tp_1 -2.90 [-4.04, -2.12] t/h, rock box at tp_1 -1.34 [-2.39, -0.54], FlowScrape
+  at tp_2 -1.30 [-2.40, -0.41], chute at tp_2 +1.54 [+0.22, +2.68]; the turbine -0.07 [-1.24, +0.83] (30 rpm) and
+  +0.08 [-0.97, +0.93] (5 rpm), not apart from zero.
   The build time above was measured while the machine also compiled and tested code.
 flowsheet: plant_path.yaml
 node: tp_1
