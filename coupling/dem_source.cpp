@@ -92,9 +92,9 @@ class TransferRun final : public dem::StepObserver {
   /// integrals).
   std::vector<RotorRecord> rotors(const dem::System& sys) const {
     std::vector<RotorRecord> out = m_rotors;
-    for (RotorRecord& r : out) {
-      const dem::Wall& w = sys.wall(m_rotor_wall[static_cast<std::size_t>(&r - out.data())]);
-      r.work = -w.energy;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      RotorRecord& r = out[k];
+      r.work = -sys.wall(m_rotor_wall[k]).energy;
       r.duration = sys.time();
       for (double& t : r.torque) t /= r.bin;  // impulse per bin -> mean torque
     }
@@ -104,7 +104,7 @@ class TransferRun final : public dem::StepObserver {
  private:
   static constexpr double kTorqueBin = 0.01;  // [s]
   void record_rotors(const dem::System& sys) {
-    if (m_rotor_wall.empty() && !m_rotors_found) {
+    if (!m_rotors_found) {
       m_rotors_found = true;
       for (std::size_t w = 0; w < sys.wall_count(); ++w)
         if (sys.wall(static_cast<int>(w)).motion.kind == dem::WallMotion::Kind::rotation) {

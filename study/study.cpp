@@ -116,6 +116,19 @@ void judge(CheckResult& c, double ours, double half, double theirs, double toler
   c.why = fmt::format("|ours - thesis| = {}, against our 95 % half width {} + tolerance {}", show(miss), show(half), show(tolerance));
 }
 
+/// The plant's return fines of an option with its 95 % interval, in t/h.
+std::string return_fines_text(const OptionResult& o) {
+  return o.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * o.return_fines, 3.6 * o.return_fines95->first, 3.6 * o.return_fines95->second)
+                          : fmt::format("{:.3f}", 3.6 * o.return_fines);
+}
+/// An option's return fines against the baseline with the interval of paired draws, in t/h.
+std::string difference_text(const OptionResult& o) {
+  return fmt::format("{:+.3f}", 3.6 * o.return_fines_difference) +
+         (o.return_fines_difference95
+              ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * o.return_fines_difference95->first, 3.6 * o.return_fines_difference95->second)
+              : std::string());
+}
+
 /// An option's overrides of the flowsheet: the node's matrix first (so that later ones may change its
 /// keys: `node.matrix.particles=30`), then the study's, then the option's.
 std::vector<std::string> option_sets(const StudyDefinition& s, const StudyOption& o) {
@@ -137,8 +150,8 @@ CheckResult ratio_check(const ReferenceCheck& c, const Spread& a, const Spread& 
     return out;
   }
   const double ratio = a.mean / b.mean;
-  const double ra = a.mean != 0.0 ? a.sd / std::sqrt(static_cast<double>(a.n)) / a.mean : 0.0;
-  const double rb = b.sd / std::sqrt(static_cast<double>(b.n)) / b.mean;
+  const double ra = a.mean != 0.0 ? a.standard_error() / a.mean : 0.0;
+  const double rb = b.standard_error() / b.mean;
   const double half = t975(std::min(a.n, b.n) - 1) * std::abs(ratio) * std::sqrt(ra * ra + rb * rb);
   out.ours = fmt::format("{:.2f} +- {:.2f}", ratio, half);
   judge(out, ratio, half, c.value, c.tolerance, 1.0, false);
@@ -147,8 +160,7 @@ CheckResult ratio_check(const ReferenceCheck& c, const Spread& a, const Spread& 
 
 /// The 95 % half width of the difference of two options' means (replicate standard errors, Student t).
 double difference_half_width(const Spread& a, const Spread& b) {
-  const double sa = a.sd / std::sqrt(static_cast<double>(a.n)), sb = b.sd / std::sqrt(static_cast<double>(b.n));
-  return t975(std::min(a.n, b.n) - 1) * std::sqrt(sa * sa + sb * sb);
+  return t975(std::min(a.n, b.n) - 1) * std::hypot(a.standard_error(), b.standard_error());
 }
 
 /// The option with the least of a figure against the thesis's labels: agrees when it is one of them and
@@ -186,7 +198,8 @@ CheckResult lowest_check(const StudyResult& r, const ReferenceCheck& c, const st
 
 }  // namespace
 
-double Spread::half_width95() const { return n >= 2 ? t975(n - 1) * sd / std::sqrt(static_cast<double>(n)) : kNaN; }
+double Spread::standard_error() const { return n >= 1 ? sd / std::sqrt(static_cast<double>(n)) : kNaN; }
+double Spread::half_width95() const { return n >= 2 ? t975(n - 1) * standard_error() : kNaN; }
 
 Spread spread_of(const std::vector<double>& v) {
   Spread s;
@@ -389,7 +402,7 @@ StudyDefinition StudyDefinition::load(const std::string& path, const std::vector
         if (numeric && c.option.empty()) e.fail(fmt::format("an 'option' (a {} check is about one option)", c.kind));
         if ((c.kind == "lowest_fines" || c.kind == "lowest_breakage" || c.kind == "largest_power") && c.expected.empty())
           e.fail(fmt::format("'expected': the option labels the thesis found ({})", c.kind));
-        if (c.kind == "statement") c.expected = q.text("compared");
+        c.compared = q.text("compared");
         s.checks.push_back(std::move(c));
       }
     }
@@ -443,8 +456,7 @@ const std::vector<CheckKind>& check_kinds() {
          const OptionResult& a = *find_option(r, c.option);
          const OptionResult& b = *find_option(r, c.baseline);
          const double d = a.fines.mean - b.fines.mean;
-         const double sa = a.fines.sd / std::sqrt(static_cast<double>(a.fines.n)), sb = b.fines.sd / std::sqrt(static_cast<double>(b.fines.n));
-         const double half = t975(std::min(a.fines.n, b.fines.n) - 1) * std::sqrt(sa * sa + sb * sb);
+         const double half = difference_half_width(a.fines, b.fines);
          out.ours = fmt::format("{} +- {}", pct(d), pct(half));
          judge(out, d, half, c.value, c.tolerance, 0.0, true);
          return out;
@@ -529,7 +541,7 @@ const std::vector<CheckKind>& check_kinds() {
        }},
       {"statement", "a statement the study cannot compare by number ('compared': why, and what is shown instead)",
        [](const StudyResult&, const ReferenceCheck& c) {
-         CheckResult out{c, "see the tables", "", "not compared", c.expected};
+         CheckResult out{c, "see the tables", "", "not compared", c.compared};
          return out;
        }},
   };
@@ -661,7 +673,6 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
   for (std::size_t k = 0; k < s.options.size(); ++k) {
     const StudyOption& o = s.options[k];
     if (log) log(fmt::format("option {} of {}: {}", k + 1, s.options.size(), o.label));
-    const auto t1 = std::chrono::steady_clock::now();
     const std::vector<std::string> sets = option_sets(s, o);
     seen = Seen{};
     current = o.unit;
@@ -734,7 +745,6 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     }
     res.return_fines = fc.return_fines;
     if (fc.intervals) res.return_fines95 = std::make_pair(fc.intervals->return_fines.lo, fc.intervals->return_fines.hi);
-    (void)t1;
     res.wall_seconds = res.report.wall_seconds;  // the DEM build's, as its matrix file records it (also when read)
     r.build_seconds += res.wall_seconds;
     r.options.push_back(std::move(res));
@@ -805,22 +815,16 @@ void print_study(std::ostream& out, const StudyResult& r) {
                      "breakages", "wall s",
                      "fines %", "plant return fines t/h", "torque N m", "peak N m", "power W", "output W");
   for (const OptionResult& o : r.options) {
-    const std::string rf = o.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * o.return_fines, 3.6 * o.return_fines95->first,
-                                                         3.6 * o.return_fines95->second)
-                                            : fmt::format("{:.3f}", 3.6 * o.return_fines);
     out << fmt::format("{:<16} {:<14} {:<6} {:>10} {:>10} {:>9.1f} {:>12} {:>22} {:>12} {:>12} {:>10} {:>10}\n", o.label, o.node,
                        o.report.from_cache ? "cache" : "built", o.report.particles, o.report.breakages,
-                       o.wall_seconds, fmt::format("{:.3f}", 100 * o.fines.mean), rf,
+                       o.wall_seconds, fmt::format("{:.3f}", 100 * o.fines.mean), return_fines_text(o),
                        o.torque_mean ? fmt::format("{:.2f}", o.torque_mean->mean) : "-",
                        o.torque_peak ? fmt::format("{:.2f}", o.torque_peak->mean) : "-", o.power ? fmt::format("{:.1f}", o.power->mean) : "-",
                        o.power_peak ? fmt::format("{:.1f}", o.power_peak->mean) : "-");
   }
   out << fmt::format("\nPlant return fines against '{}' (95 % interval of paired draws), t/h:\n", r.definition.baseline);
   for (const OptionResult& o : r.options)
-    out << fmt::format("  {:<16} {:+.3f}{}\n", o.label, 3.6 * o.return_fines_difference,
-                       o.return_fines_difference95
-                           ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * o.return_fines_difference95->first, 3.6 * o.return_fines_difference95->second)
-                           : std::string());
+    out << fmt::format("  {:<16} {}\n", o.label, difference_text(o));
   if (r.definition.dropped_checks > 0)
     out << fmt::format("\n({} of the thesis's checks left out: they compare options not run here, or rank all options)\n", r.definition.dropped_checks);
   if (!r.checks.empty()) {
@@ -1040,19 +1044,12 @@ void write_study_html(const std::string& path, const StudyResult& r) {
     o << "<h2>Options</h2>\n<table><tr><th>option</th><th>node</th><th>fed particles</th><th>breakages</th><th>build s</th><th>fines made %</th>"
          "<th>plant return fines t/h (95 %)</th><th>against the baseline t/h (95 %, paired)</th><th>rotor torque N m</th><th>peak torque N m</th><th>power W</th><th>power output W (peak)</th></tr>\n";
     for (const OptionResult& op : r.options) {
-      const std::string rf = op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
-                                                            3.6 * op.return_fines95->second)
-                                               : fmt::format("{:.3f}", 3.6 * op.return_fines);
       auto sp = [](const std::optional<Spread>& x, const char* f) {
         return x ? fmt::format(fmt::runtime(f), x->mean) + fmt::format(" &plusmn; {:.2g}", x->sd) : std::string("-");
       };
-      const std::string diff = fmt::format("{:+.3f}", 3.6 * op.return_fines_difference) +
-                               (op.return_fines_difference95 ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * op.return_fines_difference95->first,
-                                                                           3.6 * op.return_fines_difference95->second)
-                                                             : std::string());
       o << fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f}</td><td>{:.3f} &plusmn; {:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                        html_escape(op.label), html_escape(op.node), op.report.particles, op.report.breakages, op.wall_seconds,
-                       100 * op.fines.mean, 100 * op.fines.sd, rf, diff, sp(op.torque_mean, "{:.2f}"), sp(op.torque_peak, "{:.2f}"), sp(op.power, "{:.1f}"),
+                       100 * op.fines.mean, 100 * op.fines.sd, return_fines_text(op), difference_text(op), sp(op.torque_mean, "{:.2f}"), sp(op.torque_peak, "{:.2f}"), sp(op.power, "{:.1f}"),
                        sp(op.power_peak, "{:.1f}"));
     }
     o << "</table>\n";
@@ -1182,15 +1179,8 @@ void write_validation_section(std::ostream& o, const StudyResult& r) {
        "against " << s.baseline << " t/h (95 %, paired) |"
     << (rotor ? " torque N m (mean, peak) | power output W (peak torque x speed) |\n|---|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|---|\n");
   for (const OptionResult& op : r.options) {
-    o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} |", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd,
-                     100 * op.broken.mean, 100 * op.broken.sd,
-                     op.return_fines95 ? fmt::format("{:.3f} [{:.3f}, {:.3f}]", 3.6 * op.return_fines, 3.6 * op.return_fines95->first,
-                                                     3.6 * op.return_fines95->second)
-                                       : fmt::format("{:.3f}", 3.6 * op.return_fines));
-    o << fmt::format(" {:+.3f}{} |", 3.6 * op.return_fines_difference,
-                     op.return_fines_difference95 ? fmt::format(" [{:+.3f}, {:+.3f}]", 3.6 * op.return_fines_difference95->first,
-                                                                3.6 * op.return_fines_difference95->second)
-                                                  : std::string());
+    o << fmt::format("| {} | {} | {:.3f} +- {:.3f} % | {:.2f} +- {:.2f} % | {} | {} |", op.label, op.node, 100 * op.fines.mean, 100 * op.fines.sd,
+                     100 * op.broken.mean, 100 * op.broken.sd, return_fines_text(op), difference_text(op));
     if (rotor)
       o << (op.power_peak ? fmt::format(" {:.1f}, {:.1f} | {:.1f} +- {:.1f} |", op.torque_mean->mean, op.torque_peak->mean, op.power_peak->mean,
                                         op.power_peak->sd)

@@ -51,6 +51,7 @@ struct ReferenceCheck {
   std::string expected;            ///< the thesis's answer when it is a label (lowest_fines)
   std::string text;                ///< the thesis's words
   std::string source;              ///< section, table or figure
+  std::string compared;            ///< a statement not compared by number: why, and what is shown instead
   core::ConfigNode node;           ///< where it was given
 };
 
@@ -113,6 +114,7 @@ struct Spread {
   double mean = 0.0;               ///< [figure's unit]
   double sd = 0.0;                 ///< sample standard deviation over replicates [figure's unit]
   int n = 0;                       ///< replicates [-]
+  double standard_error() const;   ///< of the mean: sd / sqrt(n) [figure's unit]
   /// Half width of the 95 % interval of the mean (Student t with n - 1 degrees of freedom) [figure's unit]
   double half_width95() const;
 };

@@ -229,21 +229,12 @@ TEST(Study, FileErrorsAreLocated) {
   // a check of the reference file that names no option of the study
   const std::string errors = std::string(kFolder) + "/errors";
   test::write_temp(errors, "reference_bad.yaml", "drop:\n  checks:\n    - {kind: fines_ratio, option: middle, value: 0.5, text: t}\n");
-  try {
-    study::StudyDefinition::load(
-        test::write_temp(errors, "study_ref.yaml", std::string(base).replace(base.find("reference.yaml"), 14, "reference_bad.yaml")));
-    ADD_FAILURE() << "a check naming no option was accepted";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("reference_bad.yaml:3:35"), std::string::npos) << e.what();
-  }
+  const std::string unnamed = config_error("study_ref.yaml", std::string(base).replace(base.find("reference.yaml"), 14, "reference_bad.yaml"));
+  EXPECT_NE(unnamed.find("reference_bad.yaml:3:35"), std::string::npos) << unnamed;
+  // a check of an unknown kind: the known ones are named
   test::write_temp(errors, "reference_kind.yaml", "drop:\n  checks:\n    - {kind: fines_sum, option: low, value: 0.5, text: t}\n");
-  try {
-    study::StudyDefinition::load(
-        test::write_temp(errors, "study_kind.yaml", std::string(base).replace(base.find("reference.yaml"), 14, "reference_kind.yaml")));
-    ADD_FAILURE() << "an unknown check kind was accepted";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("fines_ratio"), std::string::npos) << e.what();
-  }
+  const std::string kind = config_error("study_kind.yaml", std::string(base).replace(base.find("reference.yaml"), 14, "reference_kind.yaml"));
+  EXPECT_NE(kind.find("fines_ratio"), std::string::npos) << kind;
 }
 
 // the program: a replicate that fails (a chute whose plate is a shelf: the stream rests on it) is reported
