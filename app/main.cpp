@@ -29,6 +29,7 @@
 #include "core/config.hpp"
 #include "sintertwin_version.hpp"
 #include "coupling/dem_source.hpp"
+#include "plant/segregation.hpp"
 #include "calibration/generator.hpp"
 #include "core/hdf5.hpp"
 #include "calibration/impact_tests.hpp"
@@ -71,6 +72,8 @@ void print_schemas(std::ostream& out, const std::string& only) {
     plant::print_device_schemas(out);
     section("matrix sources (key 'matrix' of a transfer unit: a name, or a map with 'source' and its keys)");
     for (const auto& e : plant::matrix_sources().entries()) e.schema.print(out);
+    section("segregation sources (key 'segregation' of a bunker: a name, or a map with 'source' and its keys)");
+    for (const auto& e : plant::segregation_sources().entries()) e.schema.print(out);
     section("screen partition curves (key 'partition' of screens and blast furnaces)");
     for (const auto& e : plant::partition_curves().entries()) e.schema.print(out);
   }

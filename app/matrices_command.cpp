@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "app/commands.hpp"
+#include "coupling/bunker_fill.hpp"
 #include "coupling/dem_source.hpp"
 #include "plant/flowsheet.hpp"
 
@@ -30,6 +31,7 @@ std::shared_ptr<coupling::DemContext> register_dem(bool* quiet) {
               << std::flush;
   };
   coupling::register_dem_source(plant::matrix_sources(), ctx);
+  coupling::register_dem_segregation_source(plant::segregation_sources(), ctx);
   return ctx;
 }
 

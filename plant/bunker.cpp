@@ -1,6 +1,8 @@
-/// Bunkers: a well-mixed holdup whose inlet drop height falls as it fills (the inlet breakage changes
-/// with the level), storage degradation, discharge at a rate or at the blast furnace's demand, and
-/// full / empty events for the dynamic run (CVODE root finding).
+/// Bunkers: a holdup whose inlet drop height falls as it fills (the inlet breakage changes with the level),
+/// storage degradation, discharge at a rate or at the blast furnace's demand, full / empty events for the
+/// dynamic run (CVODE root finding), and size segregation at discharge (plant/segregation.hpp): well mixed
+/// by default, or each class leaving with the mobility of a segregation profile (a file or the DEM of the
+/// filling).
 #include <fmt/format.h>
 
 #include <cmath>
@@ -8,6 +10,7 @@
 
 #include "pbm/degradation.hpp"
 #include "plant/matrix_grid.hpp"
+#include "plant/segregation.hpp"
 #include "plant/transfer.hpp"
 #include "plant/units.hpp"
 
@@ -15,6 +18,9 @@ namespace st::plant {
 
 namespace {
 constexpr double g = 9.81;
+/// Offset of the flow comparisons of the empty and full modes [kg/s]: a full bunker whose inflow and discharge
+/// both stop (0 = 0) has a root function that is not identically zero (CVODE stops on those).
+constexpr double kFlowTie = 1e-9;
 
 class Bunker final : public Unit {
  public:
@@ -33,6 +39,19 @@ class Bunker final : public Unit {
     m_rate = Schedule::read(p.node("discharge_schedule"), "discharge_rate", "mass_flow", "t/h", p.number("discharge_rate"));
     m_height = m_capacity / (m_rho * m_area);
     if (p.given("inlet_matrix")) make_inlet_sources(p, node, ctx);
+    SegregationSpec& z = m_seg_spec;
+    z.node = ctx.name;
+    z.flowsheet = node.file();
+    z.unit_node = node;
+    z.classes = ctx.classes;
+    z.material = ctx.material;
+    z.material_file = ctx.material ? ctx.material->file() : std::string();
+    z.capacity = m_capacity;
+    z.cross_section = m_area;
+    z.depth = m_height;
+    z.drop_above_rim = m_above_rim;
+    z.bulk_density = m_rho;
+    m_seg_source = segregation_sources().create(p.node("segregation"), {}, m_seg_spec);
   }
 
   /// The inlet drop's matrix from a matrix source (`inlet_matrix`, e.g. the DEM) at each of the grid's fill
@@ -114,6 +133,13 @@ class Bunker final : public Unit {
     const double before = in.fines();
     if (!m_inlet_sources.empty() && in.total() > 0.0) update_inlet_grid(in);
     Stream s = broken_inlet(inlets, holdup);
+    if (s.total() > 0.0) {  // the profile for what lands in the bunker
+      m_seg_spec.inflow_psd = s.psd();
+      m_seg_spec.mass_flow = s.total();
+      m_profile = m_seg_source->profile(m_seg_spec);
+      if (!m_profile.empty() && m_profile.classes() != classes().size())
+        throw std::logic_error(name() + ": the segregation profile has " + std::to_string(m_profile.classes()) + " classes");
+    }
     const double tau = in.total() > 0.0 ? holdup / in.total() : 0.0;
     m_steady_e = g * drop_height(holdup);
     // storage: first-order degradation over the mean residence time
@@ -131,6 +157,19 @@ class Bunker final : public Unit {
         {"level", fmt::format("{:.0f} t of {:.0f} t ({:.1f} m of {:.1f} m)", holdup / 1e3, m_capacity / 1e3, level_height(holdup), m_height)},
         {"inlet drop", fmt::format("{:.1f} m, E_cs {:.1f} J/kg", drop_height(holdup), m_steady_e)},
         {"mean residence time", fmt::format("{:.1f} h", m_tau / 3600.0)}};
+    for (auto& line : m_seg_source->details(m_seg_spec)) d.push_back(line);
+    if (!m_profile.empty()) {
+      std::string bins;
+      const std::size_t last = classes().size() - 1;
+      std::size_t small = classes().size();  // the classes of 16 mm and finer: the thesis's "small particles" (Figure 12.2)
+      for (std::size_t i = 0; i < classes().size(); ++i)
+        if (classes().upper(i) <= 0.016 + 1e-9) { small = i; break; }
+      if (small <= last) {
+        for (std::size_t b = 0; b < m_profile.bins(); ++b)
+          bins += fmt::format("{}{:.1f}", b ? ", " : "", 100.0 * m_profile.discharge().row(static_cast<Eigen::Index>(b)).tail(static_cast<Eigen::Index>(last - small + 1)).sum());
+        d.emplace_back(fmt::format("discharge of a full bunker, classes of {:g} mm and finer, % by discharged bin", classes().upper(small) * 1e3), bins);
+      }
+    }
     if (!m_inlet_sources.empty() && m_grid.size() == m_levels.size()) {
       std::string grid;
       for (std::size_t k = 0; k < m_levels.size(); ++k) {
@@ -153,7 +192,20 @@ class Bunker final : public Unit {
   std::size_t state_size() const override { return packed_size(); }
   void init_state(double* y) override {
     const double holdup = m_initial_level * m_capacity;
-    pack(m_steady_out.total() > 0.0 ? m_steady_out.scaled(holdup / m_steady_out.total()) : empty_stream(), y);
+    Stream h = m_steady_out.total() > 0.0 ? m_steady_out.scaled(holdup / m_steady_out.total()) : empty_stream();
+    m_bin = m_profile.empty() ? -1 : static_cast<int>(m_profile.bin_of(phi(holdup)));
+    if (!m_profile.empty() && h.total() > 0.0) {
+      // the holdup that discharges the steady outflow at the initial level: m_i proportional to out_i / mu_i
+      const Eigen::VectorXd mu = m_profile.mobility(phi(holdup), m_bin);
+      Eigen::VectorXd f(mu.size());
+      for (Eigen::Index i = 0; i < mu.size(); ++i) f(i) = mu(i) > 0.0 ? 1.0 / mu(i) : 0.0;
+      const double total = h.mass.dot(f);
+      if (total > 0.0) {
+        Stream rest;
+        h = h.split(f * (holdup / total), classes(), rest);
+      }
+    }
+    pack(h, y);
     m_empty_at = empty_threshold();
     m_mode = holdup >= m_capacity ? Mode::full : (holdup <= empty_threshold() ? Mode::empty : Mode::normal);
   }
@@ -173,8 +225,20 @@ class Bunker final : public Unit {
   /// on: pass_through() completes their outlets once the inlets are known.)
   std::vector<Stream> outflow(double t, const double* y) const override {
     if (m_mode == Mode::empty) return {empty_stream(), empty_stream()};
-    const Stream h = unpack(y, m_temperature);
-    return {h.total() > 0.0 ? h.scaled(rate(t) / h.total()) : empty_stream(), empty_stream()};
+    return {discharge(unpack(y, m_temperature), rate(t)), empty_stream()};
+  }
+  /// Emptiness of the bunker at holdup `m`: the profile's discharged fraction [-].
+  double phi(double m) const { return 1.0 - m / m_capacity; }
+  /// What leaves the holdup `h` at `r` [kg/s]: its mix (well mixed), or each class by its mobility.
+  Stream discharge(const Stream& h, double r) const {
+    const double m = h.total();
+    if (!(m > 0.0)) return empty_stream();
+    if (m_profile.empty()) return h.scaled(r / m);
+    const Eigen::VectorXd c = m_profile.discharge_from(h.mass, phi(m), m_bin);  // the discharge PSD
+    Eigen::VectorXd f(c.size());
+    for (Eigen::Index i = 0; i < c.size(); ++i) f(i) = h.mass(i) > 0.0 ? r * c(i) / h.mass(i) : 0.0;
+    Stream rest;
+    return h.split(f, classes(), rest);
   }
   bool passes_through() const override { return m_mode != Mode::normal; }
   std::vector<Stream> pass_through(double t, const double* y, const std::vector<Stream>& inlets) const override {
@@ -197,28 +261,37 @@ class Bunker final : public Unit {
     }
     const double accepted = (m_mode == Mode::full && in.total() > r) ? r / in.total() : 1.0;
     pack(in.scaled(accepted), pin.data());
-    if (m > 0.0) {
-      const Stream h = unpack(y, m_temperature);
-      pack(h.scaled(r / m), pout.data());
-    }
+    if (m > 0.0) pack(discharge(unpack(y, m_temperature), r), pout.data());
     for (std::size_t i = 0; i < ps; ++i) dydt[i] = pin[i] - pout[i];
     if (m > 0.0) add_degradation(m_kinetics, y, m / std::max({in.total(), r, 1e-9}), dydt);
   }
-  std::size_t n_roots() const override { return 2; }
+  /// Full, empty, and the edges of the segregation profile's current bin (the mobilities' formula changes there).
+  std::size_t n_roots() const override { return 3; }
+  /// The holdups at the edges of profile bin `b`: (lower, upper) [kg].
+  std::pair<double, double> bin_edges(int b) const {
+    const double k = static_cast<double>(m_profile.bins());
+    return {m_capacity * (1.0 - (b + 1) / k), m_capacity * (1.0 - b / k)};
+  }
   void roots(double t, const double* y, const std::vector<Stream>& inlets, double* gv) const override {
     const double m = holdup(y);
     const double in = mix(inlets).total();
+    if (m_bin >= 0 && m_mode == Mode::normal) {  // positive inside the current bin (a full or empty holdup stays put)
+      const auto [lo, hi] = bin_edges(m_bin);
+      gv[2] = m_bin == static_cast<int>(m_profile.bins()) - 1 ? hi - m : (m - lo) * (hi - m) / (m_capacity * m_capacity);
+    } else {
+      gv[2] = 1.0;
+    }
     switch (m_mode) {
       case Mode::normal:
         gv[0] = m - m_capacity;        // rises through zero: full
         gv[1] = m - m_empty_at;        // falls through zero: empty
         break;
       case Mode::empty:
-        gv[0] = in - rate(t);          // inflow exceeds discharge: fills again
+        gv[0] = in - rate(t) - kFlowTie;  // inflow exceeds discharge: fills again
         gv[1] = 1.0;
         break;
       case Mode::full:
-        gv[0] = rate(t) - in;          // discharge exceeds inflow: level falls again
+        gv[0] = rate(t) - in - kFlowTie;  // discharge exceeds inflow: level falls again
         gv[1] = 1.0;
         break;
     }
@@ -226,6 +299,11 @@ class Bunker final : public Unit {
   std::string on_root(std::size_t which, double t, const double* y, const std::vector<Stream>& inlets) override {
     const double m = holdup(y);
     const double in = mix(inlets).total();
+    if (which == 2 && m_bin >= 0) {  // into the next bin in the direction the holdup moves
+      const auto [lo, hi] = bin_edges(m_bin);
+      m_bin = std::clamp(m_bin + (m < 0.5 * (lo + hi) ? 1 : -1), 0, static_cast<int>(m_profile.bins()) - 1);
+      return {};
+    }
     const Mode old = m_mode;
     if (m_mode == Mode::normal && which == 0 && m >= m_capacity * (1.0 - 1e-6)) m_mode = Mode::full;
     else if (m_mode == Mode::normal && which == 1 && m <= m_empty_at * (1.0 + 1e-6)) m_mode = Mode::empty;
@@ -241,8 +319,15 @@ class Bunker final : public Unit {
   std::vector<double> breakpoints() const override { return m_rate.times(); }
   std::vector<std::pair<std::string, double>> monitors(const double* y) const override {
     const double m = holdup(y);
-    return {{"holdup_t", m / 1e3}, {"level_m", level_height(m)}, {"drop_height_m", drop_height(m)},
-            {"mode", static_cast<double>(static_cast<int>(m_mode))}};
+    std::vector<std::pair<std::string, double>> v = {{"holdup_t", m / 1e3}, {"level_m", level_height(m)}, {"drop_height_m", drop_height(m)},
+                                                     {"mode", static_cast<double>(static_cast<int>(m_mode))}};
+    // the discharge PSD (what the bunker charges on), per class in %
+    const Stream h = unpack(y, m_temperature);
+    const Eigen::VectorXd c = m <= 0.0 ? Eigen::VectorXd(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(classes().size())))
+                              : m_profile.empty() ? Eigen::VectorXd(h.mass / m) : m_profile.discharge_from(h.mass, phi(m), m_bin);
+    for (std::size_t i = 0; i < classes().size(); ++i)
+      v.emplace_back(fmt::format("discharge_{:g}mm_pct", classes().upper(i) * 1e3), 100.0 * c(static_cast<Eigen::Index>(i)));
+    return v;
   }
 
  private:
@@ -264,6 +349,11 @@ class Bunker final : public Unit {
   std::vector<std::unique_ptr<TransferDevice>> m_inlet_devices;
   std::vector<std::unique_ptr<MatrixSource>> m_inlet_sources;
   MatrixGrid m_grid;                                        ///< the matrices at the levels, for the last inflow
+  // segregation at discharge
+  SegregationSpec m_seg_spec;
+  std::unique_ptr<SegregationSource> m_seg_source;
+  SegregationProfile m_profile;                             ///< empty: well mixed
+  int m_bin = -1;                                           ///< the profile's bin of the dynamic run (-1: none)
 };
 
 }  // namespace
@@ -287,7 +377,9 @@ void register_bunkers(UnitRegistry& r) {
             .node("inlet_matrix", false, "matrix source of the inlet drop at the fill levels of inlet_levels (e.g. {source: dem, ...}: "
                                          "a bunker_drop DEM run per level); default: the material's impact model at the current drop")
             .number_list("inlet_levels", "fraction", "%", false, 0.0, 100.0,
-                         "with inlet_matrix: fill levels of the inlet matrices, increasing (default 5 %, 50 %, 95 %); linear between them"),
+                         "with inlet_matrix: fill levels of the inlet matrices, increasing (default 5 %, 50 %, 95 %); linear between them")
+            .node("segregation", false, "size segregation at discharge (section 12.1): a segregation source, 'mixed' (default), "
+                                        "{source: file, file: CSV} or {source: dem, ...} (the DEM of the filling, discharged by position)"),
         [](const core::Params& p, const core::ConfigNode& n, const BuildContext& c) {
           return std::make_unique<Bunker>(p, n, c);
         });

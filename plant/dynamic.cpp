@@ -208,13 +208,36 @@ DynamicResult run_dynamic(Flowsheet& fs, double duration, const Progress& progre
     double target = next_out;
     auto it = breaks.upper_bound(t);
     if (it != breaks.end() && *it < target) target = *it;
-    const auto status = cv.advance(target);
-    t = cv.time();
+    // an output time and a breakpoint that differ by round-off (33 x 1 min against 0.55 h): the later one is
+    // reached without a step (CVODE refuses a target that close) and the integrator moved onto it
+    const bool here = target - t <= 1e-9 * std::max(1.0, t);
+    std::vector<double> g0(ode.n_roots()), g1(ode.n_roots());
+    if (!g0.empty()) {
+      const Eigen::VectorXd y0 = cv.state();
+      ode.roots(t, y0.data(), g0.data());
+    }
+    const auto status = here ? pbm::Cvode::Status::reached : cv.advance(target);
+    t = here ? target : cv.time();
     Eigen::VectorXd y = cv.state();
-    bool restart = false;
+    bool restart = here;
     if (status == pbm::Cvode::Status::root) {
       for (const auto& text : ode.handle_roots(t, y.data(), cv.roots_found())) r.events.push_back({t, text});
       restart = true;
+    } else if (!g0.empty()) {
+      // a root on the stop time itself (an event exactly at an output time or a breakpoint) ends CVODE's step
+      // before its root search sees the crossing: a sign change over the interval is handed on as a root
+      ode.roots(t, y.data(), g1.data());
+      std::vector<int> found(g0.size(), 0);
+      bool any = false;
+      for (std::size_t k = 0; k < g0.size(); ++k)
+        if ((g0[k] > 0.0 && g1[k] <= 0.0) || (g0[k] < 0.0 && g1[k] >= 0.0)) {
+          found[k] = g1[k] > g0[k] ? 1 : -1;
+          any = true;
+        }
+      if (any) {
+        for (const auto& text : ode.handle_roots(t, y.data(), found)) r.events.push_back({t, text});
+        restart = true;
+      }
     }
     if (it != breaks.end() && std::abs(t - *it) <= 1e-9 * std::max(1.0, t)) {
       r.events.push_back({t, "schedule step"});

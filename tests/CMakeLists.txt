@@ -1,4 +1,4 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp test_intervals.cpp test_two_way.cpp test_matrix_grid.cpp test_wall_solids.cpp test_rolling.cpp test_study.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp test_intervals.cpp test_two_way.cpp test_matrix_grid.cpp test_wall_solids.cpp test_rolling.cpp test_study.cpp test_segregation.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling study GTest::gtest GTest::gtest_main)
 # the interruption tests run the program itself (killed, interrupted) and resume it in process
 add_dependencies(sintertwin_tests sintertwin)
@@ -284,3 +284,14 @@ foreach(study conveying turbine shatter plant)
 endforeach()
 add_test(NAME cli_study_outputs_written COMMAND ${CMAKE_COMMAND} -E sha256sum ${STUDY_FILES})
 set_tests_properties(cli_study_outputs_written PROPERTIES FIXTURES_REQUIRED study_small)
+# a bunker cycle with the segregation profile from a small DEM of its filling through the turbine: the
+# discharge PSD series in the time series, the profile, its pile and the scenario in the cache
+add_test(NAME cli_run_bunker_cycle_small COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/bunker_cycle.yaml --hours 2.5 --quiet
+         --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle_cache
+         --set "bunker.segregation={source: dem, particles: 80, replicates: 1, turbine: true, fill_time: 1 s, bins: 4}")
+set_tests_properties(cli_run_bunker_cycle_small PROPERTIES FIXTURES_SETUP bunker_cycle)
+add_test(NAME cli_run_bunker_cycle_series COMMAND ${CMAKE_COMMAND} -DFILE=${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle/timeseries.csv
+         "-DTEXTS=bunker.discharge_100mm_pct;bunker.discharge_16mm_pct;bunker.discharge_6.3mm_pct" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_file.cmake)
+set_tests_properties(cli_run_bunker_cycle_series PROPERTIES FIXTURES_REQUIRED bunker_cycle)
+add_test(NAME cli_schema_segregation COMMAND sintertwin schema units)
+set_tests_properties(cli_schema_segregation PROPERTIES PASS_REGULAR_EXPRESSION "segregation sources.*mixed.*file.*dem: the DEM of the bunker's filling.*crater_angle")

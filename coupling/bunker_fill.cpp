@@ -1,0 +1,564 @@
+/// The DEM of a bunker's filling, its discharge by position and the plant's `dem` segregation source
+/// (see bunker_fill.hpp).
+#include "coupling/bunker_fill.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "dem/simulation.hpp"
+#include "dem/vtk_xml.hpp"
+
+namespace st::coupling {
+
+namespace {
+namespace fs = std::filesystem;
+using dem::Vec3;
+constexpr double g = 9.81;
+constexpr double kPacking = 0.6;           // solid fraction of the settled pile of spheres, for the model's size [-]
+constexpr double kHeapSlope = 0.6249;      // tan 32 deg: the cone angle of Table 6.4's sample (section 6.4)
+constexpr double kStepsPerContact = 16.0;  // automatic step: 1/16 of the shortest contact time
+
+std::string v3(const Vec3& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
+
+/// The feed of one replicate: the charge's spheres in a seeded random order, released in the slab at the
+/// feed rate when their spot is free; the run stops once the pile has settled.
+class FillRun final : public dem::StepObserver {
+ public:
+  FillRun(const FillScenario& s, std::uint32_t seed) : m_s(s), m_rng(seed) {
+    for (std::size_t k = 0; k < s.groups.size(); ++k)
+      for (int n = 0; n < s.groups[k].count; ++n) m_order.push_back(static_cast<int>(k));
+    std::shuffle(m_order.begin(), m_order.end(), m_rng);
+  }
+  void after_step(dem::Simulation& run) override {
+    dem::System& sys = run.system();
+    if (fed_all()) return;
+    m_owed += m_s.feed_rate * sys.time_step();
+    const Vec3 lo = m_s.release - m_s.release_half, hi = m_s.release + m_s.release_half;
+    for (int guard = 0; guard < 64 && !fed_all(); ++guard) {
+      const int k = m_order[m_next];
+      const dem::ParticleTemplate& tp = sys.particle_template(k);
+      if (m_owed < tp.mass) return;
+      std::mt19937 probe = m_rng;  // draw only what is inserted
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      const Vec3 x(lo.x() + u(probe) * (hi.x() - lo.x()), lo.y() + u(probe) * (hi.y() - lo.y()), lo.z() + u(probe) * (hi.z() - lo.z()));
+      const double r = tp.shape.bounding_radius();
+      for (std::size_t i = sys.size(); i-- > 0;)  // the latest are nearest the slab
+        if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
+      m_rng = probe;
+      sys.add_particle(k, x, m_s.velocity, dem::Quat::Identity(), Vec3::Zero(), k);
+      m_owed -= tp.mass;
+      ++m_next;
+      m_last_feed = sys.time();
+    }
+  }
+  bool fed_all() const { return m_next >= m_order.size(); }
+  std::size_t fed() const { return m_next; }
+  std::size_t to_feed() const { return m_order.size(); }
+  double last_feed() const { return m_last_feed; }
+
+ private:
+  const FillScenario& m_s;
+  std::mt19937 m_rng;
+  std::vector<int> m_order;
+  std::size_t m_next = 0;
+  double m_owed = 0.0, m_last_feed = 0.0;
+};
+
+/// The fastest particle of the pile (below `top`: what the turbine still carries is not part of it) [m/s].
+double largest_speed(const dem::System& sys, double top) {
+  double v = 0.0;
+  for (std::size_t i = 0; i < sys.size(); ++i)
+    if (sys.position(i).z() < top) v = std::max(v, sys.velocity(i).norm());
+  return v;
+}
+
+double time_step_for(const plant::SegregationSpec& x, const FillOptions& o) {
+  if (o.time_step > 0.0) return o.time_step;
+  const FillScenario s = make_fill_scenario(x, o, 0, 1e-9);
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, x.node + " (segregation, time-step probe)"));
+  const dem::Simulation sim(sc);
+  const dem::TimeStepLimits lim = sim.system().time_step_limits(sc.max_speed);
+  if (!std::isfinite(lim.contact_time) || !(lim.contact_time > 0.0))
+    throw std::runtime_error("bunker '" + x.node + "': the filling's contact " + lim.stiffest + " has no positive contact time");
+  return std::min(1e-4, lim.contact_time / kStepsPerContact);
+}
+}  // namespace
+
+const std::vector<DischargeOrder>& discharge_orders() {
+  static const std::vector<DischargeOrder> orders = {
+      {"core_flow",
+       "core (funnel) flow through a central outlet: the crater over the outlet widens as it deepens, so a particle leaves "
+       "when the crater's surface z = z_c + r tan(crater_angle) passes below it: key z - r tan(crater_angle), r from the "
+       "outlet's axis (the fine centre of the heap first, the coarse rim last, as Figure 12.2)",
+       [](const Vec3& x, const FillOptions& o) { return x.z() - std::hypot(x.x(), x.y()) * std::tan(o.crater_angle); }},
+      {"mass_flow", "mass flow: the whole content moves down together, the lowest layer first (first in, first out): key -z",
+       [](const Vec3& x, const FillOptions&) { return -x.z(); }},
+  };
+  return orders;
+}
+
+FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptions& o, int replicate, double dt) {
+  const pbm::SizeClasses& c = *x.classes;
+  if (x.inflow_psd.size() != static_cast<Eigen::Index>(c.size())) throw std::invalid_argument("bunker '" + x.node + "': no inflow PSD");
+  FillScenario s;
+  // the fed groups, coarsest first
+  int lumped = -1;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!(x.inflow_psd(static_cast<Eigen::Index>(i)) > 1e-12)) continue;
+    if (c.upper(i) <= o.finest + 1e-12) {
+      if (lumped < 0) {
+        lumped = static_cast<int>(s.groups.size());
+        s.groups.push_back(FillGroup{{}, fmt::format("{:g}_fill", o.finest * 1e3), o.finest, 0.0, 0});
+      }
+      s.groups[static_cast<std::size_t>(lumped)].classes.push_back(i);
+      continue;
+    }
+    const double d = std::min(o.largest_diameter, c.lower(i) > 0.0 ? std::sqrt(c.lower(i) * c.upper(i)) : 0.5 * c.upper(i));
+    s.groups.push_back(FillGroup{{i}, fmt::format("{:g}_fill", c.upper(i) * 1e3), d, 0.0, 0});
+  }
+  if (s.groups.empty()) throw std::invalid_argument("bunker '" + x.node + "': the inflow carries no mass");
+  std::string templates = "templates:\n";
+  for (const auto& gr : s.groups)
+    templates += fmt::format("  - {{name: {}, material: {}, shape: {{type: sphere, diameter: {:.9g} mm}}, rotates: false}}\n", gr.tmpl,
+                             o.bulk_material, gr.diameter * 1e3);
+  const std::string head = fmt::format("parameters: {}\ncontact_model: {{elastic: hertz_mindlin, rolling: none}}\n", o.parameters);
+  {  // the spheres' masses from the parameter file's density
+    const std::string probe = "name: probe\nduration: 1 s\ntime_step: 1e-5 s\n" + head + templates;
+    const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(probe, x.node + " (segregation templates)"));
+    for (std::size_t k = 0; k < s.groups.size(); ++k) s.groups[k].mass = sc.templates[k].mass;
+  }
+  // counts by number, the charge's mass and the model's width
+  std::vector<double> share(s.groups.size(), 0.0);
+  double per_mass = 0.0, rho = 0.0;
+  for (std::size_t k = 0; k < s.groups.size(); ++k) {
+    for (std::size_t i : s.groups[k].classes) share[k] += x.inflow_psd(static_cast<Eigen::Index>(i));
+    per_mass += share[k] / s.groups[k].mass;
+    rho = s.groups[k].mass / (M_PI / 6.0 * std::pow(s.groups[k].diameter, 3));
+  }
+  double charge = 0.0, d_max = 0.0;
+  for (std::size_t k = 0; k < s.groups.size(); ++k) {
+    s.groups[k].count = std::max(1, static_cast<int>(std::lround(o.particles * share[k] / s.groups[k].mass / per_mass)));
+    charge += s.groups[k].count * s.groups[k].mass;
+    d_max = std::max(d_max, s.groups[k].diameter);
+  }
+  // at least six of the largest spheres wide (a small charge then fills the model lower than fill_aspect)
+  const double w = std::max(6.0 * d_max, std::cbrt(charge / (kPacking * rho * o.fill_aspect)));
+  s.width = w;
+  s.scale = w / std::sqrt(x.cross_section);
+  s.feed_rate = charge / o.fill_time;
+  s.belt_speed = o.feed_speed * std::sqrt(s.scale);
+  // heights: the charge's mean level, its heap, the turbine above the heap's peak, the release above that
+  const double level = o.fill_aspect * w, peak = level + 0.5 * w * kHeapSlope;
+  const double d_t = o.turbine_share * w, bottom = peak + d_max, top = bottom + d_t;
+  // the belt's head pulley h_e above the turbine's top (or where it would be), the stream thrown off it at
+  // the belt's speed; it is released a fall of 3 d_max below the pulley (free flight before: no contacts),
+  // so that it leaves the release slab fast enough not to back up there
+  const double h_e = std::max(s.scale * o.entry_drop, 6.0 * d_max), h_a = 3.0 * d_max;
+  const double z_pulley = top + h_e;
+  const double t1 = std::sqrt(2.0 * h_e / g), t_a = std::sqrt(2.0 * h_a / g);
+  const double x_pulley = -s.belt_speed * t1;  // the stream crosses the outlet's axis at the turbine's top
+  const double z_rel = z_pulley - h_a;
+  s.release = Vec3(std::max(-0.5 * w + 1.5 * d_max, x_pulley + s.belt_speed * t_a), 0.0, z_rel);
+  s.release_half = Vec3(1.5 * d_max, 0.5 * o.stream_width * w, d_max);
+  s.velocity = Vec3(s.belt_speed, 0.0, -g * t_a);
+  s.pile_top = o.turbine ? bottom : std::numeric_limits<double>::infinity();
+  s.turbine_rpm = o.turbine ? o.turbine_speed * 30.0 / M_PI * std::sqrt(o.turbine_diameter / d_t) : 0.0;
+  const double omega = s.turbine_rpm * M_PI / 30.0;
+  s.duration = o.fill_time + o.settle_time + 1.0;
+  const double max_speed = std::sqrt(2.0 * g * (z_pulley + d_max)) + s.belt_speed + 0.5 * d_t * omega + 1.0;
+  const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(replicate);
+
+  std::string y;
+  y += fmt::format("# The filling of bunker '{}' ({}), replicate {}, generated by sintertwin's dem segregation source.\n", x.node, x.flowsheet,
+                   replicate);
+  y += fmt::format("# Model bunker {:.4g} m wide (lambda = {:.4g} of the plant's {:.4g} m2), charge {:.6g} kg in {:.4g} s; stream at {:.4g} m/s "
+                   "released in the slab centre {} half extents {}; per group:",
+                   w, s.scale, x.cross_section, charge, o.fill_time, s.belt_speed, v3(s.release), v3(s.release_half));
+  for (const auto& gr : s.groups) y += fmt::format(" {} x {} ({:.6g} kg)", gr.count, gr.tmpl, gr.mass);
+  y += "\n";
+  y += fmt::format("name: {}_fill_r{}\ndescription: \"filling of a {:.3g} m model of bunker {}{}\"\n", x.node, replicate, w, x.node,
+                   o.turbine ? fmt::format(" through a cross-flow turbine at {:.3g} rpm", s.turbine_rpm) : std::string());
+  y += fmt::format("duration: {:.9g} s\ntime_step: {:.9g} s\nmax_speed: {:.9g} m/s\nseed: {}\nthreads: {}\n", s.duration, dt, max_speed, seed, o.threads);
+  y += head + templates;
+  y += "walls:\n";
+  y += fmt::format("  - {{name: bunker, type: box, material: {}, min: {}, max: {}, open_top: true}}\n", o.wall_material,
+                   v3(Vec3(-0.5 * w, -0.5 * w, 0.0)), v3(Vec3(0.5 * w, 0.5 * w, z_pulley + 2.0 * d_max)));
+  if (o.turbine) {
+    const Vec3 centre(0.0, 0.0, bottom + 0.5 * d_t);
+    y += fmt::format("  - {{name: turbine, type: blades, material: {}, centre: {}, count: 10, inner_diameter: {:.9g} mm, outer_diameter: {:.9g} mm, "
+                     "width: {:.9g} mm, curvature: 30 deg, segments: 3, thickness: {:.9g} mm, motion: {{type: rotation, axis_point: {}, axis: [0, 1, 0], "
+                     "speed: {:.9g} rpm}}}}\n",
+                     o.wall_material, v3(centre), 0.5 * d_t * 1e3, d_t * 1e3, (w - 0.004) * 1e3, std::max(2.0, 0.025 * d_t * 1e3), v3(centre),
+                     s.turbine_rpm);
+  }
+  y += "# for 'sintertwin dem' the same stream as a factory (the source feeds the charge's spheres itself):\n";
+  std::string psd;
+  for (std::size_t k = 0; k < s.groups.size(); ++k)
+    psd += fmt::format("{}{}: {:.9g}", psd.empty() ? "" : ", ", s.groups[k].tmpl, s.groups[k].count * s.groups[k].mass / charge);
+  y += fmt::format("# factories:\n#   - {{type: mass_flow, rate: {:.9g} t/h, psd: {{{}}}, min: {}, max: {}, velocity: {}}}\n", s.feed_rate * 3.6, psd,
+                   v3(s.release - s.release_half), v3(s.release + s.release_half), v3(s.velocity));
+  s.yaml = y;
+  return s;
+}
+
+namespace {
+/// The pile in discharge order (highest key first; ties by index, deterministic): (key, particle index).
+std::vector<std::pair<double, std::size_t>> in_discharge_order(const std::vector<PileParticle>& pile, const FillOptions& o) {
+  const DischargeOrder* order = nullptr;
+  for (const auto& d : discharge_orders())
+    if (d.name == o.discharge) order = &d;
+  if (!order) throw std::invalid_argument("no discharge order '" + o.discharge + "'");
+  std::vector<std::pair<double, std::size_t>> keyed;
+  for (std::size_t i = 0; i < pile.size(); ++i) keyed.emplace_back(order->key(pile[i].position, o), i);
+  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+  return keyed;
+}
+}  // namespace
+
+void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups, const FillOptions& o) {
+  dem::VtpPiece v;
+  std::vector<double> diameter, cls, discharged(pile.size(), 0.0);
+  double total = 0.0, at = 0.0;
+  for (const auto& q : pile) total += q.mass;
+  for (const auto& [key, i] : in_discharge_order(pile, o)) {
+    (void)key;
+    discharged[i] = total > 0.0 ? (at + 0.5 * pile[i].mass) / total : 0.0;
+    at += pile[i].mass;
+  }
+  for (const auto& q : pile) {
+    v.points.push_back(q.position);
+    diameter.push_back(groups[static_cast<std::size_t>(q.group)].diameter);
+    cls.push_back(static_cast<double>(q.group));
+  }
+  v.add_point_array("diameter", 1, diameter);
+  v.add_point_array("group", 1, cls);
+  v.add_point_array("discharged_fraction", 1, discharged);
+  v.write(path);
+}
+
+Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const FillOptions& o) {
+  const std::vector<std::pair<double, std::size_t>> keyed = in_discharge_order(pile, o);
+  double total = 0.0;
+  for (const auto& q : pile) total += q.mass;
+  const auto k = static_cast<Eigen::Index>(o.bins);
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(k, static_cast<Eigen::Index>(groups));
+  if (!(total > 0.0)) throw std::invalid_argument("an empty pile");
+  const double bin = total / static_cast<double>(k);
+  double at = 0.0;
+  for (const auto& [key, i] : keyed) {
+    (void)key;
+    double left = pile[i].mass, from = at;
+    while (left > 0.0) {
+      auto b = static_cast<Eigen::Index>(std::floor(from / bin));
+      if (b >= k) b = k - 1;
+      const double room = b == k - 1 ? left : std::max(0.0, (static_cast<double>(b) + 1.0) * bin - from);
+      const double put = std::min(left, room > 0.0 ? room : left);
+      m(b, pile[i].group) += put;
+      left -= put;
+      from += put;
+    }
+    at += pile[i].mass;
+  }
+  for (Eigen::Index b = 0; b < k; ++b) m.row(b) /= m.row(b).sum();
+  return m;
+}
+
+Eigen::MatrixXd discharge_by_class(const Eigen::MatrixXd& by_group, const std::vector<FillGroup>& groups, const Eigen::VectorXd& psd) {
+  const Eigen::Index k = by_group.rows();
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(k, psd.size());
+  const Eigen::VectorXd pile = by_group.colwise().mean().transpose();  // the pile's share of each group
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    if (!(pile(static_cast<Eigen::Index>(gi)) > 0.0)) continue;
+    for (std::size_t i : groups[gi].classes)
+      for (Eigen::Index b = 0; b < k; ++b)
+        d(b, static_cast<Eigen::Index>(i)) = psd(static_cast<Eigen::Index>(i)) * by_group(b, static_cast<Eigen::Index>(gi)) / pile(static_cast<Eigen::Index>(gi));
+  }
+  for (Eigen::Index b = 0; b < k; ++b) {
+    const double s = d.row(b).sum();
+    if (s > 0.0) d.row(b) /= s;
+  }
+  return d;
+}
+
+FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  FillResult res;
+  res.time_step = time_step_for(x, o);
+  Eigen::MatrixXd mean;
+  for (int r = 0; r < o.replicates; ++r) {
+    const FillScenario s = make_fill_scenario(x, o, r, res.time_step);
+    if (r == 0) res.scenario = s;
+    const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, fmt::format("{} (segregation, replicate {})", x.node, r)));
+    dem::Simulation sim(sc);
+    FillRun run(s, sc.seed * 2654435761u + 11u);
+    sim.add_observer(run);
+    double settled_at = -1.0;
+    const auto run_start = std::chrono::steady_clock::now();
+    double particle_steps = 0.0;
+    auto report = [&](std::size_t particles) {
+      if (!progress) return;
+      BuildProgress p;
+      p.node = x.node + " (segregation)";
+      p.replicate = r;
+      p.replicates = o.replicates;
+      p.replicates_done = r;
+      p.replicates_running = 1;
+      // over all replicates: the ETA follows the feed (settling adds about a third to each replicate)
+      p.fed = static_cast<std::size_t>(r) * run.to_feed() + run.fed();
+      p.to_feed = static_cast<std::size_t>(o.replicates) * run.to_feed();
+      p.in_scene = particles;
+      p.collected = p.fed;
+      p.simulated = sim.system().time();
+      p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+      p.particle_steps_per_second = wall > 0.0 ? particle_steps / wall : 0.0;
+      progress(p);
+    };
+    try {
+      sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); },
+              [&](const dem::Simulation& m) {
+                const dem::System& sys = m.system();
+                particle_steps += static_cast<double>(sys.size());
+                if (!run.fed_all() || sys.steps() % 100 != 0 || sys.time() < run.last_feed() + 0.2) return false;
+                if (largest_speed(sys, s.pile_top) < o.settle_speed) {
+                  settled_at = sys.time();
+                  return true;
+                }
+                return sys.time() > run.last_feed() + o.settle_time;
+              });
+    } catch (const dem::SimulationError& e) {
+      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) stopped: {}", x.node, r, e.what()));
+    }
+    const dem::System& sys = sim.system();
+    if (!run.fed_all())
+      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) fed {} of {} particles in {:.3g} s: the stream "
+                                           "backs up at its release (a blocked turbine or a full model)",
+                                           x.node, r, run.fed(), run.to_feed(), sys.time()));
+    std::vector<PileParticle> pile;
+    double out = 0.0, in = 0.0, held = 0.0;
+    for (std::size_t i = 0; i < sys.size(); ++i) {
+      const Vec3& p = sys.position(i);
+      const double m = sys.particle_template(sys.template_of(i)).mass;
+      const bool inside = std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.width + 1e-6 && p.z() >= -1e-3;
+      if (!inside) out += m;
+      else if (p.z() >= s.pile_top) held += m;  // still in the turbine: not part of the pile
+      else in += m;
+      if (inside && p.z() < s.pile_top) pile.push_back(PileParticle{p, sys.template_of(i), m});
+    }
+    const double fed_mass = in + out + held;
+    if (out > 1e-3 * fed_mass)
+      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge left the model bunker (replicate {})", x.node, 100.0 * out / fed_mass, r));
+    if (held > o.retained_limit * fed_mass)
+      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge is still held in the turbine at the end (replicate {}; "
+                                           "retained_limit {:.3g} %): a blockage",
+                                           x.node, 100.0 * held / fed_mass, r, 100.0 * o.retained_limit));
+    res.held = std::max(res.held, held / fed_mass);
+    double moving = 0.0;  // what still moves at the end (a turbine drops what its blades held now and then)
+    for (std::size_t i = 0; i < sys.size(); ++i)
+      if (sys.position(i).z() < s.pile_top && sys.velocity(i).norm() > o.settle_speed) moving += sys.particle_template(sys.template_of(i)).mass;
+    if (settled_at < 0.0 && moving > 0.02 * fed_mass)
+      throw std::runtime_error(fmt::format("bunker '{}': the pile had not settled {:.3g} s after the feed (a particle at {:.3g} m/s, replicate {}): "
+                                           "{:.3g} % of the pile still moving; raise settle_time",
+                                           x.node, o.settle_time, largest_speed(sys, s.pile_top), r, 100.0 * moving / fed_mass));
+    const Eigen::MatrixXd by_class = discharge_by_class(discharge_by_group(pile, s.groups.size(), o), s.groups, x.inflow_psd);
+    res.replicates.push_back(by_class);
+    mean = r == 0 ? by_class : Eigen::MatrixXd(mean + by_class);
+    res.piles.push_back(std::move(pile));
+    res.simulated = std::max(res.simulated, sys.time());
+    res.steps += sys.steps();
+  }
+  mean /= static_cast<double>(o.replicates);
+  for (Eigen::Index b = 0; b < mean.rows(); ++b) mean.row(b) /= mean.row(b).sum();
+  res.profile = plant::SegregationProfile(mean);
+  res.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+const core::Schema& fill_source_schema() {
+  static const core::Schema s =
+      core::Schema("dem", "the DEM of the bunker's filling (spheres of Tables 6.2/6.3, section 12.2), discharged by position; cached")
+          .integer("particles", 4000, 10, 10000000, "spheres of one replicate's charge")
+          .integer("replicates", 2, 1, 1000, "independent fillings (seeds), averaged")
+          .integer("seed", 1, 0, 4294967295L, "seed of the first replicate (replicate r: seed + r)")
+          .text("parameters", "", "DEM materials and pairs (default configs/dem/thesis_ch6.yaml: Tables 6.2/6.3)")
+          .text("bulk_material", "sinter_A", "the particles' material in the parameter file")
+          .text("wall_material", "steel", "the bunker's and the turbine's material in the parameter file")
+          .number("finest", "length", "mm", 16.0, 0.1, 1e4, "classes with this upper edge and finer are fed as one class of spheres of this diameter "
+                                                           "(section 12.2 combined 6, 10 and 16 mm)")
+          .number("largest_diameter", "length", "mm", 50.0, 0.1, 1e4, "coarser classes are fed as spheres of this diameter (section 12.3: 100 mm as 50 mm)")
+          .number("fill_aspect", "fraction", "", 0.25, 0.05, 10.0, "mean height of the charge over the model's width (sets the width)")
+          .number("feed_speed", "speed", "m/s", 2.0, 0.0, 20.0, "the filling belt's speed at the plant (Froude-scaled into the model)")
+          .number("fill_time", "time", "s", 6.0, 0.01, 1e4, "simulated time over which the charge is fed")
+          .number("settle_time", "time", "s", 2.0, 0.01, 1e4, "longest simulated time after the feed before the pile is taken as it is")
+          .number("settle_speed", "speed", "m/s", 0.05, 1e-6, 10.0, "the pile has settled when no particle is faster")
+          .number("stream_width", "fraction", "", 0.3, 0.01, 1.0, "the stream's width across the belt, a share of the model's width")
+          .flag("turbine", false, "fill through a cross-flow turbine (ten curved blades, hollow centre, chapter 12) above the heap")
+          .number("turbine_speed", "rotational_speed", "rpm", 5.0, 0.0, 1000.0, "the turbine's speed at the plant in rpm (Froude-scaled into the model)")
+          .number("turbine_diameter", "length", "m", 1.2, 0.01, 100.0, "the turbine's diameter at the plant (for the Froude scale of its speed)")
+          .number("turbine_share", "fraction", "", 0.5, 0.05, 0.95, "the model turbine's diameter, a share of the model's width (large enough to pass "
+                                                                    "largest_diameter between its blades)")
+          .number("entry_drop", "length", "m", 0.5, 0.0, 100.0, "drop from the belt onto the turbine's top at the plant (scaled)")
+          .number("retained_limit", "fraction", "%", 15.0, 0.0, 100.0, "share of the charge the turbine may still hold at the end (the "
+                                                                       "material on its blades, not part of the pile); more is a blockage")
+          .choice("discharge", {"core_flow", "mass_flow"}, "core_flow", "discharge order (the thesis's bunker: core flow, section 12.2)")
+          .number("crater_angle", "angle", "deg", 60.0, 0.0, 89.0, "core flow: slope of the crater over the outlet")
+          .integer("bins", 10, 1, 1000, "equal bins of the discharged fraction")
+          .number("time_step", "time", "s", 0.0, 0.0, 1e-2, "0: 1/16 of the shortest contact time (at most 1e-4 s)")
+          .integer("threads", 0, 0, 1024, "threads of a run (0: all cores); the profile does not depend on it");
+  return s;
+}
+
+FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpec& x) {
+  FillOptions o;
+  o.particles = static_cast<int>(p.integer("particles"));
+  o.replicates = static_cast<int>(p.integer("replicates"));
+  o.seed = static_cast<std::uint32_t>(p.integer("seed"));
+  o.parameters = p.text("parameters").empty() ? std::string(SINTERTWIN_CONFIG_DIR) + "/dem/thesis_ch6.yaml" : core::resolve_path(x.flowsheet, p.text("parameters"));
+  if (!fs::is_regular_file(o.parameters))
+    (p.given("parameters") ? p.node("parameters") : x.unit_node).fail("a readable DEM parameter file", "'" + o.parameters + "'");
+  o.bulk_material = p.text("bulk_material");
+  o.wall_material = p.text("wall_material");
+  o.finest = p.number("finest");
+  o.largest_diameter = p.number("largest_diameter");
+  if (o.largest_diameter < o.finest)
+    p.node("largest_diameter").fail(fmt::format("at least 'finest' ({:g} mm)", o.finest * 1e3), fmt::format("{:g} mm", o.largest_diameter * 1e3));
+  o.fill_aspect = p.number("fill_aspect");
+  o.feed_speed = p.number("feed_speed");
+  o.fill_time = p.number("fill_time");
+  o.settle_time = p.number("settle_time");
+  o.settle_speed = p.number("settle_speed");
+  o.stream_width = p.number("stream_width");
+  o.turbine = p.flag("turbine");
+  o.turbine_speed = p.number("turbine_speed");
+  o.turbine_diameter = p.number("turbine_diameter");
+  o.turbine_share = p.number("turbine_share");
+  o.entry_drop = p.number("entry_drop");
+  o.retained_limit = p.number("retained_limit");
+  o.discharge = p.text("discharge");
+  o.crater_angle = p.number("crater_angle");
+  o.bins = static_cast<int>(p.integer("bins"));
+  o.time_step = p.number("time_step");
+  o.threads = static_cast<int>(p.integer("threads"));
+  return o;
+}
+
+namespace {
+/// The cache key: everything the profile depends on.
+std::string fill_key(const plant::SegregationSpec& x, const FillOptions& o, double dt) {
+  std::string k = std::string("segregation engine: ") + kDemEngineVersion + "\nsegregation source 1\n";
+  k += fmt::format("discharge: {} crater {:.17g} bins {} settle {:.17g} {:.17g} replicates {} retained {:.17g}\n", o.discharge, o.crater_angle, o.bins,
+                   o.settle_speed, o.settle_time, o.replicates, o.retained_limit);
+  for (int r = 0; r < o.replicates; ++r) k += make_fill_scenario(x, o, r, dt).yaml;
+  std::ifstream pf(o.parameters);
+  std::stringstream ss;
+  ss << pf.rdbuf();
+  k += ss.str();
+  return k;
+}
+
+class DemSegregationSource final : public plant::SegregationSource {
+ public:
+  DemSegregationSource(const core::Params& p, const core::ConfigNode& where, const plant::SegregationSpec& x, std::shared_ptr<DemContext> ctx)
+      : m_o(read_fill_options(p, x)), m_ctx(std::move(ctx)), m_where(where.defined() ? where : x.unit_node) {}
+
+  const plant::SegregationProfile& profile(const plant::SegregationSpec& x) override {
+    if (m_built) return m_result.profile;
+    try {
+      resolve(x);
+    } catch (const core::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      m_where.fail("a DEM of the bunker's filling that runs (segregation: dem)", e.what());
+    }
+    m_built = true;
+    return m_result.profile;
+  }
+
+  std::vector<std::pair<std::string, std::string>> details(const plant::SegregationSpec& x) const override {
+    if (!m_built) return {};
+    const FillScenario& s = m_result.scenario;
+    std::vector<std::pair<std::string, std::string>> d;
+    std::size_t n = 0;
+    for (const auto& gr : s.groups) n += static_cast<std::size_t>(gr.count);
+    d.emplace_back("segregation", fmt::format("DEM of the filling{}: {} spheres x {} replicates in a {:.3g} m model (lambda {:.3g}), {} discharge; {}",
+                                              m_o.turbine ? fmt::format(" through a cross-flow turbine at {:g} rpm ({:.3g} rpm in the model)", m_o.turbine_speed * 30.0 / M_PI, s.turbine_rpm) : "",
+                                              n, m_o.replicates, s.width, s.scale, m_o.discharge,
+                                              m_result.from_cache ? "from the cache " + m_result.cache_file
+                                                                  : fmt::format("built in {:.1f} s ({:.3g} s simulated, dt {:.3g} s)", m_result.wall, m_result.simulated, m_result.time_step)));
+    // the small classes' share at the start and the end of the discharge, per replicate
+    const pbm::SizeClasses& c = *x.classes;
+    std::size_t small = c.size();
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.upper(i) <= m_o.finest + 1e-12) { small = i; break; }
+    if (small < c.size() && !m_result.replicates.empty()) {
+      std::string reps;
+      for (const auto& m : m_result.replicates) {
+        const auto tail = static_cast<Eigen::Index>(c.size() - small);
+        reps += fmt::format("{}{:.1f} -> {:.1f} %", reps.empty() ? "" : ", ", 100.0 * m.row(0).tail(tail).sum(), 100.0 * m.row(m.rows() - 1).tail(tail).sum());
+      }
+      d.emplace_back(fmt::format("classes of {:g} mm and finer, first -> last discharged bin, per replicate", c.upper(small) * 1e3), reps);
+    }
+    return d;
+  }
+
+ private:
+  void resolve(const plant::SegregationSpec& x) {
+    const std::string dir = fs::absolute(m_ctx->cache_dir.empty()
+                                             ? fs::path(x.flowsheet).parent_path() / (fs::path(x.flowsheet).stem().string() + ".dem-cache")
+                                             : fs::path(m_ctx->cache_dir))
+                                .string();
+    const double dt = time_step_for(x, m_o);
+    const std::string key = fill_key(x, m_o, dt);
+    const std::string base = (fs::path(dir) / fmt::format("{}-segregation-{}", x.node, content_hash(key))).string();
+    const std::string file = base + ".csv";
+    if (fs::is_regular_file(file)) {
+      m_result.profile = plant::read_segregation_csv(file, m_where, x.classes->size());
+      for (int r = 0; r < m_o.replicates; ++r) {
+        const std::string rf = fmt::format("{}.r{}.csv", base, r);
+        if (fs::is_regular_file(rf)) m_result.replicates.push_back(plant::read_segregation_csv(rf, m_where, x.classes->size()).discharge());
+      }
+      m_result.scenario = make_fill_scenario(x, m_o, 0, dt);
+      m_result.from_cache = true;
+      m_result.cache_file = file;
+      return;
+    }
+    if (m_ctx->read_only) m_where.fail("a cached segregation profile (building is off)", "none for this bunker and inflow in " + dir);
+    m_result = build_fill_profile(x, m_o, m_ctx->progress);
+    m_result.cache_file = file;
+    fs::create_directories(dir);
+    std::vector<std::pair<std::string, std::function<void(std::ostream&)>>> files;
+    files.emplace_back(file, [&](std::ostream& os) { os << "# key " << content_hash(key) << "\n" << m_result.profile.csv(*x.classes); });
+    for (std::size_t r = 0; r < m_result.replicates.size(); ++r)
+      files.emplace_back(fmt::format("{}.r{}.csv", base, r),
+                         [&, r](std::ostream& os) { os << plant::SegregationProfile(m_result.replicates[r]).csv(*x.classes); });
+    files.emplace_back(base + ".r0.yaml", [&](std::ostream& os) { os << m_result.scenario.yaml; });
+    core::write_files_atomically(files);
+    for (std::size_t r = 0; r < m_result.piles.size(); ++r)  // the settled piles for ParaView
+      write_pile_vtp(fmt::format("{}.r{}.pile.vtp", base, r), m_result.piles[r], m_result.scenario.groups, m_o);
+  }
+
+  FillOptions m_o;
+  std::shared_ptr<DemContext> m_ctx;
+  core::ConfigNode m_where;
+  bool m_built = false;
+  FillResult m_result;
+};
+}  // namespace
+
+void register_dem_segregation_source(plant::SegregationSourceRegistry& registry, std::shared_ptr<DemContext> context) {
+  registry.add_or_replace("dem", fill_source_schema(), [context](const core::Params& p, const core::ConfigNode& where, const plant::SegregationSpec& x) {
+    return std::make_unique<DemSegregationSource>(p, where, x, context);
+  });
+}
+
+}  // namespace st::coupling

@@ -1,0 +1,142 @@
+#pragma once
+/// The DEM of a bunker's filling and the segregation profile it gives (section 12.1): the plant's `dem`
+/// segregation source. A belt's stream falls into a model of the bunker (a square steel box with a central
+/// outlet in its floor), directly or through a cross-flow turbine, and forms a heap; once it has settled,
+/// the pile is discharged in a registered order (core flow: the expanding crater over the outlet; mass
+/// flow: layer by layer from the bottom) and the discharge PSD is binned against the discharged fraction.
+///
+/// Scale (stated, as the thesis's EDEM runs upscaled their particles by 3): the bunker is modelled at the
+/// size the particle budget allows, its width W set by the charge's volume and `fill_aspect`, with the
+/// particles at their own sizes. Lengths of the plant (drop above the rim, the turbine's entry drop) are
+/// scaled by lambda = W / sqrt(cross_section) and speeds by sqrt(lambda) (Froude similarity: the stream's
+/// trajectories and the heap's shape are similar). The classes of `finest` and finer are fed as one class
+/// of spheres of that diameter (the thesis combined 6, 10 and 16 mm, section 12.2); classes coarser than
+/// `largest_diameter` as spheres of that diameter (the thesis's 100 mm particles were 50 mm ones with the
+/// turbine, section 12.3). Particles are spheres with capped angular velocity and the contact parameters
+/// of Tables 6.2/6.3 (configs/dem/thesis_ch6.yaml), Hertz-Mindlin, no breakage: the filling sorts, it does
+/// not break (the inlet's breakage is the bunker's `inlet_matrix`).
+#include <Eigen/Dense>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coupling/dem_source.hpp"
+#include "dem/geometry.hpp"
+#include "plant/segregation.hpp"
+
+namespace st::coupling {
+
+/// The source's keys (`segregation: {source: dem, ...}` of a bunker).
+struct FillOptions {
+  int particles = 4000;              ///< particles of one replicate's charge [-]
+  int replicates = 2;                ///< independent fillings (seeds), averaged [-]
+  std::uint32_t seed = 1;            ///< seed of the first replicate (replicate r: seed + r) [-]
+  std::string parameters;            ///< DEM materials and pairs file (absolute)
+  std::string bulk_material = "sinter_A";  ///< the particles' material in that file
+  std::string wall_material = "steel";     ///< the bunker's and the turbine's material
+  double finest = 0.016;             ///< classes with this upper edge and finer: one class of spheres of this diameter [m]
+  double largest_diameter = 0.05;    ///< coarser classes: spheres of this diameter [m]
+  double fill_aspect = 0.25;         ///< mean height of the charge over the model's width [-]
+  double feed_speed = 2.0;           ///< speed of the filling belt at the plant [m/s]
+  double fill_time = 6.0;            ///< simulated time over which the charge is fed [s]
+  double settle_time = 2.0;          ///< longest simulated time after the feed before the pile is taken as it is [s]
+  double settle_speed = 0.05;        ///< the pile has settled when no particle is faster [m/s]
+  double stream_width = 0.3;         ///< the stream's width across the belt, a share of the model's width [-]
+  bool turbine = false;              ///< fill through a cross-flow turbine
+  double turbine_speed = 0.5235987755982988;  ///< the turbine's speed at the plant (5 rpm) [rad/s]
+  double turbine_diameter = 1.2;     ///< the turbine's diameter at the plant (its Froude scale) [m]
+  double turbine_share = 0.5;        ///< the model turbine's diameter, a share of the model's width [-]
+  double entry_drop = 0.5;           ///< drop from the belt onto the turbine at the plant [m]
+  double retained_limit = 0.15;      ///< share of the charge the turbine may still hold at the end (more: a blockage) [-]
+  std::string discharge = "core_flow";  ///< registered discharge order
+  double crater_angle = 1.0471975511965976;  ///< core flow: slope of the crater over the outlet [rad]
+  int bins = 10;                     ///< equal bins of the discharged fraction [-]
+  double time_step = 0.0;            ///< [s]; 0: 1/16 of the shortest contact time
+  int threads = 0;                   ///< threads of one run (0: all cores) [-]
+};
+
+/// A discharge order: the key of a settled particle at `x` (outlet at the origin of the floor); higher keys
+/// leave first.
+struct DischargeOrder {
+  std::string name;
+  std::string doc;
+  std::function<double(const dem::Vec3& x, const FillOptions&)> key;
+};
+const std::vector<DischargeOrder>& discharge_orders();
+
+/// One simulated particle of the settled pile.
+struct PileParticle {
+  dem::Vec3 position = dem::Vec3::Zero();  ///< [m]
+  int group = 0;                           ///< fed class group (index into FillScenario::groups) [-]
+  double mass = 0.0;                       ///< [kg]
+};
+
+/// A fed class of spheres: one or more flowsheet classes.
+struct FillGroup {
+  std::vector<std::size_t> classes;  ///< flowsheet classes it stands for
+  std::string tmpl;                  ///< template name
+  double diameter = 0.0;             ///< [m]
+  double mass = 0.0;                 ///< of one sphere [kg]
+  int count = 0;                     ///< spheres in one charge [-]
+};
+
+/// A replicate's scenario and the scale it was made at.
+struct FillScenario {
+  std::string yaml;                  ///< the scenario file (sintertwin dem runs it; the feed is the builder's)
+  std::vector<FillGroup> groups;     ///< coarsest first
+  double width = 0.0;                ///< model width W [m]
+  double scale = 0.0;                ///< lambda = W / sqrt(cross-section) [-]
+  double feed_rate = 0.0;            ///< [kg/s]
+  double belt_speed = 0.0;           ///< the stream's speed in the model [m/s]
+  double turbine_rpm = 0.0;          ///< the model turbine's speed [rpm]
+  dem::Vec3 release = dem::Vec3::Zero(), release_half = dem::Vec3::Zero();  ///< the release slab [m]
+  dem::Vec3 velocity = dem::Vec3::Zero();  ///< release velocity [m/s]
+  double duration = 0.0;             ///< longest simulated time [s]
+  /// Particles above this height at the end are still in the turbine, not in the pile [m]
+  double pile_top = 0.0;
+};
+
+FillScenario make_fill_scenario(const plant::SegregationSpec& spec, const FillOptions& o, int replicate, double time_step);
+
+/// Bins a settled pile: sorted by the discharge order, equal bins of the discharged mass (a particle on a
+/// bin edge split by mass); per bin, the mass fraction of each group [-] (rows sum to one).
+Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const FillOptions& o);
+
+/// Writes a settled pile for ParaView (.vtp): centres with their diameter [m], group index and discharged
+/// fraction at their turn [-].
+void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups, const FillOptions& o);
+
+/// From the groups' discharge to the flowsheet's classes: each class keeps the relative profile of its
+/// group (discharge share over the pile's share), weighted by the inflow PSD, rows normalised.
+Eigen::MatrixXd discharge_by_class(const Eigen::MatrixXd& by_group, const std::vector<FillGroup>& groups, const Eigen::VectorXd& inflow_psd);
+
+/// A built profile and what it came from.
+struct FillResult {
+  plant::SegregationProfile profile;            ///< over the flowsheet's classes
+  std::vector<Eigen::MatrixXd> replicates;      ///< each replicate's discharge by class
+  FillScenario scenario;                        ///< replicate 0's
+  std::vector<std::vector<PileParticle>> piles; ///< each replicate's settled pile
+  double wall = 0.0;                            ///< [s]
+  double simulated = 0.0;                       ///< of the longest replicate [s]
+  std::uint64_t steps = 0;                      ///< over the replicates [-]
+  double time_step = 0.0;                       ///< [s]
+  double held = 0.0;                            ///< largest share of a charge still in the turbine at the end (not in the pile) [-]
+  bool from_cache = false;
+  std::string cache_file;
+};
+
+/// Runs the replicates' fillings (no cache) and bins them; throws std::runtime_error naming the node when a
+/// run fails (a guard, particles escaping the box).
+FillResult build_fill_profile(const plant::SegregationSpec& spec, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress = {});
+
+/// Reads the source's keys.
+FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpec& spec);
+const core::Schema& fill_source_schema();
+
+/// Registers `dem` in the plant's segregation sources (the profile cached under the context's cache
+/// directory by content hash, as the matrices are).
+void register_dem_segregation_source(plant::SegregationSourceRegistry& registry, std::shared_ptr<DemContext> context);
+
+}  // namespace st::coupling

@@ -1,0 +1,227 @@
+// Segregation at bunker discharge: the profile's mobilities reproduce its discharge when a charge of its
+// PSD is emptied, a uniform profile is the well-mixed holdup, the CSV round trip and its located errors, the
+// bunker's dynamic run over a cycle (mass conserved, the discharge PSD drifting with a profile and constant
+// without), the DEM pile's binning by discharge order, and a small DEM filling through the source (cached).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <cmath>
+#include <fstream>
+
+#include "coupling/bunker_fill.hpp"
+#include "plant/dynamic.hpp"
+#include "plant/segregation.hpp"
+#include "test_util.hpp"
+
+using namespace st;
+namespace fs = std::filesystem;
+
+namespace {
+std::string write_temp(const std::string& name, const std::string& text) { return test::write_temp("sintertwin_seg_tests", name, text); }
+
+/// Three classes, five bins: the fine class leaves first, the coarse one last (a core flow's profile).
+Eigen::MatrixXd core_flow_profile() {
+  Eigen::MatrixXd d(5, 3);
+  d << 0.05, 0.25, 0.70,  //
+      0.15, 0.30, 0.55,   //
+      0.25, 0.35, 0.40,   //
+      0.35, 0.35, 0.30,   //
+      0.45, 0.35, 0.20;
+  return d;
+}
+
+/// Empties a charge of `m0` class masses from full, in `steps` equal steps of discharged mass; returns the
+/// discharged mass per (bin, class).
+Eigen::MatrixXd empty_charge(const plant::SegregationProfile& p, Eigen::VectorXd m, int steps) {
+  const double total = m.sum();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(p.bins()), m.size());
+  const double dm = total / steps;
+  for (int s = 0; s < steps; ++s) {
+    // midpoint rule in the discharged fraction
+    const double phi = (s + 0.5) / steps;
+    const Eigen::VectorXd c = p.discharge_from(m, phi);
+    const Eigen::VectorXd take = (dm * c).cwiseMin(m);
+    m -= take;
+    out.row(static_cast<Eigen::Index>(std::min<double>(p.bins() - 1, std::floor(phi * p.bins())))) += take.transpose();
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Segregation, MobilitiesReproduceTheProfileWhenItsChargeIsEmptied) {
+  const plant::SegregationProfile p(core_flow_profile());
+  const Eigen::VectorXd charge = p.charge();
+  EXPECT_NEAR(charge.sum(), 1.0, 1e-12);
+  const Eigen::MatrixXd out = empty_charge(p, 1000.0 * charge, 20000);
+  // every class conserved: what left plus nothing held (the last bin empties the charge)
+  EXPECT_NEAR(out.sum(), 1000.0, 1e-6);
+  for (Eigen::Index b = 0; b < out.rows(); ++b) {
+    const Eigen::VectorXd c = out.row(b).transpose() / out.row(b).sum();
+    for (Eigen::Index i = 0; i < c.size(); ++i) EXPECT_NEAR(c(i), p.discharge()(b, i), 0.02) << "bin " << b << " class " << i;
+  }
+  // the fine class leaves first, the coarse one last
+  EXPECT_GT(out(0, 2) / out.row(0).sum(), 0.6);
+  EXPECT_LT(out(4, 2) / out.row(4).sum(), 0.3);
+}
+
+TEST(Segregation, AUniformProfileIsTheWellMixedHoldup) {
+  Eigen::MatrixXd d(4, 3);
+  for (int b = 0; b < 4; ++b) d.row(b) << 0.2, 0.3, 0.5;
+  const plant::SegregationProfile p(d);
+  Eigen::VectorXd h(3);
+  h << 10.0, 50.0, 40.0;
+  for (double phi : {0.0, 0.3, 0.77, 1.0}) {
+    const Eigen::VectorXd c = p.discharge_from(h, phi);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(c(i), h(i) / h.sum(), 1e-12) << phi;
+  }
+  // an absent class (no mass in any bin) leaves with the holdup's mix too
+  Eigen::MatrixXd e(2, 3);
+  e << 0.0, 0.4, 0.6, 0.0, 0.4, 0.6;
+  const plant::SegregationProfile q(e);
+  const Eigen::VectorXd c = q.discharge_from(h, 0.25);
+  EXPECT_NEAR(c(0), h(0) / h.sum(), 1e-12);
+}
+
+TEST(Segregation, CsvRoundTripAndLocatedErrors) {
+  const pbm::SizeClasses classes = pbm::SizeClasses::from_uppers({0.1, 0.02, 0.01}, 0.02);
+  const plant::SegregationProfile p(core_flow_profile());
+  const std::string file = write_temp("profile.csv", p.csv(classes));
+  const plant::SegregationProfile q = plant::read_segregation_csv(file, core::ConfigNode(), 3);
+  ASSERT_EQ(q.bins(), 5u);
+  EXPECT_LT((q.discharge() - p.discharge()).cwiseAbs().maxCoeff(), 1e-9);
+  // a row with a wrong number of columns, a word, unequal bins: file:line:column
+  auto error_of = [&](const std::string& text) {
+    try {
+      plant::read_segregation_csv(write_temp("bad.csv", text), core::ConfigNode(), 3);
+    } catch (const core::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("discharged_pct,a,b,c\n50,1,2\n100,1,2,3\n").find("bad.csv:2:1"), std::string::npos);
+  EXPECT_NE(error_of("50,1,2,3\n100,1,x,3\n").find("bad.csv:2:7"), std::string::npos);
+  const std::string unequal = error_of("# c\n40,1,2,3\n100,1,2,3\n");
+  EXPECT_NE(unequal.find("bad.csv:2:1"), std::string::npos) << unequal;
+  EXPECT_NE(unequal.find("equal bins"), std::string::npos) << unequal;
+  EXPECT_NE(error_of("50,1,2,3\n100,0,-1,3\n").find("bad.csv:2:"), std::string::npos);
+}
+
+namespace {
+/// 200 t/h fill a 100 t bunker for half an hour, then the furnace draws 200 t/h; `segregation` is the
+/// bunker's key (empty: none).
+std::string cycle(const std::string& segregation) {
+  return "name: cycle\nmaterials: {sinter_A: " + test::source_path("configs/materials/sinter_A.yaml") + "}\n"
+         "size_classes: {edges: [0 mm, 6.3 mm, 16 mm, 100 mm], return_fines_cut: 6.3 mm}\n"
+         "dynamic: {output_interval: 1 min, rtol: 1e-8}\n"
+         "units:\n"
+         "  - {name: src, type: sinter_plant, mass_flow: 200 t/h, psd: {100 mm: 50 %, 16 mm: 30 %, 6.3 mm: 20 %},"
+         " schedule: [{at: 0.5 h, mass_flow: 0 t/h}]}\n"
+         "  - {name: bunker, type: bunker, feed: src, capacity: 100 t, initial_level: 0.001, degradation_intensity: 0,"
+         " discharge_schedule: [{at: 0 h, discharge_rate: 0 t/h}, {at: 0.55 h, discharge_rate: 200 t/h}]" +
+         (segregation.empty() ? std::string() : ", segregation: " + segregation) + "}\n"
+         "  - {name: bf, type: blast_furnace, feed: bunker.out, residence_time: 0 s, partition: sharp, degradation_intensity: 0}\n"
+         "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
+}
+}  // namespace
+
+TEST(Segregation, BunkerCycleDriftsWithAProfileAndConservesMass) {
+  // the profile: the 16 mm and finer classes 80 % of the first discharge, 20 % of the last
+  const std::string profile = write_temp("cycle_profile.csv",
+                                         "discharged_pct,100 mm,16 mm,6.3 mm\n25,20,48,32\n50,40,36,24\n75,60,24,16\n100,80,12,8\n");
+  plant::Flowsheet mixed = plant::Flowsheet::load(write_temp("mixed.yaml", cycle("")));
+  plant::Flowsheet seg = plant::Flowsheet::load(write_temp("seg.yaml", cycle("{source: file, file: " + profile + "}")));
+  const plant::DynamicResult a = plant::run_dynamic(mixed, 1.1 * 3600.0);
+  const plant::DynamicResult b = plant::run_dynamic(seg, 1.1 * 3600.0);
+  EXPECT_LT(a.max_mass_balance_error, 1e-7);
+  EXPECT_LT(b.max_mass_balance_error, 1e-7);
+  // the coarse share of the discharge while it discharges (holdup between 90 and 10 t)
+  auto coarse_range = [](const plant::DynamicResult& r) {
+    const auto& h = r.series("bunker.holdup_t");
+    const auto& c = r.series("bunker.discharge_100mm_pct");
+    double lo = 100.0, hi = 0.0;
+    for (std::size_t k = 0; k < r.time.size(); ++k)
+      if (r.time[k] > 0.56 * 3600 && h[k] < 90.0 && h[k] > 10.0) {
+        lo = std::min(lo, c[k]);
+        hi = std::max(hi, c[k]);
+      }
+    return std::pair{lo, hi};
+  };
+  const auto [alo, ahi] = coarse_range(a);
+  const auto [blo, bhi] = coarse_range(b);
+  EXPECT_NEAR(alo, ahi, 1e-6);   // well mixed: the same PSD throughout (the feed's 50 % less the inlet's breakage)
+  EXPECT_NEAR(alo, 50.0, 2.0);
+  EXPECT_LT(blo, 35.0);          // segregated: from about 25 % (at 90 t) up to about 75 % (at 10 t)
+  EXPECT_GT(bhi, 65.0);
+  // every class is conserved: over the cycle the same mass of each class leaves, mixed or not, so the charge
+  // (what passes the 6.3 mm screen) is the same
+  auto charged = [](const plant::DynamicResult& r) {
+    double c = 0.0;
+    const auto& ch = r.series("charged_t_per_h");
+    for (std::size_t k = 1; k < r.time.size(); ++k) c += 0.5 * (ch[k] + ch[k - 1]) * (r.time[k] - r.time[k - 1]) / 3600.0;
+    return c;
+  };
+  EXPECT_GT(charged(a), 70.0);
+  EXPECT_NEAR(charged(b), charged(a), 2e-3 * charged(a));
+}
+
+TEST(Segregation, DischargeOrderBinsThePileByMass) {
+  // a column of fine particles on the axis above coarse ones at the rim: core flow takes the fine first,
+  // mass flow the lowest (the coarse) first
+  std::vector<coupling::PileParticle> pile;
+  for (int k = 0; k < 10; ++k) pile.push_back({dem::Vec3(0.0, 0.0, 0.1 + 0.01 * k), 1, 1.0});
+  for (int k = 0; k < 5; ++k) pile.push_back({dem::Vec3(0.2, 0.0, 0.01 * k), 0, 2.0});
+  coupling::FillOptions o;
+  o.bins = 2;
+  const Eigen::MatrixXd core = coupling::discharge_by_group(pile, 2, o);
+  EXPECT_NEAR(core(0, 1), 1.0, 1e-12);
+  EXPECT_NEAR(core(1, 0), 1.0, 1e-12);
+  o.discharge = "mass_flow";
+  const Eigen::MatrixXd mass = coupling::discharge_by_group(pile, 2, o);
+  EXPECT_NEAR(mass(0, 0), 1.0, 1e-12);
+  // a particle on a bin edge is split by mass: three bins of 20/3 kg
+  o.bins = 3;
+  const Eigen::MatrixXd three = coupling::discharge_by_group(pile, 2, o);
+  EXPECT_NEAR(three(1, 0), (10.0 - 20.0 / 3.0) / (20.0 / 3.0), 1e-12);
+}
+
+TEST(Segregation, DemFillingThroughTheSourceIsCached) {
+  auto ctx = std::make_shared<coupling::DemContext>();
+  ctx->cache_dir = (fs::temp_directory_path() / "sintertwin_seg_tests" / "cache").string();
+  fs::remove_all(ctx->cache_dir);
+  coupling::register_dem_segregation_source(plant::segregation_sources(), ctx);
+  const std::string seg = "{source: dem, particles: 60, replicates: 1, fill_time: 0.5 s, settle_time: 1 s, settle_speed: 0.1 m/s, bins: 4, fill_aspect: 1.0}";
+  const std::string file = write_temp("dem.yaml", cycle(seg));
+  plant::Flowsheet f = plant::Flowsheet::load(file);
+  f.solve_steady();
+  std::size_t written = 0;
+  for (const auto& e : fs::directory_iterator(ctx->cache_dir)) written += e.path().extension() == ".csv" || e.path().extension() == ".vtp";
+  EXPECT_EQ(written, 3u);  // the profile, replicate 0's profile, its pile
+  const plant::DynamicResult r = plant::run_dynamic(f, 1.1 * 3600.0);
+  EXPECT_LT(r.max_mass_balance_error, 1e-7);
+  // read back from the cache, nothing built: the same dynamic run
+  ctx->read_only = true;
+  plant::Flowsheet g = plant::Flowsheet::load(file);
+  g.solve_steady();
+  const plant::DynamicResult s = plant::run_dynamic(g, 1.1 * 3600.0);
+  ASSERT_EQ(r.time.size(), s.time.size());
+  const auto& x = r.series("bunker.discharge_100mm_pct");
+  const auto& y = s.series("bunker.discharge_100mm_pct");
+  const auto& held = r.series("bunker.holdup_t");
+  // the cache holds the profile to 9 digits; near empty the last tonnes' mix is that sensitive, and on a
+  // bin's edge (every 25 t) the output may fall just before or after the edge's event
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double to_edge = std::abs(held[k] - 25.0 * std::round(held[k] / 25.0));
+    if (held[k] > 1.0 && to_edge > 0.5) {
+      EXPECT_NEAR(x[k], y[k], 1e-3) << r.time[k];
+    }
+  }
+  // another seed is not in the cache: a located error, not a silent rebuild
+  plant::Flowsheet h = plant::Flowsheet::load(write_temp("dem2.yaml", cycle("{source: dem, particles: 60, replicates: 1, seed: 9}")));
+  try {
+    h.solve_steady();
+    ADD_FAILURE() << "no error";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("dem2.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("segregation"), std::string::npos) << e.what();
+  }
+}
