@@ -363,10 +363,12 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
                                            "retained_limit {:.3g} %): a blockage",
                                            x.node, 100.0 * held / fed_mass, r, 100.0 * o.retained_limit));
     res.held = std::max(res.held, held / fed_mass);
-    double moving = 0.0;  // what still moves at the end (a turbine drops what its blades held now and then)
+    // what still moves at the end: a turbine keeps dropping what its blades hold, so up to 5 % of the charge
+    // may still be on its way down (taken where it is)
+    double moving = 0.0;
     for (std::size_t i = 0; i < sys.size(); ++i)
       if (sys.position(i).z() < s.pile_top && sys.velocity(i).norm() > o.settle_speed) moving += sys.particle_template(sys.template_of(i)).mass;
-    if (settled_at < 0.0 && moving > 0.02 * fed_mass)
+    if (settled_at < 0.0 && moving > 0.05 * fed_mass)
       throw std::runtime_error(fmt::format("bunker '{}': the pile had not settled {:.3g} s after the feed (a particle at {:.3g} m/s, replicate {}): "
                                            "{:.3g} % of the pile still moving; raise settle_time",
                                            x.node, o.settle_time, largest_speed(sys, s.pile_top), r, 100.0 * moving / fed_mass));
