@@ -60,7 +60,15 @@ turbine:
     - kind: statement
       text: "the best results against segregation were achieved with a cross flow turbine at low rotation speeds of 5 rpm"
       source: "section 12.3, Figures 12.3-12.5 (EDEM, M. Prenner)"
-      compared: "not by this study: segregation needs the bunker's discharge (the segregation model of the bunker unit is not built yet)"
+      compared: >-
+        not by this study (it builds breakage matrices): segregation is the bunker's `segregation: dem` (README,
+        section on segregation), run by `sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5` with and
+        without `--set bunker.segregation.turbine=true` (2 x 4000 spheres in a 0.43 m model, 285 s and 639 s on
+        2 cores). The thesis's Figure 12.2 (the classes of 16 mm and finer from about 80 % to 10 % of the discharge
+        without the turbine) and Figure 12.5 (nearly constant with it) are not reproduced: the first and last tenth
+        discharged hold 67.8 -> 74.4 % and 64.8 -> 66.7 % without, 61.7 -> 78.7 % and 66.1 -> 72.6 % with the
+        turbine (two replicates each): no drift beyond the model's noise. The pile segregates (fine centre and
+        bottom, coarse rim), but the model is only 8 coarse spheres wide and the core flow's crater angle is assumed.
 
 shatter:
   source: "section 11.1"
