@@ -143,8 +143,8 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   for (std::size_t k = 0; k < s.groups.size(); ++k) {
     for (std::size_t i : s.groups[k].classes) share[k] += x.inflow_psd(static_cast<Eigen::Index>(i));
     per_mass += share[k] / s.groups[k].mass;
-    rho = s.groups[k].mass / (M_PI / 6.0 * std::pow(s.groups[k].diameter, 3));
   }
+  rho = s.groups[0].mass / (M_PI / 6.0 * std::pow(s.groups[0].diameter, 3));  // the bulk material's density
   double charge = 0.0, d_max = 0.0;
   for (std::size_t k = 0; k < s.groups.size(); ++k) {
     s.groups[k].count = std::max(1, static_cast<int>(std::lround(o.particles * share[k] / s.groups[k].mass / per_mass)));
@@ -515,11 +515,10 @@ class DemSegregationSource final : public plant::SegregationSource {
 
  private:
   void resolve(const plant::SegregationSpec& x) {
-    const std::string dir = fs::absolute(m_ctx->cache_dir.empty()
-                                             ? fs::path(x.flowsheet).parent_path() / (fs::path(x.flowsheet).stem().string() + ".dem-cache")
-                                             : fs::path(m_ctx->cache_dir))
-                                .string();
-    const double dt = time_step_for(x, m_o);
+    const std::string dir = cache_directory(*m_ctx, x.flowsheet);
+    FillOptions o = m_o;  // the step chosen once: for the key and the build
+    o.time_step = time_step_for(x, m_o);
+    const double dt = o.time_step;
     const std::string key = fill_key(x, m_o, dt);
     const std::string base = (fs::path(dir) / fmt::format("{}-segregation-{}", x.node, content_hash(key))).string();
     const std::string file = base + ".csv";
@@ -535,7 +534,7 @@ class DemSegregationSource final : public plant::SegregationSource {
       return;
     }
     if (m_ctx->read_only) m_where.fail("a cached segregation profile (building is off)", "none for this bunker and inflow in " + dir);
-    m_result = build_fill_profile(x, m_o, m_ctx->progress);
+    m_result = build_fill_profile(x, o, m_ctx->progress);
     m_result.cache_file = file;
     fs::create_directories(dir);
     std::vector<std::pair<std::string, std::function<void(std::ostream&)>>> files;

@@ -1275,11 +1275,7 @@ class DemSource final : public plant::MatrixSource {
     } catch (const std::invalid_argument& e) {
       x.unit_node.fail("a transfer point the DEM can simulate (matrix: dem)", e.what());
     }
-    const std::string dir = fs::absolute(m_ctx->cache_dir.empty()
-                                             ? fs::path(x.flowsheet).parent_path() / (fs::path(x.flowsheet).stem().string() + ".dem-cache")
-                                             : fs::path(m_ctx->cache_dir))
-                                .lexically_normal()
-                                .string();
+    const std::string dir = cache_directory(*m_ctx, x.flowsheet);
     m_file = (fs::path(dir) / (x.node + "-" + content_hash(key) + ".h5")).string();
     const std::string family = cache_family(x, m_options, m_options.time_step);
     // not cached for this inflow: a matrix of the same family built for an inflow within rebuild_drift is
@@ -1416,6 +1412,13 @@ class DemSource final : public plant::MatrixSource {
 };
 
 }  // namespace
+
+std::string cache_directory(const DemContext& context, const std::string& flowsheet) {
+  const fs::path f(flowsheet);
+  return fs::absolute(context.cache_dir.empty() ? f.parent_path() / (f.stem().string() + ".dem-cache") : fs::path(context.cache_dir))
+      .lexically_normal()
+      .string();
+}
 
 void register_dem_source(plant::MatrixSourceRegistry& registry, std::shared_ptr<DemContext> context) {
   registry.add_or_replace("dem", dem_source_schema(),

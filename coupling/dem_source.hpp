@@ -101,6 +101,10 @@ struct DemContext {
   std::function<void(const plant::TransferSpec&, const DemMatrix&)> on_matrix;
 };
 
+/// The cache directory of a flowsheet's DEM results: the context's, or `<flowsheet stem>.dem-cache/` beside
+/// the flowsheet (absolute, normalised).
+std::string cache_directory(const DemContext& context, const std::string& flowsheet);
+
 /// Registers `dem` in the plant's matrix sources (once; later calls only replace the context).
 void register_dem_source(plant::MatrixSourceRegistry& registry, std::shared_ptr<DemContext> context);
 
