@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.hpp"
 #include "dem/simulation.hpp"
@@ -50,8 +52,16 @@ class FillRun final : public dem::StepObserver {
       if (m_owed < tp.mass) return;
       std::mt19937 probe = m_rng;  // draw only what is inserted
       std::uniform_real_distribution<double> u(0.0, 1.0);
-      const Vec3 x(lo.x() + u(probe) * (hi.x() - lo.x()), lo.y() + u(probe) * (hi.y() - lo.y()), lo.z() + u(probe) * (hi.z() - lo.z()));
-      const double r = tp.shape.bounding_radius();
+      // the centre at least a radius inside the slab and the bin's sides (a sphere released through a wall
+      // would be thrown out of the model)
+      const double r = tp.shape.bounding_radius(), a = 0.5 * m_s.width - r;
+      auto within = [&](double l, double h) {
+        l = std::max(l + r, -a);
+        h = std::min(h - r, a);
+        return h > l ? l + u(probe) * (h - l) : 0.5 * (l + h);
+      };
+      const double px = within(lo.x(), hi.x()), py = within(lo.y(), hi.y());
+      const Vec3 x(px, py, lo.z() + u(probe) * (hi.z() - lo.z()));
       for (std::size_t i = sys.size(); i-- > 0;)  // the latest are nearest the slab
         if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
       m_rng = probe;
@@ -82,6 +92,92 @@ double largest_speed(const dem::System& sys, double top) {
   return v;
 }
 
+/// The discharge through the outlet: every particle that has fallen below the exit height is taken out
+/// and noted in the order it left (its index in the settled pile).
+class OutletRun final : public dem::StepObserver {
+ public:
+  OutletRun(double exit_height, std::unordered_map<std::uint64_t, std::size_t> index) : m_exit(exit_height), m_index(std::move(index)) {}
+  void after_step(dem::Simulation& run) override {
+    dem::System& sys = run.system();
+    for (std::size_t i = sys.size(); i-- > 0;)
+      if (sys.position(i).z() < m_exit) {
+        const auto it = m_index.find(sys.id(i));
+        if (it != m_index.end()) m_order.push_back(it->second);
+        sys.remove_particle(sys.id(i));
+        m_last = sys.time();
+      }
+  }
+  const std::vector<std::size_t>& order() const { return m_order; }
+  double last() const { return m_last; }
+  void start(double t) { m_last = t; }
+
+ private:
+  double m_exit;
+  std::unordered_map<std::uint64_t, std::size_t> m_index;
+  std::vector<std::size_t> m_order;
+  double m_last = 0.0;
+};
+
+/// Opens the gate of a settled fill (what the turbine still holds taken out, the turbine stopped) and runs
+/// until the bunker is empty or its outflow has stopped; returns the pile's indices in discharge order
+/// (a residual within `residual_limit` appended by the core-flow key), the residual share and the
+/// simulated discharge time.
+std::vector<std::size_t> discharge_through_outlet(dem::Simulation& sim, const FillScenario& s, const FillOptions& o, const std::vector<PileParticle>& pile,
+                                                  const std::vector<std::uint64_t>& ids, const std::string& where, double& residual, double& took,
+                                                  const dem::DemProgress& progress) {
+  dem::System& sys = sim.system();
+  std::unordered_map<std::uint64_t, std::size_t> index;
+  for (std::size_t k = 0; k < ids.size(); ++k) index.emplace(ids[k], k);
+  for (std::size_t i = sys.size(); i-- > 0;)
+    if (!index.count(sys.id(i))) sys.remove_particle(sys.id(i));  // still on the turbine: not part of the pile
+  int gate = -1;
+  for (int w = 0; w < static_cast<int>(sys.wall_count()); ++w) {
+    if (sys.wall(w).name == "gate") gate = w;
+    if (sys.wall(w).name == "turbine") sys.set_wall_motion(w, dem::WallMotion{});
+  }
+  if (gate < 0) throw std::logic_error(where + ": the filling's scenario has no gate");
+  dem::WallMotion open;
+  open.kind = dem::WallMotion::Kind::translation;
+  open.velocity = Vec3(0.0, 0.0, -2.0);  // away faster than the pile can follow at first
+  sys.set_wall_motion(gate, open);
+  double d_max = 0.0;
+  for (const auto& gr : s.groups) d_max = std::max(d_max, gr.diameter);
+  OutletRun run(-s.hopper_depth - 2.0 * d_max, std::move(index));
+  const double t_open = sys.time();
+  run.start(t_open);
+  sim.add_observer(run);
+  sim.run(progress, [&](const dem::Simulation& m) {
+    const double t = m.system().time();
+    return run.order().size() == pile.size() || t > run.last() + o.stall_time || t > t_open + o.discharge_time;
+  });
+  took = sys.time() - t_open;
+  std::vector<std::size_t> order = run.order();
+  double total = 0.0, left = 0.0;
+  std::vector<char> out(pile.size(), 0);
+  for (std::size_t i : order) out[i] = 1;
+  for (std::size_t i = 0; i < pile.size(); ++i) {
+    total += pile[i].mass;
+    if (!out[i]) left += pile[i].mass;
+  }
+  residual = total > 0.0 ? left / total : 0.0;
+  if (order.size() < pile.size() && took >= o.discharge_time - 1e-9 && sys.time() <= run.last() + o.stall_time)
+    throw std::runtime_error(fmt::format("{}: the discharge had not ended after discharge_time {:.3g} s ({:.3g} % of the pile still in the bunker); "
+                                         "raise discharge_time",
+                                         where, o.discharge_time, 100.0 * residual));
+  if (residual > o.residual_limit)
+    throw std::runtime_error(fmt::format("{}: {:.3g} % of the pile stays in the bunker after its outflow stopped (residual_limit {:.3g} %): an arch over "
+                                         "the outlet or dead zones on a flat floor; widen the outlet (outlet_share, outlet_diameters) or "
+                                         "steepen hopper_angle",
+                                         where, 100.0 * residual, 100.0 * o.residual_limit));
+  if (order.size() < pile.size()) {  // the residual last, by the core flow's key of its settled position
+    FillOptions core = o;
+    core.discharge = "core_flow";
+    for (std::size_t i : key_order(pile, core))
+      if (!out[i]) order.push_back(i);
+  }
+  return order;
+}
+
 double time_step_for(const plant::SegregationSpec& x, const FillOptions& o) {
   if (o.time_step > 0.0) return o.time_step;
   const FillScenario s = make_fill_scenario(x, o, 0, 1e-9);
@@ -96,6 +192,11 @@ double time_step_for(const plant::SegregationSpec& x, const FillOptions& o) {
 
 const std::vector<DischargeOrder>& discharge_orders() {
   static const std::vector<DischargeOrder> orders = {
+      {"outlet",
+       "simulated: once the pile has settled the outlet's gate opens and the DEM runs on until the bunker is empty; the "
+       "particles leave in the order the flow takes them (funnel or mass flow as the hopper, the walls' friction and "
+       "the pile make it; section 12.2 discharged its EDEM bunker so)",
+       {}},
       {"core_flow",
        "core (funnel) flow through a central outlet: the crater over the outlet widens as it deepens, so a particle leaves "
        "when the crater's surface z = z_c + r tan(crater_angle) passes below it: key z - r tan(crater_angle), r from the "
@@ -106,6 +207,24 @@ const std::vector<DischargeOrder>& discharge_orders() {
   };
   return orders;
 }
+
+const DischargeOrder& discharge_order(const std::string& name) {
+  std::string known;
+  for (const auto& d : discharge_orders()) {
+    if (d.name == name) return d;
+    known += (known.empty() ? "" : ", ") + d.name;
+  }
+  throw std::invalid_argument("no discharge order '" + name + "' (known: " + known + ")");
+}
+
+namespace {
+/// A quadrilateral's corners in YAML, ordered counter-clockwise seen from `inside` (the wall faces it).
+std::string quad_towards(std::array<Vec3, 4> c, const Vec3& inside) {
+  const Vec3 n = (c[1] - c[0]).cross(c[2] - c[0]);
+  if (n.dot(inside - c[0]) < 0.0) std::reverse(c.begin(), c.end());
+  return fmt::format("[{}, {}, {}, {}]", v3(c[0]), v3(c[1]), v3(c[2]), v3(c[3]));
+}
+}  // namespace
 
 FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptions& o, int replicate, double dt) {
   const pbm::SizeClasses& c = *x.classes;
@@ -151,8 +270,24 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
     charge += s.groups[k].count * s.groups[k].mass;
     d_max = std::max(d_max, s.groups[k].diameter);
   }
-  // at least six of the largest spheres wide (a small charge then fills the model lower than fill_aspect)
-  const double w = std::max(6.0 * d_max, std::cbrt(charge / (kPacking * rho * o.fill_aspect)));
+  // the hopper and its outlet (a keyed order on a flat floor needs no outlet: a closed box, as before)
+  const bool simulated = !discharge_order(o.discharge).key, has_outlet = simulated || o.hopper_angle > 0.0;
+  auto outlet_of = [&](double width) { return has_outlet ? std::min(0.9 * width, std::max(o.outlet_share * width, o.outlet_diameters * d_max)) : 0.0; };
+  auto hopper_of = [&](double width) { return 0.5 * (width - outlet_of(width)) * std::tan(o.hopper_angle); };
+  // the width: the charge fills the hopper and stands fill_aspect W deep above the bin's floor on average
+  // (at least six of the largest spheres wide: a small charge then fills the model lower)
+  const double bulk = charge / (kPacking * rho);
+  double w = std::cbrt(bulk / o.fill_aspect);
+  if (has_outlet && o.hopper_angle > 0.0) {
+    auto volume = [&](double width) {  // increasing in the width
+      const double dd = outlet_of(width), h = hopper_of(width);
+      return h / 3.0 * (width * width + dd * dd + width * dd) + o.fill_aspect * width * width * width;
+    };
+    double lo = 0.0, hi = w;  // volume(hi) >= bulk
+    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) (volume(0.5 * (lo + hi)) < bulk ? lo : hi) = 0.5 * (lo + hi);
+    w = hi;
+  }
+  w = std::max(6.0 * d_max, w);
   s.width = w;
   s.scale = w / std::sqrt(x.cross_section);
   s.feed_rate = charge / o.fill_time;
@@ -174,7 +309,9 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   s.pile_top = o.turbine ? bottom : std::numeric_limits<double>::infinity();
   s.turbine_rpm = o.turbine ? o.turbine_speed * 30.0 / M_PI * std::sqrt(o.turbine_diameter / d_t) : 0.0;
   const double omega = s.turbine_rpm * M_PI / 30.0;
-  s.duration = o.fill_time + o.settle_time + 1.0;
+  s.outlet = outlet_of(w);
+  s.hopper_depth = has_outlet ? hopper_of(w) : 0.0;
+  s.duration = o.fill_time + o.settle_time + 1.0 + (simulated ? o.discharge_time : 0.0);
   const double max_speed = std::sqrt(2.0 * g * (z_pulley + d_max)) + s.belt_speed + 0.5 * d_t * omega + 1.0;
   const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(replicate);
 
@@ -191,8 +328,32 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   y += fmt::format("duration: {:.9g} s\ntime_step: {:.9g} s\nmax_speed: {:.9g} m/s\nseed: {}\nthreads: {}\n", s.duration, dt, max_speed, seed, o.threads);
   y += head + templates;
   y += "walls:\n";
-  y += fmt::format("  - {{name: bunker, type: box, material: {}, min: {}, max: {}, open_top: true}}\n", o.wall_material,
-                   v3(Vec3(-0.5 * w, -0.5 * w, 0.0)), v3(Vec3(0.5 * w, 0.5 * w, z_pulley + 2.0 * d_max)));
+  const double z_top = z_pulley + 2.0 * d_max;
+  if (!(s.outlet > 0.0)) {
+    y += fmt::format("  - {{name: bunker, type: box, material: {}, min: {}, max: {}, open_top: true}}\n", o.wall_material,
+                     v3(Vec3(-0.5 * w, -0.5 * w, 0.0)), v3(Vec3(0.5 * w, 0.5 * w, z_top)));
+  } else {
+    // the bin's four sides, the hopper's four walls down to the square outlet (on a flat floor: the floor
+    // around it), facing the axis; the gate closes the outlet from below until the discharge
+    const double a = 0.5 * w, b = 0.5 * s.outlet, h = s.hopper_depth;
+    const Vec3 inside(0.0, 0.0, 0.5 * z_top);
+    std::string quads;
+    for (int side = 0; side < 4; ++side) {
+      // corners of this side, turning the square's corners by quarter turns
+      auto at = [&](double u, double v, double z) {
+        const double c[4][2] = {{u, v}, {-v, u}, {-u, -v}, {v, -u}};
+        return Vec3(c[side][0], c[side][1], z);
+      };
+      quads += (quads.empty() ? "" : ", ") + quad_towards({at(a, -a, 0.0), at(a, a, 0.0), at(a, a, z_top), at(a, -a, z_top)}, inside);
+      quads += ", " + quad_towards({at(b, -b, -h), at(b, b, -h), at(a, a, 0.0), at(a, -a, 0.0)}, inside);
+    }
+    y += fmt::format("  - {{name: bunker, type: quads, material: {}, quads: [{}]}}\n", o.wall_material, quads);
+    double d_min = d_max;
+    for (const auto& gr : s.groups) d_min = std::min(d_min, gr.diameter);
+    const double z_gate = h > 0.0 ? -h : -0.1 * d_min;  // a flat floor's gate just below it
+    y += fmt::format("  - {{name: gate, type: plate, material: {}, centre: {}, size: [{:.9g}, {:.9g}]}}\n", o.wall_material, v3(Vec3(0.0, 0.0, z_gate)),
+                     s.outlet + d_max, s.outlet + d_max);
+  }
   if (o.turbine) {
     const Vec3 centre(0.0, 0.0, bottom + 0.5 * d_t);
     y += fmt::format("  - {{name: turbine, type: blades, material: {}, centre: {}, count: 10, inner_diameter: {:.9g} mm, outer_diameter: {:.9g} mm, "
@@ -211,27 +372,25 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   return s;
 }
 
-namespace {
-/// The pile in discharge order (highest key first; ties by index, deterministic): (key, particle index).
-std::vector<std::pair<double, std::size_t>> in_discharge_order(const std::vector<PileParticle>& pile, const FillOptions& o) {
-  const DischargeOrder* order = nullptr;
-  for (const auto& d : discharge_orders())
-    if (d.name == o.discharge) order = &d;
-  if (!order) throw std::invalid_argument("no discharge order '" + o.discharge + "'");
+std::vector<std::size_t> key_order(const std::vector<PileParticle>& pile, const FillOptions& o) {
+  const DischargeOrder& order = discharge_order(o.discharge);
+  if (!order.key) throw std::invalid_argument("the discharge order '" + o.discharge + "' is simulated, not a key of the settled positions");
   std::vector<std::pair<double, std::size_t>> keyed;
-  for (std::size_t i = 0; i < pile.size(); ++i) keyed.emplace_back(order->key(pile[i].position, o), i);
+  for (std::size_t i = 0; i < pile.size(); ++i) keyed.emplace_back(order.key(pile[i].position, o), i);
   std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
-  return keyed;
+  std::vector<std::size_t> out;
+  out.reserve(keyed.size());
+  for (const auto& k : keyed) out.push_back(k.second);
+  return out;
 }
-}  // namespace
 
-void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups, const FillOptions& o) {
+void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups,
+                    const std::vector<std::size_t>& order) {
   dem::VtpPiece v;
   std::vector<double> diameter, cls, discharged(pile.size(), 0.0);
   double total = 0.0, at = 0.0;
   for (const auto& q : pile) total += q.mass;
-  for (const auto& [key, i] : in_discharge_order(pile, o)) {
-    (void)key;
+  for (std::size_t i : order) {
     discharged[i] = total > 0.0 ? (at + 0.5 * pile[i].mass) / total : 0.0;
     at += pile[i].mass;
   }
@@ -246,17 +405,21 @@ void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pi
   v.write(path);
 }
 
-Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const FillOptions& o) {
-  const std::vector<std::pair<double, std::size_t>> keyed = in_discharge_order(pile, o);
+Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const std::vector<std::size_t>& order, int bins) {
   double total = 0.0;
   for (const auto& q : pile) total += q.mass;
-  const auto k = static_cast<Eigen::Index>(o.bins);
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(k, static_cast<Eigen::Index>(groups));
   if (!(total > 0.0)) throw std::invalid_argument("an empty pile");
+  if (order.size() != pile.size()) throw std::invalid_argument(fmt::format("a discharge order of {} particles for a pile of {}", order.size(), pile.size()));
+  std::vector<char> seen(pile.size(), 0);
+  for (std::size_t i : order) {
+    if (i >= pile.size() || seen[i]) throw std::invalid_argument(fmt::format("a discharge order that names particle {} twice or out of range", i));
+    seen[i] = 1;
+  }
+  const auto k = static_cast<Eigen::Index>(bins);
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(k, static_cast<Eigen::Index>(groups));
   const double bin = total / static_cast<double>(k);
   double at = 0.0;
-  for (const auto& [key, i] : keyed) {
-    (void)key;
+  for (std::size_t i : order) {
     double left = pile[i].mass, from = at;
     while (left > 0.0) {
       auto b = static_cast<Eigen::Index>(std::floor(from / bin));
@@ -271,6 +434,10 @@ Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::s
   }
   for (Eigen::Index b = 0; b < k; ++b) m.row(b) /= m.row(b).sum();
   return m;
+}
+
+Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const FillOptions& o) {
+  return discharge_by_group(pile, groups, key_order(pile, o), o.bins);
 }
 
 Eigen::MatrixXd discharge_by_class(const Eigen::MatrixXd& by_group, const std::vector<FillGroup>& groups, const Eigen::VectorXd& psd) {
@@ -345,19 +512,28 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
                                            "backs up at its release (a blocked turbine or a full model)",
                                            x.node, r, run.fed(), run.to_feed(), sys.time()));
     std::vector<PileParticle> pile;
+    std::vector<std::uint64_t> pile_ids;
     double out = 0.0, in = 0.0, held = 0.0;
+    Vec3 first_out = Vec3::Zero();
     for (std::size_t i = 0; i < sys.size(); ++i) {
       const Vec3& p = sys.position(i);
       const double m = sys.particle_template(sys.template_of(i)).mass;
-      const bool inside = std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.width + 1e-6 && p.z() >= -1e-3;
+      const bool inside =
+          std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.width + 1e-6 && p.z() >= -s.hopper_depth - 1e-3;
+      if (!inside && !(out > 0.0)) first_out = p;
       if (!inside) out += m;
       else if (p.z() >= s.pile_top) held += m;  // still in the turbine: not part of the pile
       else in += m;
-      if (inside && p.z() < s.pile_top) pile.push_back(PileParticle{p, sys.template_of(i), m});
+      if (inside && p.z() < s.pile_top) {
+        pile.push_back(PileParticle{p, sys.template_of(i), m});
+        pile_ids.push_back(sys.id(i));
+      }
     }
     const double fed_mass = in + out + held;
     if (out > 1e-3 * fed_mass)
-      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge left the model bunker (replicate {})", x.node, 100.0 * out / fed_mass, r));
+      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge left the model bunker (replicate {}; one at {} m, the model {:.4g} m "
+                                           "wide, its floor at z = 0)",
+                                           x.node, 100.0 * out / fed_mass, r, v3(first_out), s.width));
     if (held > o.retained_limit * fed_mass)
       throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge is still held in the turbine at the end (replicate {}; "
                                            "retained_limit {:.3g} %): a blockage",
@@ -372,10 +548,25 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
       throw std::runtime_error(fmt::format("bunker '{}': the pile had not settled {:.3g} s after the feed (a particle at {:.3g} m/s, replicate {}): "
                                            "{:.3g} % of the pile still moving; raise settle_time",
                                            x.node, o.settle_time, largest_speed(sys, s.pile_top), r, 100.0 * moving / fed_mass));
-    const Eigen::MatrixXd by_class = discharge_by_class(discharge_by_group(pile, s.groups.size(), o), s.groups, x.inflow_psd);
+    std::vector<std::size_t> order;
+    if (discharge_order(o.discharge).key) {
+      order = key_order(pile, o);
+    } else {
+      double residual = 0.0, took = 0.0;
+      try {
+        order = discharge_through_outlet(sim, s, o, pile, pile_ids, fmt::format("bunker '{}' (replicate {})", x.node, r), residual, took,
+                                         [&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); });
+      } catch (const dem::SimulationError& e) {
+        throw std::runtime_error(fmt::format("bunker '{}': the DEM of the discharge (replicate {}) stopped: {}", x.node, r, e.what()));
+      }
+      res.residual = std::max(res.residual, residual);
+      res.discharged_in = std::max(res.discharged_in, took);
+    }
+    const Eigen::MatrixXd by_class = discharge_by_class(discharge_by_group(pile, s.groups.size(), order, o.bins), s.groups, x.inflow_psd);
     res.replicates.push_back(by_class);
     mean = r == 0 ? by_class : Eigen::MatrixXd(mean + by_class);
     res.piles.push_back(std::move(pile));
+    res.orders.push_back(std::move(order));
     res.simulated = std::max(res.simulated, sys.time());
     res.steps += sys.steps();
   }
@@ -385,6 +576,14 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
   res.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }
+
+namespace {
+std::vector<std::string> order_names() {
+  std::vector<std::string> n;
+  for (const auto& d : discharge_orders()) n.push_back(d.name);
+  return n;
+}
+}  // namespace
 
 const core::Schema& fill_source_schema() {
   static const core::Schema s =
@@ -398,7 +597,7 @@ const core::Schema& fill_source_schema() {
           .number("finest", "length", "mm", 16.0, 0.1, 1e4, "classes with this upper edge and finer are fed as one class of spheres of this diameter "
                                                            "(section 12.2 combined 6, 10 and 16 mm)")
           .number("largest_diameter", "length", "mm", 50.0, 0.1, 1e4, "coarser classes are fed as spheres of this diameter (section 12.3: 100 mm as 50 mm)")
-          .number("fill_aspect", "fraction", "", 0.25, 0.05, 10.0, "mean height of the charge over the model's width (sets the width)")
+          .number("fill_aspect", "fraction", "", 0.25, 0.05, 10.0, "mean height of the charge above the bin's floor over the model's width, the hopper below full (sets the width)")
           .number("feed_speed", "speed", "m/s", 2.0, 0.0, 20.0, "the filling belt's speed at the plant (Froude-scaled into the model)")
           .number("fill_time", "time", "s", 6.0, 0.01, 1e4, "simulated time over which the charge is fed")
           .number("settle_time", "time", "s", 2.0, 0.01, 1e4, "longest simulated time after the feed before the pile is taken as it is")
@@ -412,8 +611,19 @@ const core::Schema& fill_source_schema() {
           .number("entry_drop", "length", "m", 0.5, 0.0, 100.0, "drop from the belt onto the turbine's top at the plant (scaled)")
           .number("retained_limit", "fraction", "%", 15.0, 0.0, 100.0, "share of the charge the turbine may still hold at the end (the "
                                                                        "material on its blades, not part of the pile); more is a blockage")
-          .choice("discharge", {"core_flow", "mass_flow"}, "core_flow", "discharge order (the thesis's bunker: core flow, section 12.2)")
-          .number("crater_angle", "angle", "deg", 60.0, 0.0, 89.0, "core flow: slope of the crater over the outlet")
+          .choice("discharge", order_names(), "outlet",
+                  "discharge order: outlet (the DEM opens the gate, as section 12.2 discharged its bunker), or a key of the settled "
+                  "positions: core_flow, mass_flow")
+          .number("crater_angle", "angle", "deg", 60.0, 0.0, 89.0, "core_flow: slope of the crater over the outlet")
+          .number("hopper_angle", "angle", "deg", 60.0, 0.0, 80.0, "slope of the hopper's walls down to the outlet (0: a flat floor; with "
+                                                                  "a keyed order a closed one)")
+          .number("outlet_share", "fraction", "", 0.25, 0.01, 0.9, "the square outlet's width, a share of the model's width")
+          .number("outlet_diameters", "dimensionless", "", 5.0, 1.0, 100.0, "the outlet at least this many of the largest spheres wide "
+                                                                           "(against arching)")
+          .number("discharge_time", "time", "s", 30.0, 0.01, 1e5, "outlet: longest simulated discharge")
+          .number("stall_time", "time", "s", 1.0, 0.001, 1e4, "outlet: the flow has stopped when nothing left for this long")
+          .number("residual_limit", "fraction", "%", 1.0, 0.0, 100.0, "outlet: share of the pile that may stay when the flow stops "
+                                                                     "(taken last, by the core-flow key); more is an error")
           .integer("bins", 10, 1, 1000, "equal bins of the discharged fraction")
           .number("time_step", "time", "s", 0.0, 0.0, 1e-2, "0: 1/16 of the shortest contact time (at most 1e-4 s)")
           .integer("threads", 0, 0, 1024, "threads of a run (0: all cores); the profile does not depend on it");
@@ -448,6 +658,12 @@ FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpe
   o.retained_limit = p.number("retained_limit");
   o.discharge = p.text("discharge");
   o.crater_angle = p.number("crater_angle");
+  o.hopper_angle = p.number("hopper_angle");
+  o.outlet_share = p.number("outlet_share");
+  o.outlet_diameters = p.number("outlet_diameters");
+  o.discharge_time = p.number("discharge_time");
+  o.stall_time = p.number("stall_time");
+  o.residual_limit = p.number("residual_limit");
   o.bins = static_cast<int>(p.integer("bins"));
   o.time_step = p.number("time_step");
   o.threads = static_cast<int>(p.integer("threads"));
@@ -457,9 +673,11 @@ FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpe
 namespace {
 /// The cache key: everything the profile depends on.
 std::string fill_key(const plant::SegregationSpec& x, const FillOptions& o, double dt) {
-  std::string k = std::string("segregation engine: ") + kDemEngineVersion + "\nsegregation source 1\n";
+  std::string k = std::string("segregation engine: ") + kDemEngineVersion + "\nsegregation source 2\n";
   k += fmt::format("discharge: {} crater {:.17g} bins {} settle {:.17g} {:.17g} replicates {} retained {:.17g}\n", o.discharge, o.crater_angle, o.bins,
                    o.settle_speed, o.settle_time, o.replicates, o.retained_limit);
+  if (!discharge_order(o.discharge).key)  // the simulated discharge's own limits (keys of keyed orders unchanged)
+    k += fmt::format("outlet: stall {:.17g} residual {:.17g} time {:.17g}\n", o.stall_time, o.residual_limit, o.discharge_time);
   for (int r = 0; r < o.replicates; ++r) k += make_fill_scenario(x, o, r, dt).yaml;
   std::ifstream pf(o.parameters);
   std::stringstream ss;
@@ -492,9 +710,16 @@ class DemSegregationSource final : public plant::SegregationSource {
     std::vector<std::pair<std::string, std::string>> d;
     std::size_t n = 0;
     for (const auto& gr : s.groups) n += static_cast<std::size_t>(gr.count);
-    d.emplace_back("segregation", fmt::format("DEM of the filling{}: {} spheres x {} replicates in a {:.3g} m model (lambda {:.3g}), {} discharge; {}",
+    const std::string discharge =
+        s.outlet > 0.0 ? fmt::format("{} discharge through a {:.3g} m outlet under a {:.3g} m hopper", m_o.discharge, s.outlet, s.hopper_depth)
+                       : m_o.discharge + " discharge";
+    const std::string simulated = m_result.discharged_in > 0.0
+                                      ? fmt::format(" (the discharge {:.3g} s simulated, {:.2g} % left when the flow stopped)", m_result.discharged_in,
+                                                    100.0 * m_result.residual)
+                                      : std::string();
+    d.emplace_back("segregation", fmt::format("DEM of the filling{}: {} spheres x {} replicates in a {:.3g} m model (lambda {:.3g}), {}{}; {}",
                                               m_o.turbine ? fmt::format(" through a cross-flow turbine at {:g} rpm ({:.3g} rpm in the model)", m_o.turbine_speed * 30.0 / M_PI, s.turbine_rpm) : "",
-                                              n, m_o.replicates, s.width, s.scale, m_o.discharge,
+                                              n, m_o.replicates, s.width, s.scale, discharge, simulated,
                                               m_result.from_cache ? "from the cache " + m_result.cache_file
                                                                   : fmt::format("built in {:.1f} s ({:.3g} s simulated, dt {:.3g} s)", m_result.wall, m_result.simulated, m_result.time_step)));
     // the small classes' share at the start and the end of the discharge, per replicate
@@ -545,7 +770,7 @@ class DemSegregationSource final : public plant::SegregationSource {
     files.emplace_back(base + ".r0.yaml", [&](std::ostream& os) { os << m_result.scenario.yaml; });
     core::write_files_atomically(files);
     for (std::size_t r = 0; r < m_result.piles.size(); ++r)  // the settled piles for ParaView
-      write_pile_vtp(fmt::format("{}.r{}.pile.vtp", base, r), m_result.piles[r], m_result.scenario.groups, m_o);
+      write_pile_vtp(fmt::format("{}.r{}.pile.vtp", base, r), m_result.piles[r], m_result.scenario.groups, m_result.orders[r]);
   }
 
   FillOptions m_o;

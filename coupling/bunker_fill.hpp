@@ -1,9 +1,12 @@
 #pragma once
 /// The DEM of a bunker's filling and the segregation profile it gives (section 12.1): the plant's `dem`
-/// segregation source. A belt's stream falls into a model of the bunker (a square steel box with a central
-/// outlet in its floor), directly or through a cross-flow turbine, and forms a heap; once it has settled,
-/// the pile is discharged in a registered order (core flow: the expanding crater over the outlet; mass
-/// flow: layer by layer from the bottom) and the discharge PSD is binned against the discharged fraction.
+/// segregation source. A belt's stream falls into a model of the bunker (a square steel bin over a pyramidal
+/// hopper whose central outlet is closed by a gate), directly or through a cross-flow turbine, and forms a
+/// heap; once it has settled, the pile is discharged in a registered order and the discharge PSD is binned
+/// against the discharged fraction. The default order is simulated: the gate opens and the DEM runs on until
+/// the bunker is empty, the particles taken in the order they leave the outlet (as the thesis discharged its
+/// EDEM bunker, section 12.2); the others are kinematic keys of the settled positions (core flow: the
+/// expanding crater over the outlet; mass flow: layer by layer from the bottom).
 ///
 /// Scale (stated, as the thesis's EDEM runs upscaled their particles by 3): the bunker is modelled at the
 /// size the particle budget allows, its width W set by the charge's volume and `fill_aspect`, with the
@@ -38,7 +41,7 @@ struct FillOptions {
   std::string wall_material = "steel";     ///< the bunker's and the turbine's material
   double finest = 0.016;             ///< classes with this upper edge and finer: one class of spheres of this diameter [m]
   double largest_diameter = 0.05;    ///< coarser classes: spheres of this diameter [m]
-  double fill_aspect = 0.25;         ///< mean height of the charge over the model's width [-]
+  double fill_aspect = 0.25;         ///< mean height of the charge above the bin's floor (the hopper below full) over the model's width [-]
   double feed_speed = 2.0;           ///< speed of the filling belt at the plant [m/s]
   double fill_time = 6.0;            ///< simulated time over which the charge is fed [s]
   double settle_time = 2.0;          ///< longest simulated time after the feed before the pile is taken as it is [s]
@@ -50,21 +53,29 @@ struct FillOptions {
   double turbine_share = 0.5;        ///< the model turbine's diameter, a share of the model's width [-]
   double entry_drop = 0.5;           ///< drop from the belt onto the turbine at the plant [m]
   double retained_limit = 0.15;      ///< share of the charge the turbine may still hold at the end (more: a blockage) [-]
-  std::string discharge = "core_flow";  ///< registered discharge order
+  std::string discharge = "outlet";  ///< registered discharge order
   double crater_angle = 1.0471975511965976;  ///< core flow: slope of the crater over the outlet [rad]
+  double hopper_angle = 1.0471975511965976;  ///< the hopper walls' slope from the horizontal (0: a flat floor) [rad]
+  double outlet_share = 0.25;        ///< the square outlet's width, a share of the model's width [-]
+  double outlet_diameters = 5.0;     ///< the outlet at least this many of the largest spheres wide (no arch) [-]
+  double discharge_time = 30.0;      ///< longest simulated discharge through the outlet [s]
+  double stall_time = 1.0;           ///< the outlet's flow has stopped when nothing left for this long [s]
+  double residual_limit = 0.01;      ///< share of the pile that may stay when the flow stops (taken last, by core flow) [-]
   int bins = 10;                     ///< equal bins of the discharged fraction [-]
   double time_step = 0.0;            ///< [s]; 0: 1/16 of the shortest contact time
   int threads = 0;                   ///< threads of one run (0: all cores) [-]
 };
 
-/// A discharge order: the key of a settled particle at `x` (outlet at the origin of the floor); higher keys
-/// leave first.
+/// A discharge order: the key of a settled particle at `x` (the bin's floor at z = 0, the outlet on the z
+/// axis); higher keys leave first. An order without a key is simulated: the DEM opens the outlet's gate.
 struct DischargeOrder {
   std::string name;
   std::string doc;
-  std::function<double(const dem::Vec3& x, const FillOptions&)> key;
+  std::function<double(const dem::Vec3& x, const FillOptions&)> key;  ///< empty: simulated discharge
 };
 const std::vector<DischargeOrder>& discharge_orders();
+/// The registered order named `name`; throws std::invalid_argument naming the known ones.
+const DischargeOrder& discharge_order(const std::string& name);
 
 /// One simulated particle of the settled pile.
 struct PileParticle {
@@ -93,20 +104,28 @@ struct FillScenario {
   double turbine_rpm = 0.0;          ///< the model turbine's speed [rpm]
   dem::Vec3 release = dem::Vec3::Zero(), release_half = dem::Vec3::Zero();  ///< the release slab [m]
   dem::Vec3 velocity = dem::Vec3::Zero();  ///< release velocity [m/s]
-  double duration = 0.0;             ///< longest simulated time [s]
+  double duration = 0.0;             ///< longest simulated time (filling, settling and a simulated discharge) [s]
+  double hopper_depth = 0.0;         ///< the hopper's depth below the bin's floor (0: flat floor) [m]
+  double outlet = 0.0;               ///< the outlet's width (0: no outlet, a closed floor) [m]
   /// Particles above this height at the end are still in the turbine, not in the pile [m]
   double pile_top = 0.0;
 };
 
 FillScenario make_fill_scenario(const plant::SegregationSpec& spec, const FillOptions& o, int replicate, double time_step);
 
-/// Bins a settled pile: sorted by the discharge order, equal bins of the discharged mass (a particle on a
-/// bin edge split by mass); per bin, the mass fraction of each group [-] (rows sum to one).
+/// The pile's indices in the order of a keyed discharge order (highest key first; ties by index).
+std::vector<std::size_t> key_order(const std::vector<PileParticle>& pile, const FillOptions& o);
+
+/// Bins a settled pile discharged in `order` (every index once): equal bins of the discharged mass (a
+/// particle on a bin edge split by mass); per bin, the mass fraction of each group [-] (rows sum to one).
+Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const std::vector<std::size_t>& order, int bins);
+/// The same in the keyed order `o.discharge`.
 Eigen::MatrixXd discharge_by_group(const std::vector<PileParticle>& pile, std::size_t groups, const FillOptions& o);
 
 /// Writes a settled pile for ParaView (.vtp): centres with their diameter [m], group index and discharged
-/// fraction at their turn [-].
-void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups, const FillOptions& o);
+/// fraction at their turn in `order` [-].
+void write_pile_vtp(const std::string& path, const std::vector<PileParticle>& pile, const std::vector<FillGroup>& groups,
+                    const std::vector<std::size_t>& order);
 
 /// From the groups' discharge to the flowsheet's classes: each class keeps the relative profile of its
 /// group (discharge share over the pile's share), weighted by the inflow PSD, rows normalised.
@@ -118,6 +137,9 @@ struct FillResult {
   std::vector<Eigen::MatrixXd> replicates;      ///< each replicate's discharge by class
   FillScenario scenario;                        ///< replicate 0's
   std::vector<std::vector<PileParticle>> piles; ///< each replicate's settled pile
+  std::vector<std::vector<std::size_t>> orders; ///< each replicate's discharge order (indices into its pile)
+  double discharged_in = 0.0;                   ///< longest simulated discharge through the outlet (0: keyed order) [s]
+  double residual = 0.0;                        ///< largest share of a pile still in the bunker when its outflow stopped [-]
   double wall = 0.0;                            ///< [s]
   double simulated = 0.0;                       ///< of the longest replicate [s]
   std::uint64_t steps = 0;                      ///< over the replicates [-]

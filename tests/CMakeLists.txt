@@ -284,11 +284,13 @@ foreach(study conveying turbine shatter plant)
 endforeach()
 add_test(NAME cli_study_outputs_written COMMAND ${CMAKE_COMMAND} -E sha256sum ${STUDY_FILES})
 set_tests_properties(cli_study_outputs_written PROPERTIES FIXTURES_REQUIRED study_small)
-# a bunker cycle with the segregation profile from a small DEM of its filling through the turbine: the
-# discharge PSD series in the time series, the profile, its pile and the scenario in the cache
+# a bunker cycle with the segregation profile from a small DEM of its filling through the turbine and of its
+# discharge through the outlet: the discharge PSD series in the time series, the profile, its pile and the
+# scenario in the cache (80 spheres: one 50 mm sphere left on a blade is 15 % of the charge, and one still tumbling off
+# the blades keeps the pile from settling for a few seconds)
 add_test(NAME cli_run_bunker_cycle_small COMMAND sintertwin run ${PROJECT_SOURCE_DIR}/configs/plant/bunker_cycle.yaml --hours 2.5 --quiet
          --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle_cache
-         --set "bunker.segregation={source: dem, particles: 80, replicates: 1, turbine: true, fill_time: 1 s, bins: 4}")
+         --set "bunker.segregation={source: dem, particles: 80, replicates: 1, turbine: true, fill_time: 1 s, settle_time: 5 s, bins: 4, retained_limit: 40 %}")
 set_tests_properties(cli_run_bunker_cycle_small PROPERTIES FIXTURES_SETUP bunker_cycle)
 add_test(NAME cli_run_bunker_cycle_series COMMAND ${CMAKE_COMMAND} -DFILE=${CMAKE_CURRENT_BINARY_DIR}/cli_bunker_cycle/timeseries.csv
          "-DTEXTS=bunker.discharge_100mm_pct;bunker.discharge_16mm_pct;bunker.discharge_6.3mm_pct" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_file.cmake)

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <fstream>
 
+#include "core/config.hpp"
 #include "coupling/bunker_fill.hpp"
+#include "dem/simulation.hpp"
 #include "plant/dynamic.hpp"
 #include "plant/segregation.hpp"
 #include "test_util.hpp"
@@ -172,6 +174,7 @@ TEST(Segregation, DischargeOrderBinsThePileByMass) {
   for (int k = 0; k < 5; ++k) pile.push_back({dem::Vec3(0.2, 0.0, 0.01 * k), 0, 2.0});
   coupling::FillOptions o;
   o.bins = 2;
+  o.discharge = "core_flow";
   const Eigen::MatrixXd core = coupling::discharge_by_group(pile, 2, o);
   EXPECT_NEAR(core(0, 1), 1.0, 1e-12);
   EXPECT_NEAR(core(1, 0), 1.0, 1e-12);
@@ -182,6 +185,61 @@ TEST(Segregation, DischargeOrderBinsThePileByMass) {
   o.bins = 3;
   const Eigen::MatrixXd three = coupling::discharge_by_group(pile, 2, o);
   EXPECT_NEAR(three(1, 0), (10.0 - 20.0 / 3.0) / (20.0 / 3.0), 1e-12);
+  // an explicit order (the simulated discharge's): every particle exactly once
+  std::vector<std::size_t> order(pile.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = order.size() - 1 - k;  // the coarse rim first
+  EXPECT_NEAR(coupling::discharge_by_group(pile, 2, order, 2)(0, 0), 1.0, 1e-12);
+  order.back() = order.front();
+  EXPECT_THROW(coupling::discharge_by_group(pile, 2, order, 2), std::invalid_argument);
+  order.pop_back();
+  EXPECT_THROW(coupling::discharge_by_group(pile, 2, order, 2), std::invalid_argument);
+  // the simulated order is not a key of the settled positions
+  o.discharge = "outlet";
+  EXPECT_THROW(coupling::key_order(pile, o), std::invalid_argument);
+}
+
+TEST(Segregation, TheModelBunkerHasAHopperAndAGateForTheSimulatedDischarge) {
+  plant::SegregationSpec x;
+  const pbm::SizeClasses c({0.0, 0.0063, 0.016, 0.1}, 0.0063);
+  x.classes = &c;
+  x.node = "bunker";
+  x.cross_section = 25.0;
+  x.inflow_psd = Eigen::Vector3d(0.5, 0.3, 0.2);
+  coupling::FillOptions o;
+  o.parameters = test::source_path("configs/dem/thesis_ch6.yaml");
+  o.particles = 500;
+  const coupling::FillScenario s = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  // the outlet: a quarter of the width, but at least five of the largest spheres (16-100 mm as 40 mm); the
+  // hopper at 60 deg
+  ASSERT_EQ(s.groups.size(), 2u);
+  EXPECT_NEAR(s.groups[0].diameter, 0.04, 1e-12);
+  EXPECT_NEAR(s.outlet, std::min(0.9 * s.width, std::max(0.25 * s.width, 5 * 0.04)), 1e-12);
+  EXPECT_NEAR(s.hopper_depth, 0.5 * (s.width - s.outlet) * std::tan(M_PI / 3.0), 1e-12);
+  EXPECT_NE(s.yaml.find("name: gate, type: plate"), std::string::npos);
+  EXPECT_NE(s.yaml.find("type: quads"), std::string::npos);
+  EXPECT_GT(s.duration, o.fill_time + o.settle_time + o.discharge_time);
+  // every quad faces the axis: its normal (right-hand rule over its corners) points to a point on it
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, "fill"));
+  const dem::Simulation sim(sc);
+  const dem::System& sys = sim.system();
+  int quads = 0;
+  for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+    const dem::Wall& wall = sys.wall(static_cast<int>(w));
+    if (wall.name != "bunker") continue;
+    for (std::size_t t = 0; t < wall.normals.size(); ++t) {
+      const dem::Vec3 p = wall.mesh.vertices[static_cast<std::size_t>(wall.mesh.triangles[t][0])];
+      EXPECT_GT(wall.normals[t].dot(dem::Vec3(0.0, 0.0, 0.1) - p), 0.0) << "triangle " << t;
+      ++quads;
+    }
+  }
+  EXPECT_EQ(quads, 16);  // four sides and four hopper walls, two triangles each
+  // a keyed order on a flat floor: the closed box of before
+  o.discharge = "core_flow";
+  o.hopper_angle = 0.0;
+  const coupling::FillScenario b = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  EXPECT_EQ(b.outlet, 0.0);
+  EXPECT_NE(b.yaml.find("type: box"), std::string::npos);
+  EXPECT_EQ(b.yaml.find("gate"), std::string::npos);
 }
 
 TEST(Segregation, DemFillingThroughTheSourceIsCached) {
@@ -215,6 +273,19 @@ TEST(Segregation, DemFillingThroughTheSourceIsCached) {
       EXPECT_NEAR(x[k], y[k], 1e-3) << r.time[k];
     }
   }
+  // an outlet the coarse spheres cannot pass: the flow stops with the pile in the bunker, a located error
+  ctx->read_only = false;
+  plant::Flowsheet a = plant::Flowsheet::load(write_temp("arch.yaml", cycle("{source: dem, particles: 60, replicates: 1, fill_time: 0.5 s, "
+                                                                           "settle_time: 1 s, settle_speed: 0.1 m/s, fill_aspect: 1.0, "
+                                                                           "outlet_share: 0.05, outlet_diameters: 1, stall_time: 0.3 s}")));
+  try {
+    a.solve_steady();
+    ADD_FAILURE() << "no error";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("arch.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stays in the bunker"), std::string::npos) << e.what();
+  }
+  ctx->read_only = true;
   // another seed is not in the cache: a located error, not a silent rebuild
   plant::Flowsheet h = plant::Flowsheet::load(write_temp("dem2.yaml", cycle("{source: dem, particles: 60, replicates: 1, seed: 9}")));
   try {

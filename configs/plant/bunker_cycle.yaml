@@ -2,7 +2,7 @@
 # 350 t in 70 minutes, then the blast furnace draws 300 t/h until it is empty. The bunker's discharge PSD
 # drifts over the cycle because the heap formed in filling segregates (the overrun takes the coarse
 # particles to the rim, the core flow discharges the fine centre first): the bunker's segregation profile
-# comes from the DEM of its filling (segregation: dem), discharged by position.
+# comes from the DEM of its filling (segregation: dem) and of its discharge through the outlet.
 #
 # Run:  sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5
 #       sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5 --set bunker.segregation.turbine=true
