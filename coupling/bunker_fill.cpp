@@ -160,10 +160,10 @@ std::vector<std::size_t> discharge_through_outlet(dem::Simulation& sim, const Fi
     if (!out[i]) left += pile[i].mass;
   }
   residual = total > 0.0 ? left / total : 0.0;
-  if (order.size() < pile.size() && took >= o.discharge_time - 1e-9 && sys.time() <= run.last() + o.stall_time)
-    throw std::runtime_error(fmt::format("{}: the discharge had not ended after discharge_time {:.3g} s ({:.3g} % of the pile still in the bunker); "
-                                         "raise discharge_time",
-                                         where, o.discharge_time, 100.0 * residual));
+  if (order.size() < pile.size() && sys.time() <= run.last() + o.stall_time)  // stopped by the run's length, still flowing
+    throw std::runtime_error(fmt::format("{}: the discharge had not ended after {:.3g} s ({:.3g} % of the pile still in the bunker, discharge_time "
+                                         "{:.3g} s); raise discharge_time",
+                                         where, took, 100.0 * residual, o.discharge_time));
   if (residual > o.residual_limit)
     throw std::runtime_error(fmt::format("{}: {:.3g} % of the pile stays in the bunker after its outflow stopped (residual_limit {:.3g} %): an arch over "
                                          "the outlet or dead zones on a flat floor; widen the outlet (outlet_share, outlet_diameters) or "
@@ -248,8 +248,8 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   if (s.groups.empty()) throw std::invalid_argument("bunker '" + x.node + "': the inflow carries no mass");
   std::string templates = "templates:\n";
   for (const auto& gr : s.groups)
-    templates += fmt::format("  - {{name: {}, material: {}, shape: {{type: sphere, diameter: {:.9g} mm}}, rotates: false}}\n", gr.tmpl,
-                             o.bulk_material, gr.diameter * 1e3);
+    templates += fmt::format("  - {{name: {}, material: {}, shape: {{type: sphere, diameter: {:.9g} mm}}, rotates: {}}}\n", gr.tmpl,
+                             o.bulk_material, gr.diameter * 1e3, o.rotates ? "true" : "false");
   const std::string head = fmt::format("parameters: {}\ncontact_model: {{elastic: hertz_mindlin, rolling: none}}\n", o.parameters);
   {  // the spheres' masses from the parameter file's density
     const std::string probe = "name: probe\nduration: 1 s\ntime_step: 1e-5 s\n" + head + templates;
@@ -603,6 +603,8 @@ const core::Schema& fill_source_schema() {
           .number("settle_time", "time", "s", 2.0, 0.01, 1e4, "longest simulated time after the feed before the pile is taken as it is")
           .number("settle_speed", "speed", "m/s", 0.05, 1e-6, 10.0, "the pile has settled when no particle is faster")
           .number("stream_width", "fraction", "", 0.3, 0.01, 1.0, "the stream's width across the belt, a share of the model's width")
+          .flag("rotates", false, "spheres that turn (free rolling, no rolling resistance: a sensitivity study) instead of the capped "
+                                  "rotation the parameters of Tables 6.2/6.3 were calibrated with")
           .flag("turbine", false, "fill through a cross-flow turbine (ten curved blades, hollow centre, chapter 12) above the heap")
           .number("turbine_speed", "rotational_speed", "rpm", 5.0, 0.0, 1000.0, "the turbine's speed at the plant in rpm (Froude-scaled into the model)")
           .number("turbine_diameter", "length", "m", 1.2, 0.01, 100.0, "the turbine's diameter at the plant (for the Froude scale of its speed)")
@@ -650,6 +652,7 @@ FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpe
   o.settle_time = p.number("settle_time");
   o.settle_speed = p.number("settle_speed");
   o.stream_width = p.number("stream_width");
+  o.rotates = p.flag("rotates");
   o.turbine = p.flag("turbine");
   o.turbine_speed = p.number("turbine_speed");
   o.turbine_diameter = p.number("turbine_diameter");

@@ -47,6 +47,7 @@ struct FillOptions {
   double settle_time = 2.0;          ///< longest simulated time after the feed before the pile is taken as it is [s]
   double settle_speed = 0.05;        ///< the pile has settled when no particle is faster [m/s]
   double stream_width = 0.3;         ///< the stream's width across the belt, a share of the model's width [-]
+  bool rotates = false;              ///< spheres turn freely (no rolling resistance) instead of the capped rotation of Tables 6.2/6.3
   bool turbine = false;              ///< fill through a cross-flow turbine
   double turbine_speed = 0.5235987755982988;  ///< the turbine's speed at the plant (5 rpm) [rad/s]
   double turbine_diameter = 1.2;     ///< the turbine's diameter at the plant (its Froude scale) [m]

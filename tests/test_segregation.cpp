@@ -285,6 +285,17 @@ TEST(Segregation, DemFillingThroughTheSourceIsCached) {
     EXPECT_NE(std::string(e.what()).find("arch.yaml:"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("stays in the bunker"), std::string::npos) << e.what();
   }
+  // a discharge cut short while it still flows: a located error naming discharge_time
+  plant::Flowsheet c = plant::Flowsheet::load(write_temp("short.yaml", cycle("{source: dem, particles: 60, replicates: 1, fill_time: 0.5 s, "
+                                                                             "settle_time: 1 s, settle_speed: 0.1 m/s, fill_aspect: 1.0, "
+                                                                             "discharge_time: 0.05 s}")));
+  try {
+    c.solve_steady();
+    ADD_FAILURE() << "no error";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("short.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("raise discharge_time"), std::string::npos) << e.what();
+  }
   ctx->read_only = true;
   // another seed is not in the cache: a located error, not a silent rebuild
   plant::Flowsheet h = plant::Flowsheet::load(write_temp("dem2.yaml", cycle("{source: dem, particles: 60, replicates: 1, seed: 9}")));
