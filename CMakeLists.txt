@@ -18,7 +18,12 @@ if(SINTERTWIN_WERROR)
   add_compile_options(-Werror)
 endif()
 if(SINTERTWIN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1, as the AddressSanitizer's documentation advises for usable speed: the DEM tests at -O0 under the
+  # sanitizers take hours, at -O1 the whole suite runs in one go (the checks are the same). GCC 12's flow
+  # analysis of the instrumented code reports uninitialised values inside std::regex and CGAL's property
+  # maps that are not there; those two warnings are the Release build's to enforce (-Werror there).
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1
+                      -Wno-maybe-uninitialized -Wno-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -62,13 +62,16 @@ turbine:
       source: "section 12.3, Figures 12.3-12.5 (EDEM, M. Prenner)"
       compared: >-
         not by this study (it builds breakage matrices): segregation is the bunker's `segregation: dem` (README,
-        section on segregation), run by `sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5` with and
-        without `--set bunker.segregation.turbine=true` (2 x 4000 spheres in a 0.43 m model, 285 s and 639 s on
-        2 cores). The thesis's Figure 12.2 (the classes of 16 mm and finer from about 80 % to 10 % of the discharge
-        without the turbine) and Figure 12.5 (nearly constant with it) are not reproduced: the first and last tenth
-        discharged hold 67.8 -> 74.4 % and 64.8 -> 66.7 % without, 61.7 -> 78.7 % and 66.1 -> 72.6 % with the
-        turbine (two replicates each): no drift beyond the model's noise. The pile segregates (fine centre and
-        bottom, coarse rim), but the model is only 8 coarse spheres wide and the core flow's crater angle is assumed.
+        section on segregation: the DEM of the filling and of the discharge through the outlet), run by
+        `sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5` with and without `--set
+        bunker.segregation.turbine=true` (2 x 4000 spheres in a 0.35 m model, 462 s and 894 s on 2 cores shared
+        with other runs). The thesis's Figure 12.2 (the classes of 16 mm and finer from about 80 % to 10 % of the
+        discharge without the turbine) and Figure 12.5 (nearly constant with it) are not reproduced: by tenth of
+        the discharge they go 70, 68, 67, 64, 62, 61, 56, 60, 64, 70 % without and 72, 67, 63, 63, 65, 63, 57,
+        54, 62, 77 % with the turbine (the charge 65 %): the column over the outlet leaves first, the coarse in
+        the middle, the fine corners last, a swing of about 15 points that the turbine does not flatten. The
+        model is 7 coarse spheres wide and a quarter of its width deep, where the thesis's bunker was about 17
+        upscaled particles wide and 1.4 widths deep.
 
 shatter:
   source: "section 11.1"
