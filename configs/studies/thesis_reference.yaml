@@ -71,7 +71,8 @@ turbine:
         54, 62, 77 % with the turbine (the charge 65 %): the column over the outlet leaves first, the coarse in
         the middle, the fine corners last, a swing of about 15 points that the turbine does not flatten. The
         model is 7 coarse spheres wide and a quarter of its width deep, where the thesis's bunker was about 17
-        upscaled particles wide and 1.4 widths deep.
+        upscaled particles wide and 1.7 widths deep
+        (350 t, 8.5 m); a model of 20 000 spheres, 11 coarse ones wide, gives 59-68 % (README).
 
 shatter:
   source: "section 11.1"
