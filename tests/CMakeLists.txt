@@ -144,6 +144,12 @@ cli_exit(cli_compare_devices_unknown_key 2 "units\\[1\\].device.rpm': expected a
 add_test(NAME mpi_farm_two_ranks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi_farm.sh $<TARGET_FILE:sintertwin> ${PROJECT_SOURCE_DIR}
                                          ${CMAKE_CURRENT_BINARY_DIR}/mpi_farm)
 set_tests_properties(mpi_farm_two_ranks PROPERTIES PROCESSORS 2 PASS_REGULAR_EXPRESSION "mpi farm: ok")
+if(SINTERTWIN_SANITIZE)
+  # Open MPI does not free what its plugins allocate before MPI_Finalize unloads them (LeakSanitizer reports
+  # some 120 kB per rank in libmpi and unloaded modules, stacks that no suppression can name); the MPI run's
+  # address and undefined-behaviour checks stay on, its leak check is off (every other test keeps it)
+  set_tests_properties(mpi_farm_two_ranks PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
 # a what-if variant whose DEM node changes device builds the variant's own matrix (cached) and compares
 add_test(NAME cli_compare_variant_dem COMMAND sintertwin compare ${PROJECT_SOURCE_DIR}/tests/data/coupling/free_drop.yaml
          --cache ${CMAKE_CURRENT_BINARY_DIR}/cli_dem_cache
