@@ -124,6 +124,18 @@ std::string cycle(const std::string& segregation) {
          "  - {name: bf, type: blast_furnace, feed: bunker.out, residence_time: 0 s, partition: sharp, degradation_intensity: 0}\n"
          "  - {name: rf, type: return_fines, feed: bf.undersize}\n";
 }
+
+/// The configuration error of solving the bunker cycle with `segregation` (empty: none raised).
+std::string steady_error(const std::string& name, const std::string& segregation) {
+  plant::Flowsheet f = plant::Flowsheet::load(write_temp(name, cycle(segregation)));
+  try {
+    f.solve_steady();
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << name << ": no error";
+  return {};
+}
 }  // namespace
 
 TEST(Segregation, BunkerCycleDriftsWithAProfileAndConservesMass) {
@@ -275,35 +287,17 @@ TEST(Segregation, DemFillingThroughTheSourceIsCached) {
   }
   // an outlet the coarse spheres cannot pass: the flow stops with the pile in the bunker, a located error
   ctx->read_only = false;
-  plant::Flowsheet a = plant::Flowsheet::load(write_temp("arch.yaml", cycle("{source: dem, particles: 60, replicates: 1, fill_time: 0.5 s, "
-                                                                           "settle_time: 1 s, settle_speed: 0.1 m/s, fill_aspect: 1.0, "
-                                                                           "outlet_share: 0.05, outlet_diameters: 1, stall_time: 0.3 s}")));
-  try {
-    a.solve_steady();
-    ADD_FAILURE() << "no error";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("arch.yaml:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("stays in the bunker"), std::string::npos) << e.what();
-  }
+  const std::string small = "particles: 60, replicates: 1, fill_time: 0.5 s, settle_time: 1 s, settle_speed: 0.1 m/s, fill_aspect: 1.0";
+  std::string e = steady_error("arch.yaml", "{source: dem, " + small + ", outlet_share: 0.05, outlet_diameters: 1, stall_time: 0.3 s}");
+  EXPECT_NE(e.find("arch.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("stays in the bunker"), std::string::npos) << e;
   // a discharge cut short while it still flows: a located error naming discharge_time
-  plant::Flowsheet c = plant::Flowsheet::load(write_temp("short.yaml", cycle("{source: dem, particles: 60, replicates: 1, fill_time: 0.5 s, "
-                                                                             "settle_time: 1 s, settle_speed: 0.1 m/s, fill_aspect: 1.0, "
-                                                                             "discharge_time: 0.05 s}")));
-  try {
-    c.solve_steady();
-    ADD_FAILURE() << "no error";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("short.yaml:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("raise discharge_time"), std::string::npos) << e.what();
-  }
+  e = steady_error("short.yaml", "{source: dem, " + small + ", discharge_time: 0.05 s}");
+  EXPECT_NE(e.find("short.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("raise discharge_time"), std::string::npos) << e;
   ctx->read_only = true;
   // another seed is not in the cache: a located error, not a silent rebuild
-  plant::Flowsheet h = plant::Flowsheet::load(write_temp("dem2.yaml", cycle("{source: dem, particles: 60, replicates: 1, seed: 9}")));
-  try {
-    h.solve_steady();
-    ADD_FAILURE() << "no error";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("dem2.yaml:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("segregation"), std::string::npos) << e.what();
-  }
+  e = steady_error("dem2.yaml", "{source: dem, particles: 60, replicates: 1, seed: 9}");
+  EXPECT_NE(e.find("dem2.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("segregation"), std::string::npos) << e;
 }
