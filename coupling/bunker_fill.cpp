@@ -54,13 +54,13 @@ class FillRun final : public dem::StepObserver {
       std::uniform_real_distribution<double> u(0.0, 1.0);
       // the centre at least a radius inside the slab and the bin's sides (a sphere released through a wall
       // would be thrown out of the model)
-      const double r = tp.shape.bounding_radius(), a = 0.5 * m_s.width - r;
-      auto within = [&](double l, double h) {
-        l = std::max(l + r, -a);
-        h = std::min(h - r, a);
+      const double r = tp.shape.bounding_radius();
+      auto within = [&](double l, double h, double a) {
+        l = std::max(l + r, r - a);
+        h = std::min(h - r, a - r);
         return h > l ? l + u(probe) * (h - l) : 0.5 * (l + h);
       };
-      const double px = within(lo.x(), hi.x()), py = within(lo.y(), hi.y());
+      const double px = within(lo.x(), hi.x(), 0.5 * m_s.width), py = within(lo.y(), hi.y(), 0.5 * m_s.depth);
       const Vec3 x(px, py, lo.z() + u(probe) * (hi.z() - lo.z()));
       for (std::size_t i = sys.size(); i-- > 0;)  // the latest are nearest the slab
         if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
@@ -190,6 +190,41 @@ double time_step_for(const plant::SegregationSpec& x, const FillOptions& o) {
 }
 }  // namespace
 
+namespace {
+/// The entry called `name` of a registered list; std::invalid_argument naming the known ones.
+template <class Entry>
+const Entry& named(const std::vector<Entry>& list, const std::string& name, const std::string& what) {
+  std::string known;
+  for (const auto& d : list) {
+    if (d.name == name) return d;
+    known += (known.empty() ? "" : ", ") + d.name;
+  }
+  throw std::invalid_argument("no " + what + " '" + name + "' (known: " + known + ")");
+}
+
+/// The names of a registered list (a schema's choices).
+template <class Entry>
+std::vector<std::string> names_of(const std::vector<Entry>& list) {
+  std::vector<std::string> n;
+  for (const auto& d : list) n.push_back(d.name);
+  return n;
+}
+}  // namespace
+
+const std::vector<ClassDiameter>& class_diameters() {
+  static const std::vector<ClassDiameter> rules = {
+      {"geometric_mean", "the geometric mean of the class's sieve edges (half the upper edge for a class from 0)",
+       [](double lo, double hi) { return lo > 0.0 ? std::sqrt(lo * hi) : 0.5 * hi; }},
+      {"upper_edge",
+       "the class's upper sieve edge, as the thesis's EDEM bunker named its particles by the PSD's 'passing' sizes "
+       "(Table 6.4: 16, 25, 40, 50, 100 mm; a wider size ratio to the fines)",
+       [](double, double hi) { return hi; }},
+  };
+  return rules;
+}
+
+const ClassDiameter& class_diameter(const std::string& name) { return named(class_diameters(), name, "class diameter rule"); }
+
 const std::vector<DischargeOrder>& discharge_orders() {
   static const std::vector<DischargeOrder> orders = {
       {"outlet",
@@ -201,21 +236,17 @@ const std::vector<DischargeOrder>& discharge_orders() {
        "core (funnel) flow through a central outlet: the crater over the outlet widens as it deepens, so a particle leaves "
        "when the crater's surface z = z_c + r tan(crater_angle) passes below it: key z - r tan(crater_angle), r from the "
        "outlet's axis (the fine centre of the heap first, the coarse rim last, as Figure 12.2)",
-       [](const Vec3& x, const FillOptions& o) { return x.z() - std::hypot(x.x(), x.y()) * std::tan(o.crater_angle); }},
+       [](const Vec3& x, const FillOptions& o) {
+         const double r = o.slice > 0.0 ? std::abs(x.x()) : std::hypot(x.x(), x.y());  // a slice's slot: the distance from its plane
+         return x.z() - r * std::tan(o.crater_angle);
+       }},
       {"mass_flow", "mass flow: the whole content moves down together, the lowest layer first (first in, first out): key -z",
        [](const Vec3& x, const FillOptions&) { return -x.z(); }},
   };
   return orders;
 }
 
-const DischargeOrder& discharge_order(const std::string& name) {
-  std::string known;
-  for (const auto& d : discharge_orders()) {
-    if (d.name == name) return d;
-    known += (known.empty() ? "" : ", ") + d.name;
-  }
-  throw std::invalid_argument("no discharge order '" + name + "' (known: " + known + ")");
-}
+const DischargeOrder& discharge_order(const std::string& name) { return named(discharge_orders(), name, "discharge order"); }
 
 namespace {
 /// A quadrilateral's corners in YAML, ordered counter-clockwise seen from `inside` (the wall faces it).
@@ -242,7 +273,7 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
       s.groups[static_cast<std::size_t>(lumped)].classes.push_back(i);
       continue;
     }
-    const double d = std::min(o.largest_diameter, c.lower(i) > 0.0 ? std::sqrt(c.lower(i) * c.upper(i)) : 0.5 * c.upper(i));
+    const double d = std::min(o.largest_diameter, class_diameter(o.class_diameter).diameter(c.lower(i), c.upper(i)));
     s.groups.push_back(FillGroup{{i}, fmt::format("{:g}_fill", c.upper(i) * 1e3), d, 0.0, 0});
   }
   if (s.groups.empty()) throw std::invalid_argument("bunker '" + x.node + "': the inflow carries no mass");
@@ -275,20 +306,21 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   auto outlet_of = [&](double width) { return has_outlet ? std::min(0.9 * width, std::max(o.outlet_share * width, o.outlet_diameters * d_max)) : 0.0; };
   auto hopper_of = [&](double width) { return 0.5 * (width - outlet_of(width)) * std::tan(o.hopper_angle); };
   // the width: the charge fills the hopper and stands fill_aspect W deep above the bin's floor on average
-  // (at least six of the largest spheres wide: a small charge then fills the model lower)
-  const double bulk = charge / (kPacking * rho);
-  double w = std::cbrt(bulk / o.fill_aspect);
-  if (has_outlet && o.hopper_angle > 0.0) {
-    auto volume = [&](double width) {  // increasing in the width
-      const double dd = outlet_of(width), h = hopper_of(width);
-      return h / 3.0 * (width * width + dd * dd + width * dd) + o.fill_aspect * width * width * width;
-    };
-    double lo = 0.0, hi = w;  // volume(hi) >= bulk
-    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) (volume(0.5 * (lo + hi)) < bulk ? lo : hi) = 0.5 * (lo + hi);
-    w = hi;
-  }
+  // (at least six of the largest spheres wide: a small charge then fills the model lower); a slice is
+  // slice d_max deep across the belt, its hopper a wedge
+  const double bulk = charge / (kPacking * rho), slice_depth = o.slice * d_max;
+  auto depth_of = [&](double width) { return o.slice > 0.0 ? slice_depth : width; };
+  auto volume = [&](double width) {  // increasing in the width
+    const double dd = outlet_of(width), h = has_outlet && o.hopper_angle > 0.0 ? hopper_of(width) : 0.0;
+    const double hopper = o.slice > 0.0 ? 0.5 * (width + dd) * h * slice_depth : h / 3.0 * (width * width + dd * dd + width * dd);
+    return hopper + o.fill_aspect * width * width * depth_of(width);
+  };
+  double lo = 0.0, hi = o.slice > 0.0 ? std::sqrt(bulk / (o.fill_aspect * slice_depth)) : std::cbrt(bulk / o.fill_aspect);  // volume(hi) >= bulk
+  for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) (volume(0.5 * (lo + hi)) < bulk ? lo : hi) = 0.5 * (lo + hi);
+  double w = hi;
   w = std::max(6.0 * d_max, w);
   s.width = w;
+  s.depth = depth_of(w);
   s.scale = w / std::sqrt(x.cross_section);
   s.feed_rate = charge / o.fill_time;
   s.belt_speed = o.feed_speed * std::sqrt(s.scale);
@@ -304,7 +336,7 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   const double x_pulley = -s.belt_speed * t1;  // the stream crosses the outlet's axis at the turbine's top
   const double z_rel = z_pulley - h_a;
   s.release = Vec3(std::max(-0.5 * w + 1.5 * d_max, x_pulley + s.belt_speed * t_a), 0.0, z_rel);
-  s.release_half = Vec3(1.5 * d_max, 0.5 * o.stream_width * w, d_max);
+  s.release_half = Vec3(1.5 * d_max, 0.5 * o.stream_width * s.depth, d_max);
   s.velocity = Vec3(s.belt_speed, 0.0, -g * t_a);
   s.pile_top = o.turbine ? bottom : std::numeric_limits<double>::infinity();
   s.turbine_rpm = o.turbine ? o.turbine_speed * 30.0 / M_PI * std::sqrt(o.turbine_diameter / d_t) : 0.0;
@@ -318,9 +350,9 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   std::string y;
   y += fmt::format("# The filling of bunker '{}' ({}), replicate {}, generated by sintertwin's dem segregation source.\n", x.node, x.flowsheet,
                    replicate);
-  y += fmt::format("# Model bunker {:.4g} m wide (lambda = {:.4g} of the plant's {:.4g} m2), charge {:.6g} kg in {:.4g} s; stream at {:.4g} m/s "
+  y += fmt::format("# Model bunker {:.4g} m wide{} (lambda = {:.4g} of the plant's {:.4g} m2), charge {:.6g} kg in {:.4g} s; stream at {:.4g} m/s "
                    "released in the slab centre {} half extents {}; per group:",
-                   w, s.scale, x.cross_section, charge, o.fill_time, s.belt_speed, v3(s.release), v3(s.release_half));
+                   w, o.slice > 0.0 ? fmt::format(", a slice {:.4g} m deep", s.depth) : std::string(), s.scale, x.cross_section, charge, o.fill_time, s.belt_speed, v3(s.release), v3(s.release_half));
   for (const auto& gr : s.groups) y += fmt::format(" {} x {} ({:.6g} kg)", gr.count, gr.tmpl, gr.mass);
   y += "\n";
   y += fmt::format("name: {}_fill_r{}\ndescription: \"filling of a {:.3g} m model of bunker {}{}\"\n", x.node, replicate, w, x.node,
@@ -331,14 +363,29 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   const double z_top = z_pulley + 2.0 * d_max;
   if (!(s.outlet > 0.0)) {
     y += fmt::format("  - {{name: bunker, type: box, material: {}, min: {}, max: {}, open_top: true}}\n", o.wall_material,
-                     v3(Vec3(-0.5 * w, -0.5 * w, 0.0)), v3(Vec3(0.5 * w, 0.5 * w, z_top)));
+                     v3(Vec3(-0.5 * w, -0.5 * s.depth, 0.0)), v3(Vec3(0.5 * w, 0.5 * s.depth, z_top)));
   } else {
     // the bin's four sides, the hopper's four walls down to the square outlet (on a flat floor: the floor
     // around it), facing the axis; the gate closes the outlet from below until the discharge
     const double a = 0.5 * w, b = 0.5 * s.outlet, h = s.hopper_depth;
     const Vec3 inside(0.0, 0.0, 0.5 * z_top);
     std::string quads;
-    for (int side = 0; side < 4; ++side) {
+    if (o.slice > 0.0) {
+      // a slice: the two sides along x with the wedge's walls down to the slot, the end walls across y
+      // flat from the slot's level to the top (a bin's rectangle over the wedge's trapezoid)
+      const double e = 0.5 * s.depth;
+      for (const double sx : {1.0, -1.0}) {
+        quads += (quads.empty() ? "" : ", ") +
+                 quad_towards({Vec3(sx * a, -e, 0.0), Vec3(sx * a, e, 0.0), Vec3(sx * a, e, z_top), Vec3(sx * a, -e, z_top)}, inside);
+        quads += ", " + quad_towards({Vec3(sx * b, -e, -h), Vec3(sx * b, e, -h), Vec3(sx * a, e, 0.0), Vec3(sx * a, -e, 0.0)}, inside);
+      }
+      for (const double sy : {1.0, -1.0}) {
+        quads += ", " + quad_towards({Vec3(-a, sy * e, 0.0), Vec3(a, sy * e, 0.0), Vec3(a, sy * e, z_top), Vec3(-a, sy * e, z_top)}, inside);
+        if (h > 0.0)
+          quads += ", " + quad_towards({Vec3(-b, sy * e, -h), Vec3(b, sy * e, -h), Vec3(a, sy * e, 0.0), Vec3(-a, sy * e, 0.0)}, inside);
+      }
+    }
+    for (int side = 0; side < 4 && !(o.slice > 0.0); ++side) {
       // corners of this side, turning the square's corners by quarter turns
       auto at = [&](double u, double v, double z) {
         const double c[4][2] = {{u, v}, {-v, u}, {-u, -v}, {v, -u}};
@@ -352,14 +399,14 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
     for (const auto& gr : s.groups) d_min = std::min(d_min, gr.diameter);
     const double z_gate = h > 0.0 ? -h : -0.1 * d_min;  // a flat floor's gate just below it
     y += fmt::format("  - {{name: gate, type: plate, material: {}, centre: {}, size: [{:.9g}, {:.9g}]}}\n", o.wall_material, v3(Vec3(0.0, 0.0, z_gate)),
-                     s.outlet + d_max, s.outlet + d_max);
+                     s.outlet + d_max, (o.slice > 0.0 ? s.depth : s.outlet) + d_max);
   }
   if (o.turbine) {
     const Vec3 centre(0.0, 0.0, bottom + 0.5 * d_t);
     y += fmt::format("  - {{name: turbine, type: blades, material: {}, centre: {}, count: 10, inner_diameter: {:.9g} mm, outer_diameter: {:.9g} mm, "
                      "width: {:.9g} mm, curvature: 30 deg, segments: 3, thickness: {:.9g} mm, motion: {{type: rotation, axis_point: {}, axis: [0, 1, 0], "
                      "speed: {:.9g} rpm}}}}\n",
-                     o.wall_material, v3(centre), 0.5 * d_t * 1e3, d_t * 1e3, (w - 0.004) * 1e3, std::max(2.0, 0.025 * d_t * 1e3), v3(centre),
+                     o.wall_material, v3(centre), 0.5 * d_t * 1e3, d_t * 1e3, (s.depth - 0.004) * 1e3, std::max(2.0, 0.025 * d_t * 1e3), v3(centre),
                      s.turbine_rpm);
   }
   y += "# for 'sintertwin dem' the same stream as a factory (the source feeds the charge's spheres itself):\n";
@@ -519,7 +566,7 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
       const Vec3& p = sys.position(i);
       const double m = sys.particle_template(sys.template_of(i)).mass;
       const bool inside =
-          std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.width + 1e-6 && p.z() >= -s.hopper_depth - 1e-3;
+          std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.depth + 1e-6 && p.z() >= -s.hopper_depth - 1e-3;
       if (!inside && !(out > 0.0)) first_out = p;
       if (!inside) out += m;
       else if (p.z() >= s.pile_top) held += m;  // still in the turbine: not part of the pile
@@ -577,13 +624,6 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
   return res;
 }
 
-namespace {
-std::vector<std::string> order_names() {
-  std::vector<std::string> n;
-  for (const auto& d : discharge_orders()) n.push_back(d.name);
-  return n;
-}
-}  // namespace
 
 const core::Schema& fill_source_schema() {
   static const core::Schema s =
@@ -597,12 +637,18 @@ const core::Schema& fill_source_schema() {
           .number("finest", "length", "mm", 16.0, 0.1, 1e4, "classes with this upper edge and finer are fed as one class of spheres of this diameter "
                                                            "(section 12.2 combined 6, 10 and 16 mm)")
           .number("largest_diameter", "length", "mm", 50.0, 0.1, 1e4, "coarser classes are fed as spheres of this diameter (section 12.3: 100 mm as 50 mm)")
+          .choice("class_diameter", names_of(class_diameters()), "geometric_mean",
+                  "a coarse class's sphere: geometric_mean of its sieve edges, or upper_edge (the thesis's EDEM particle sizes)")
+          .number("slice", "dimensionless", "", 0.0, 0.0, 1e4, "0: a square model bunker; n >= 2: a slice of it n of the largest spheres deep "
+                                                             "across the belt (plane flow: a wedge hopper over a slot outlet, flat end walls): a "
+                                                             "wider model, longer heap slopes, for the same particles")
           .number("fill_aspect", "fraction", "", 0.25, 0.05, 10.0, "mean height of the charge above the bin's floor over the model's width, the hopper below full (sets the width)")
           .number("feed_speed", "speed", "m/s", 2.0, 0.0, 20.0, "the filling belt's speed at the plant (Froude-scaled into the model)")
           .number("fill_time", "time", "s", 6.0, 0.01, 1e4, "simulated time over which the charge is fed")
           .number("settle_time", "time", "s", 2.0, 0.01, 1e4, "longest simulated time after the feed before the pile is taken as it is")
           .number("settle_speed", "speed", "m/s", 0.05, 1e-6, 10.0, "the pile has settled when no particle is faster")
-          .number("stream_width", "fraction", "", 0.3, 0.01, 1.0, "the stream's width across the belt, a share of the model's width")
+          .number("stream_width", "fraction", "", 0.3, 0.01, 1.0, "the stream's width across the belt, a share of the model's extent across it "
+                                                                  "(its width; a slice's depth)")
           .flag("rotates", false, "spheres that turn (free rolling, no rolling resistance: a sensitivity study) instead of the capped "
                                   "rotation the parameters of Tables 6.2/6.3 were calibrated with")
           .flag("turbine", false, "fill through a cross-flow turbine (ten curved blades, hollow centre, chapter 12) above the heap")
@@ -613,7 +659,7 @@ const core::Schema& fill_source_schema() {
           .number("entry_drop", "length", "m", 0.5, 0.0, 100.0, "drop from the belt onto the turbine's top at the plant (scaled)")
           .number("retained_limit", "fraction", "%", 15.0, 0.0, 100.0, "share of the charge the turbine may still hold at the end (the "
                                                                        "material on its blades, not part of the pile); more is a blockage")
-          .choice("discharge", order_names(), "outlet",
+          .choice("discharge", names_of(discharge_orders()), "outlet",
                   "discharge order: outlet (the DEM opens the gate, as section 12.2 discharged its bunker), or a key of the settled "
                   "positions: core_flow, mass_flow")
           .number("crater_angle", "angle", "deg", 60.0, 0.0, 89.0, "core_flow: slope of the crater over the outlet")
@@ -644,8 +690,12 @@ FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpe
   o.wall_material = p.text("wall_material");
   o.finest = p.number("finest");
   o.largest_diameter = p.number("largest_diameter");
+  o.class_diameter = p.text("class_diameter");
   if (o.largest_diameter < o.finest)
     p.node("largest_diameter").fail(fmt::format("at least 'finest' ({:g} mm)", o.finest * 1e3), fmt::format("{:g} mm", o.largest_diameter * 1e3));
+  o.slice = p.number("slice");
+  if (o.slice > 0.0 && o.slice < 2.0)
+    p.node("slice").fail("0 (a square bunker) or a slice at least 2 of the largest spheres deep", fmt::format("{:g}", o.slice));
   o.fill_aspect = p.number("fill_aspect");
   o.feed_speed = p.number("feed_speed");
   o.fill_time = p.number("fill_time");
@@ -714,15 +764,16 @@ class DemSegregationSource final : public plant::SegregationSource {
     std::size_t n = 0;
     for (const auto& gr : s.groups) n += static_cast<std::size_t>(gr.count);
     const std::string discharge =
-        s.outlet > 0.0 ? fmt::format("{} discharge through a {:.3g} m outlet under a {:.3g} m hopper", m_o.discharge, s.outlet, s.hopper_depth)
+        s.outlet > 0.0 ? fmt::format("{} discharge through a {:.3g} m {} under a {:.3g} m hopper", m_o.discharge, s.outlet, m_o.slice > 0.0 ? "slot" : "outlet", s.hopper_depth)
                        : m_o.discharge + " discharge";
     const std::string simulated = m_result.discharged_in > 0.0
                                       ? fmt::format(" (the discharge {:.3g} s simulated, {:.2g} % left when the flow stopped)", m_result.discharged_in,
                                                     100.0 * m_result.residual)
                                       : std::string();
-    d.emplace_back("segregation", fmt::format("DEM of the filling{}: {} spheres x {} replicates in a {:.3g} m model (lambda {:.3g}), {}{}; {}",
+    const std::string model = m_o.slice > 0.0 ? fmt::format("a {:.3g} m wide slice {:.3g} m deep", s.width, s.depth) : fmt::format("a {:.3g} m model", s.width);
+    d.emplace_back("segregation", fmt::format("DEM of the filling{}: {} spheres x {} replicates in {} (lambda {:.3g}), {}{}; {}",
                                               m_o.turbine ? fmt::format(" through a cross-flow turbine at {:g} rpm ({:.3g} rpm in the model)", m_o.turbine_speed * 30.0 / M_PI, s.turbine_rpm) : "",
-                                              n, m_o.replicates, s.width, s.scale, discharge, simulated,
+                                              n, m_o.replicates, model, s.scale, discharge, simulated,
                                               m_result.from_cache ? "from the cache " + m_result.cache_file
                                                                   : fmt::format("built in {:.1f} s ({:.3g} s simulated, dt {:.3g} s)", m_result.wall, m_result.simulated, m_result.time_step)));
     // the small classes' share at the start and the end of the discharge, per replicate

@@ -41,6 +41,10 @@ struct FillOptions {
   std::string wall_material = "steel";     ///< the bunker's and the turbine's material
   double finest = 0.016;             ///< classes with this upper edge and finer: one class of spheres of this diameter [m]
   double largest_diameter = 0.05;    ///< coarser classes: spheres of this diameter [m]
+  std::string class_diameter = "geometric_mean";  ///< registered rule for a coarse class's sphere diameter
+  /// 0: a square bunker; n > 0: a slice of it n of the largest spheres deep across the belt (plane flow:
+  /// two sides and a wedge hopper to a slot outlet, flat end walls), a wider model for the same particles [-]
+  double slice = 0.0;
   double fill_aspect = 0.25;         ///< mean height of the charge above the bin's floor (the hopper below full) over the model's width [-]
   double feed_speed = 2.0;           ///< speed of the filling belt at the plant [m/s]
   double fill_time = 6.0;            ///< simulated time over which the charge is fed [s]
@@ -66,6 +70,16 @@ struct FillOptions {
   double time_step = 0.0;            ///< [s]; 0: 1/16 of the shortest contact time
   int threads = 0;                   ///< threads of one run (0: all cores) [-]
 };
+
+/// The sphere diameter that stands for a coarse size class (lower and upper sieve edge) [m].
+struct ClassDiameter {
+  std::string name;
+  std::string doc;
+  std::function<double(double lower, double upper)> diameter;
+};
+const std::vector<ClassDiameter>& class_diameters();
+/// The registered rule named `name`; throws std::invalid_argument naming the known ones.
+const ClassDiameter& class_diameter(const std::string& name);
 
 /// A discharge order: the key of a settled particle at `x` (the bin's floor at z = 0, the outlet on the z
 /// axis); higher keys leave first. An order without a key is simulated: the DEM opens the outlet's gate.
@@ -98,7 +112,8 @@ struct FillGroup {
 struct FillScenario {
   std::string yaml;                  ///< the scenario file (sintertwin dem runs it; the feed is the builder's)
   std::vector<FillGroup> groups;     ///< coarsest first
-  double width = 0.0;                ///< model width W [m]
+  double width = 0.0;                ///< model width W, along the belt [m]
+  double depth = 0.0;                ///< the model's extent across the belt (W for a square bunker, a slice's depth) [m]
   double scale = 0.0;                ///< lambda = W / sqrt(cross-section) [-]
   double feed_rate = 0.0;            ///< [kg/s]
   double belt_speed = 0.0;           ///< the stream's speed in the model [m/s]

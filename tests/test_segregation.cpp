@@ -2,11 +2,13 @@
 // PSD is emptied, a uniform profile is the well-mixed holdup, the CSV round trip and its located errors, the
 // bunker's dynamic run over a cycle (mass conserved, the discharge PSD drifting with a profile and constant
 // without), the DEM pile's binning by discharge order, and a small DEM filling through the source (cached).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "core/config.hpp"
 #include "coupling/bunker_fill.hpp"
@@ -178,6 +180,26 @@ TEST(Segregation, BunkerCycleDriftsWithAProfileAndConservesMass) {
   EXPECT_NEAR(charged(b), charged(a), 2e-3 * charged(a));
 }
 
+TEST(Segregation, AProfileWithBinsOfOneClassRunsThroughABunkerCycle) {
+  // the profile a 60-sphere slice gave: bins of only the fine classes, bins of only the coarse one; the
+  // bunker is filled while it discharges, so its holdup runs out of a bin's mobile classes before the bin
+  // ends (a jump to the holdup's mix there stopped CVODE: "corrector convergence test failed")
+  const std::string csv = write_temp("one_class.csv",
+                                     "discharged_pct,100 mm,16 mm,6.3 mm\n10,0,61.6823459,38.3176541\n20,0,61.6823459,38.3176541\n"
+                                     "30,0,61.6823459,38.3176541\n40,34.4948534,40.4051111,25.1000355\n50,100,0,0\n60,100,0,0\n"
+                                     "70,66.9804985,20.3672031,12.6522984\n80,0,61.6823459,38.3176541\n90,98.5759655,0.878377897,0.54565662\n"
+                                     "100,52.2185306,29.4727312,18.3087382\n");
+  plant::Flowsheet f = plant::Flowsheet::load(write_temp("one_class.yaml", cycle("{source: file, file: " + csv + "}")));
+  f.solve_steady();
+  const plant::DynamicResult r = plant::run_dynamic(f, 1.1 * 3600.0);
+  EXPECT_LT(r.max_mass_balance_error, 1e-7);
+  EXPECT_NEAR(r.time.back(), 1.1 * 3600.0, 1e-6);
+  // the discharge follows the profile: only coarse while the bunker passes its coarse bins
+  const auto& coarse = r.series("bunker.discharge_100mm_pct");
+  EXPECT_GT(*std::max_element(coarse.begin(), coarse.end()), 90.0);
+  EXPECT_LT(*std::min_element(coarse.begin(), coarse.end()), 10.0);
+}
+
 TEST(Segregation, DischargeOrderBinsThePileByMass) {
   // a column of fine particles on the axis above coarse ones at the rim: core flow takes the fine first,
   // mass flow the lowest (the coarse) first
@@ -210,16 +232,48 @@ TEST(Segregation, DischargeOrderBinsThePileByMass) {
   EXPECT_THROW(coupling::key_order(pile, o), std::invalid_argument);
 }
 
-TEST(Segregation, TheModelBunkerHasAHopperAndAGateForTheSimulatedDischarge) {
+namespace {
+/// A bunker of 25 m2 fed 50 % of 16-100 mm, 30 % of 6.3-16 mm and 20 % of fines, and the filling's options.
+struct FillCase {
+  pbm::SizeClasses classes{{0.0, 0.0063, 0.016, 0.1}, 0.0063};
   plant::SegregationSpec x;
-  const pbm::SizeClasses c({0.0, 0.0063, 0.016, 0.1}, 0.0063);
-  x.classes = &c;
-  x.node = "bunker";
-  x.cross_section = 25.0;
-  x.inflow_psd = Eigen::Vector3d(0.5, 0.3, 0.2);
   coupling::FillOptions o;
-  o.parameters = test::source_path("configs/dem/thesis_ch6.yaml");
-  o.particles = 500;
+  explicit FillCase(int particles) {
+    x.classes = &classes;
+    x.node = "bunker";
+    x.cross_section = 25.0;
+    x.inflow_psd = Eigen::Vector3d(0.5, 0.3, 0.2);
+    o.parameters = test::source_path("configs/dem/thesis_ch6.yaml");
+    o.particles = particles;
+  }
+};
+
+/// The triangles of a filling scenario's bunker walls; each must face the axis (its normal, by the
+/// right-hand rule over its corners, points to a point on it) and lie within |y| <= half_depth.
+int bunker_triangles(const std::string& yaml, double half_depth) {
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(yaml, "fill"));
+  const dem::Simulation sim(sc);
+  const dem::System& sys = sim.system();
+  int triangles = 0;
+  for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+    const dem::Wall& wall = sys.wall(static_cast<int>(w));
+    if (wall.name != "bunker") continue;
+    for (std::size_t t = 0; t < wall.normals.size(); ++t) {
+      const dem::Vec3 p = wall.mesh.vertices[static_cast<std::size_t>(wall.mesh.triangles[t][0])];
+      EXPECT_GT(wall.normals[t].dot(dem::Vec3(0.0, 0.0, 0.1) - p), 0.0) << "triangle " << t;
+      for (int k = 0; k < 3; ++k)
+        EXPECT_LE(std::abs(wall.mesh.vertices[static_cast<std::size_t>(wall.mesh.triangles[t][k])].y()), half_depth + 1e-12) << "triangle " << t;
+      ++triangles;
+    }
+  }
+  return triangles;
+}
+}  // namespace
+
+TEST(Segregation, TheModelBunkerHasAHopperAndAGateForTheSimulatedDischarge) {
+  FillCase fc(500);
+  const plant::SegregationSpec& x = fc.x;
+  coupling::FillOptions& o = fc.o;
   const coupling::FillScenario s = coupling::make_fill_scenario(x, o, 0, 1e-5);
   // the outlet: a quarter of the width, but at least five of the largest spheres (16-100 mm as 40 mm); the
   // hopper at 60 deg
@@ -230,21 +284,14 @@ TEST(Segregation, TheModelBunkerHasAHopperAndAGateForTheSimulatedDischarge) {
   EXPECT_NE(s.yaml.find("name: gate, type: plate"), std::string::npos);
   EXPECT_NE(s.yaml.find("type: quads"), std::string::npos);
   EXPECT_GT(s.duration, o.fill_time + o.settle_time + o.discharge_time);
-  // every quad faces the axis: its normal (right-hand rule over its corners) points to a point on it
-  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, "fill"));
-  const dem::Simulation sim(sc);
-  const dem::System& sys = sim.system();
-  int quads = 0;
-  for (std::size_t w = 0; w < sys.wall_count(); ++w) {
-    const dem::Wall& wall = sys.wall(static_cast<int>(w));
-    if (wall.name != "bunker") continue;
-    for (std::size_t t = 0; t < wall.normals.size(); ++t) {
-      const dem::Vec3 p = wall.mesh.vertices[static_cast<std::size_t>(wall.mesh.triangles[t][0])];
-      EXPECT_GT(wall.normals[t].dot(dem::Vec3(0.0, 0.0, 0.1) - p), 0.0) << "triangle " << t;
-      ++quads;
-    }
-  }
-  EXPECT_EQ(quads, 16);  // four sides and four hopper walls, two triangles each
+  EXPECT_EQ(bunker_triangles(s.yaml, 0.5 * s.width), 16);  // four sides and four hopper walls, two triangles each, facing the axis
+  // the thesis's EDEM sizes: a coarse class as a sphere of its upper sieve edge (up to largest_diameter)
+  coupling::FillOptions up = o;
+  up.class_diameter = "upper_edge";
+  EXPECT_NEAR(coupling::make_fill_scenario(x, up, 0, 1e-5).groups[0].diameter, 0.05, 1e-12);
+  up.largest_diameter = 0.2;
+  EXPECT_NEAR(coupling::make_fill_scenario(x, up, 0, 1e-5).groups[0].diameter, 0.1, 1e-12);
+  EXPECT_THROW(coupling::class_diameter("median"), std::invalid_argument);
   // a keyed order on a flat floor: the closed box of before
   o.discharge = "core_flow";
   o.hopper_angle = 0.0;
@@ -252,6 +299,39 @@ TEST(Segregation, TheModelBunkerHasAHopperAndAGateForTheSimulatedDischarge) {
   EXPECT_EQ(b.outlet, 0.0);
   EXPECT_NE(b.yaml.find("type: box"), std::string::npos);
   EXPECT_EQ(b.yaml.find("gate"), std::string::npos);
+}
+
+TEST(Segregation, ASliceModelHasAWedgeHopperOverASlotAndFlatEndWalls) {
+  FillCase fc(2000);
+  const plant::SegregationSpec& x = fc.x;
+  coupling::FillOptions& o = fc.o;
+  const coupling::FillScenario sq = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  EXPECT_EQ(sq.depth, sq.width);  // a square bunker
+  o.slice = 4.0;
+  o.stream_width = 1.0;
+  const coupling::FillScenario s = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  const double d_max = 0.04;  // 16-100 mm as 40 mm spheres
+  EXPECT_NEAR(s.depth, 4.0 * d_max, 1e-12);
+  EXPECT_GT(s.width, sq.width);  // the same charge, a wider model
+  // the charge's volume: the wedge full and fill_aspect W deep above the bin's floor
+  double charge = 0.0, rho = 0.0;
+  for (const auto& g : s.groups) charge += g.count * g.mass;
+  rho = s.groups[0].mass / (M_PI / 6.0 * std::pow(s.groups[0].diameter, 3));
+  const double wedge = 0.5 * (s.width + s.outlet) * s.hopper_depth * s.depth;
+  EXPECT_NEAR(wedge + o.fill_aspect * s.width * s.width * s.depth, charge / (0.6 * rho), 1e-9 * charge / rho);
+  EXPECT_NEAR(s.hopper_depth, 0.5 * (s.width - s.outlet) * std::tan(M_PI / 3.0), 1e-12);
+  EXPECT_NEAR(s.release_half.y(), 0.5 * s.depth, 1e-12);  // the stream across the slice's depth
+  EXPECT_NE(s.yaml.find(fmt::format("size: [{:.9g}, {:.9g}]", s.outlet + d_max, s.depth + d_max)), std::string::npos);  // the gate under the slot
+  // two sides and their wedge walls, two end walls over two trapezoids, two triangles each, facing the
+  // axis, nothing outside the slice's depth
+  EXPECT_EQ(bunker_triangles(s.yaml, 0.5 * s.depth), 16);
+  // the core-flow key of a slice is the distance from the slot's plane
+  coupling::FillOptions k = o;
+  k.discharge = "core_flow";
+  const auto& key = coupling::discharge_order("core_flow").key;
+  EXPECT_DOUBLE_EQ(key(dem::Vec3(0.1, 0.07, 0.2), k), key(dem::Vec3(0.1, 0.0, 0.2), k));
+  k.slice = 0.0;  // a square bunker's: the distance from the outlet's axis
+  EXPECT_LT(key(dem::Vec3(0.1, 0.07, 0.2), k), key(dem::Vec3(0.1, 0.0, 0.2), k));
 }
 
 TEST(Segregation, DemFillingThroughTheSourceIsCached) {
@@ -291,6 +371,29 @@ TEST(Segregation, DemFillingThroughTheSourceIsCached) {
   std::string e = steady_error("arch.yaml", "{source: dem, " + small + ", outlet_share: 0.05, outlet_diameters: 1, stall_time: 0.3 s}");
   EXPECT_NE(e.find("arch.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("stays in the bunker"), std::string::npos) << e;
+  // a slice, filled and discharged through its slot; a slice shallower than two spheres refused
+  {
+    plant::Flowsheet f = plant::Flowsheet::load(write_temp("slice.yaml", cycle("{source: dem, " + small + ", slice: 3, stream_width: 1}")));
+    f.solve_steady();
+    EXPECT_LT(plant::run_dynamic(f, 1.1 * 3600.0).max_mass_balance_error, 1e-7);
+    int slices = 0;  // its scenario in the cache names the slice
+    for (const auto& entry : fs::directory_iterator(ctx->cache_dir)) {
+      if (entry.path().extension() != ".yaml") continue;
+      std::ifstream in(entry.path());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      slices += text.find(", a slice ") != std::string::npos;
+    }
+    EXPECT_EQ(slices, 1);
+  }
+  try {
+    plant::Flowsheet::load(write_temp("slice1.yaml", cycle("{source: dem, " + small + ", slice: 1.5}")));
+    ADD_FAILURE() << "a slice of 1.5 spheres accepted";
+  } catch (const core::ConfigError& x) {
+    e = x.what();
+  }
+  EXPECT_NE(e.find("slice1.yaml:7:"), std::string::npos) << e;
+  EXPECT_NE(e.find("segregation.slice"), std::string::npos) << e;
+  EXPECT_NE(e.find("at least 2 of the largest spheres"), std::string::npos) << e;
   // a discharge cut short while it still flows: a located error naming discharge_time
   e = steady_error("short.yaml", "{source: dem, " + small + ", discharge_time: 0.05 s}");
   EXPECT_NE(e.find("short.yaml:"), std::string::npos) << e;
