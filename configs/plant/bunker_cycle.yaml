@@ -6,7 +6,13 @@
 #
 # Run:  sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5
 #       sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5 --set bunker.segregation.turbine=true
-# and compare the series bunker.discharge_*mm_pct of results/bunker_cycle/dynamic.csv.
+# and compare the series bunker.discharge_*mm_pct of results/bunker_cycle/timeseries.csv. The defaults (2 x 4000
+# spheres, a 0.35 m square model) run in minutes but are too narrow to segregate as the plant's bunker; a slice
+# as wide (in coarse spheres) as the thesis's bunker shows the fine core first and the coarse rim last (README,
+# about an hour on 2 cores):
+#       sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5 --set bunker.segregation.particles=15000
+#         --set bunker.segregation.replicates=1 --set bunker.segregation.fill_time=24
+#         --set bunker.segregation.slice=3 --set bunker.segregation.stream_width=1
 name: Bunker cycle (filling and discharge, sinter A, 300 t/h)
 description: sinter plant -> bunker belt -> bunker (segregation from the DEM of its filling) -> blast furnace
 size_classes:

@@ -72,7 +72,11 @@ turbine:
         the middle, the fine corners last, a swing of about 15 points that the turbine does not flatten. The
         model is 7 coarse spheres wide and a quarter of its width deep, where the thesis's bunker was about 17
         upscaled particles wide and 1.7 widths deep
-        (350 t, 8.5 m); a model of 20 000 spheres, 11 coarse ones wide, gives 59-68 % (README).
+        (350 t, 8.5 m); a model of 20 000 spheres, 11 coarse ones wide, gives 59-68 % (README). A slice of the
+        bunker as wide as the thesis's in coarse spheres (15 000 spheres, `slice: 3`, 0.86 m, one replicate, 56
+        min) reproduces the direction without the turbine: fine inner and upper zones, coarse outer and bottom
+        ones, and a discharge of 58, 65, 71, 73, 75, 59, 62, 65, 58, 55 % (the fine core first, the coarse rim
+        last), not the range (about 80 % to 10 %); the turbine's case at that size is not run.
 
 shatter:
   source: "section 11.1"
