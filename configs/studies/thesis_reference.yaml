@@ -76,7 +76,8 @@ turbine:
         bunker as wide as the thesis's in coarse spheres (15 000 spheres, `slice: 3`, 0.86 m, one replicate, 56
         min) reproduces the direction without the turbine: fine inner and upper zones, coarse outer and bottom
         ones, and a discharge of 58, 65, 71, 73, 75, 59, 62, 65, 58, 55 % (the fine core first, the coarse rim
-        last; with the thesis's 25/40/50 mm sizes 56, 64, 73, 72, 67, 64, 67, 65, 57, 57 %), not the range
+        last; a second seed 55, 63, 65, 73, 73, 64, 66, 63, 59, 60 %; with the thesis's 25/40/50 mm sizes 56,
+        64, 73, 72, 67, 64, 67, 65, 57, 57 %), not the range
         (about 80 % to 10 %); the turbine's case at that size is not run.
 
 shatter:
