@@ -317,8 +317,7 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   };
   double lo = 0.0, hi = o.slice > 0.0 ? std::sqrt(bulk / (o.fill_aspect * slice_depth)) : std::cbrt(bulk / o.fill_aspect);  // volume(hi) >= bulk
   for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) (volume(0.5 * (lo + hi)) < bulk ? lo : hi) = 0.5 * (lo + hi);
-  double w = hi;
-  w = std::max(6.0 * d_max, w);
+  const double w = std::max(6.0 * d_max, hi);
   s.width = w;
   s.depth = depth_of(w);
   s.scale = w / std::sqrt(x.cross_section);
@@ -384,15 +383,16 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
         if (h > 0.0)
           quads += ", " + quad_towards({Vec3(-b, sy * e, -h), Vec3(b, sy * e, -h), Vec3(a, sy * e, 0.0), Vec3(-a, sy * e, 0.0)}, inside);
       }
-    }
-    for (int side = 0; side < 4 && !(o.slice > 0.0); ++side) {
-      // corners of this side, turning the square's corners by quarter turns
-      auto at = [&](double u, double v, double z) {
-        const double c[4][2] = {{u, v}, {-v, u}, {-u, -v}, {v, -u}};
-        return Vec3(c[side][0], c[side][1], z);
-      };
-      quads += (quads.empty() ? "" : ", ") + quad_towards({at(a, -a, 0.0), at(a, a, 0.0), at(a, a, z_top), at(a, -a, z_top)}, inside);
-      quads += ", " + quad_towards({at(b, -b, -h), at(b, b, -h), at(a, a, 0.0), at(a, -a, 0.0)}, inside);
+    } else {
+      for (int side = 0; side < 4; ++side) {
+        // corners of this side, turning the square's corners by quarter turns
+        auto at = [&](double u, double v, double z) {
+          const double c[4][2] = {{u, v}, {-v, u}, {-u, -v}, {v, -u}};
+          return Vec3(c[side][0], c[side][1], z);
+        };
+        quads += (quads.empty() ? "" : ", ") + quad_towards({at(a, -a, 0.0), at(a, a, 0.0), at(a, a, z_top), at(a, -a, z_top)}, inside);
+        quads += ", " + quad_towards({at(b, -b, -h), at(b, b, -h), at(a, a, 0.0), at(a, -a, 0.0)}, inside);
+      }
     }
     y += fmt::format("  - {{name: bunker, type: quads, material: {}, quads: [{}]}}\n", o.wall_material, quads);
     double d_min = d_max;

@@ -196,7 +196,7 @@ class Bunker final : public Unit {
     m_bin = m_profile.empty() ? -1 : static_cast<int>(m_profile.bin_of(phi(holdup)));
     if (!m_profile.empty() && h.total() > 0.0) {
       // the holdup that discharges the steady outflow at the initial level: m_i proportional to out_i / mu_i
-      const Eigen::VectorXd mu = m_profile.mobility(phi(holdup), m_bin);
+      const Eigen::VectorXd mu = m_profile.discharge_mobility(phi(holdup), m_bin);  // as discharge() draws
       Eigen::VectorXd f(mu.size());
       for (Eigen::Index i = 0; i < mu.size(); ++i) f(i) = mu(i) > 0.0 ? 1.0 / mu(i) : 0.0;
       const double total = h.mass.dot(f);

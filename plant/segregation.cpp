@@ -48,16 +48,18 @@ Eigen::VectorXd SegregationProfile::mobility(double phi, int bin) const {
   return mu;
 }
 
-Eigen::VectorXd SegregationProfile::discharge_from(const Eigen::VectorXd& holdup, double phi, int bin) const {
-  // every class keeps a small share of the well-mixed holdup's mobility 1 / (1 - phi): a class the profile
-  // holds back in this bin (g = 0) still leaves once the holdup has run out of the mobile ones, and it takes
-  // over continuously (a bunker filled while it discharges holds another mix than the profile's charge; a
-  // switch to the holdup's mix at the moment the mobile classes are exhausted would be a jump in the
-  // right-hand side, which stopped CVODE on a profile with a bin of only coarse particles). A uniform profile
-  // stays the well-mixed holdup exactly.
+Eigen::VectorXd SegregationProfile::discharge_mobility(double phi, int bin) const {
+  // a switch to the holdup's mix at the moment the mobile classes are exhausted (a bunker filled while it
+  // discharges holds another mix than the profile's charge) would be a jump in the right-hand side, which
+  // stopped CVODE on a profile with a bin of only coarse particles; a uniform profile stays the well-mixed
+  // holdup exactly
   constexpr double kFloor = 1e-3;
   const double mixed = kFloor / std::max(1e-9, 1.0 - std::clamp(phi, 0.0, 1.0));
-  Eigen::VectorXd w = (mobility(phi, bin).array() + mixed).matrix().cwiseProduct(holdup);
+  return (mobility(phi, bin).array() + mixed).matrix();
+}
+
+Eigen::VectorXd SegregationProfile::discharge_from(const Eigen::VectorXd& holdup, double phi, int bin) const {
+  Eigen::VectorXd w = discharge_mobility(phi, bin).cwiseProduct(holdup);
   const double s = w.sum();
   if (s > 0.0) return w / s;
   // every class left has zero mobility here (the profile's own charge is exhausted): the holdup's mix

@@ -52,6 +52,10 @@ class SegregationProfile {
   /// `bin` >= 0: the formula of that bin (a dynamic run keeps the bin between its events, so that the
   /// right-hand side is smooth between them; the bin's edges are root functions).
   Eigen::VectorXd mobility(double phi, int bin = -1) const;
+  /// The mobility a holdup discharges by: mobility() plus a thousandth of the well-mixed holdup's
+  /// 1 / (1 - phi), so that a class the profile holds back still leaves, continuously, once a holdup of
+  /// another mix than the profile's charge has run out of the mobile ones [1/unit of discharged fraction].
+  Eigen::VectorXd discharge_mobility(double phi, int bin = -1) const;
   /// The bin that holds discharged fraction `phi` [-].
   std::size_t bin_of(double phi) const;
   /// The discharge PSD from a holdup of class masses `holdup` at discharged fraction `phi` [-].
