@@ -141,6 +141,7 @@ void add_bench_drop(CLI::App& app, std::function<int()>& action) {
   c->add_option("--model", o->model, "hooke or hertz_mindlin (default: hertz for spheres, hooke for polyhedra)")
       ->check(CLI::IsMember({"hooke", "hertz_mindlin"}));
   c->add_option("-j,--threads", o->threads, "threads")->capture_default_str();
+  c->add_option("--sort-interval", o->sort_interval, "steps between spatial sorts of the particles (0: never)")->capture_default_str();
   c->add_flag("--timing", o->timing, "print the steps' wall time by phase after the summary line (which phases run on one thread)");
   c->callback([&action, o, window]() {
     if (*window == "A") o->steps = 6000;

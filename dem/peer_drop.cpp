@@ -37,6 +37,7 @@ System peer_drop_system(const PeerDropOptions& o) {
   sys.add_wall(System::plane("plate", steel, Vec3::Zero(), Vec3::UnitZ()));
   sys.set_time_step(5e-6);
   sys.set_threads(o.threads);
+  sys.set_sort_interval(o.sort_interval);
   const int side = static_cast<int>(std::ceil(std::sqrt(o.particles / 10.0)));
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> jitter(-0.0005, 0.0005);

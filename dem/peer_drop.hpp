@@ -19,6 +19,7 @@ struct PeerDropOptions {
   std::string shape = "poly200";  ///< sphere, poly200 (the peers' 200-face polyhedron) or uv18 (the thesis's mesh)
   std::string model = "";          ///< hooke or hertz_mindlin; default hertz for spheres, hooke for polyhedra
   int threads = 1;
+  std::uint64_t sort_interval = 1000;  ///< steps between spatial sorts (System::set_sort_interval; 0: never) [-]
   double initial_speed = 0.0;     ///< downward speed of every particle at the start (the breakage benchmark) [m/s]
   bool timing = false;            ///< time the phases of the steps (PeerDropResult::phases, table)
 };

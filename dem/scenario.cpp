@@ -98,6 +98,8 @@ const core::Schema& Scenario::schema() {
           .integer("seed", 1, 0, 4294967295L, "seed of the mt19937 stream of the factories")
           .number("max_overlap_fraction", "fraction", "", 0.5, 1e-6, 10.0, "guard: overlap / contact radius")
           .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; results do not depend on it)")
+          .integer("sort_interval", 1000, 0, 1000000000L,
+                   "steps between spatial sorts of the particles (0: never; from 512 particles; the threads' shares become slabs)")
           .node("contact_model", false, "contact model parts")
           .text("parameters", "", "a parameter file with 'materials' and 'interactions' lists (e.g. configs/dem/thesis_ch10.yaml; "
                                   "path relative to the scenario); the scenario's own lists add to it")
@@ -169,6 +171,7 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
   s.seed = static_cast<std::uint32_t>(p.integer("seed"));
   s.max_overlap_fraction = p.number("max_overlap_fraction");
   s.threads = static_cast<int>(p.integer("threads"));
+  s.sort_interval = static_cast<std::uint64_t>(p.integer("sort_interval"));
   // contact model
   {
     const core::Params c = core::read_params(p.node("contact_model"), contact_schema());
@@ -392,6 +395,7 @@ System Scenario::build_empty() const {
   sys.set_gravity(gravity);
   sys.set_max_overlap_fraction(max_overlap_fraction);
   sys.set_threads(threads > 0 ? threads : omp_get_max_threads());
+  sys.set_sort_interval(sort_interval);
   sys.set_time_step(time_step, max_speed);
   return sys;
 }

@@ -52,6 +52,7 @@ struct Scenario {
   bool vtk = true;
   double max_overlap_fraction = 0.5;
   int threads = 0;                ///< OpenMP threads of the narrow phase (0: all available)
+  std::uint64_t sort_interval = 1000;  ///< steps between spatial sorts of the particles (System::set_sort_interval; 0: never) [-]
   MaterialTable materials;
   ContactModel model;
   std::vector<ParticleTemplate> templates;

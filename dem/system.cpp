@@ -11,6 +11,7 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
 namespace st::dem {
 
@@ -530,6 +531,80 @@ void System::rebuild_pairs() {
   link_pair_contacts();
 }
 
+void System::own_contact_links() {
+  if (m_pair_contact_owner == this) return;
+  m_wall_link.assign(m_id.size() * m_walls.size(), ContactLink{});  // a contact found again by its key when it goes on
+  link_pair_contacts();
+}
+
+void System::sort_particles() {
+  own_contact_links();  // a copy's links are not permuted: they point into the map it was copied from
+  const std::size_t n = m_id.size(), nw = m_walls.size();
+  double rmax = 0.0;
+  for (double r : m_rb) rmax = std::max(rmax, r);
+  // cells as wide as the pair list's (the bins a sort needs are no finer than its neighbourhoods)
+  const std::vector<std::size_t> order = spatial_order(m_x, m_gravity, 2.0 * (rmax + 0.5 * m_skin));
+  bool moved = false;
+  for (std::size_t k = 0; k < n && !moved; ++k) moved = order[k] != k;
+  if (!moved) return;
+  std::vector<std::size_t> to(n);  // to[old index] = new index
+  for (std::size_t k = 0; k < n; ++k) to[order[k]] = k;
+  auto permute = [&](auto& v) {
+    if (v.size() != n) return false;  // a cache not sized for today's particles: rebuilt where it is used
+    std::remove_reference_t<decltype(v)> out;
+    out.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) out.push_back(std::move(v[order[k]]));
+    v.swap(out);
+    return true;
+  };
+  permute(m_id);
+  permute(m_tmpl);
+  permute(m_rb);
+  permute(m_x);
+  permute(m_v);
+  permute(m_l);
+  permute(m_f);
+  permute(m_t);
+  permute(m_x_at_build);
+  permute(m_q);
+  permute(m_cf);
+  permute(m_cf_peak);
+  permute(m_cf_partner);
+  permute(m_slot);
+  permute(m_tag);
+  if (!permute(m_w)) m_w.clear();
+  if (!permute(m_world_v)) m_world_v.clear();
+  if (!permute(m_world_r)) m_world_r.clear();
+  for (std::size_t i = 0; i < n; ++i) m_index[m_id[i]] = i;
+  if (m_wall_link.size() == n * nw) {
+    std::vector<ContactLink> links(n * nw);
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t w = 0; w < nw; ++w) links[k * nw + w] = m_wall_link[order[k] * nw + w];
+    m_wall_link.swap(links);
+  }
+  // the pair list stays the list it was (the same pairs, valid as long as it was), in the new indices and
+  // sorted again with its warm starts (which are kept in id order of the pair, not index order)
+  std::vector<std::pair<std::size_t, std::size_t>> pairs(m_pairs.size());
+  for (std::size_t k = 0; k < m_pairs.size(); ++k) {
+    const std::size_t a = to[m_pairs[k].first], b = to[m_pairs[k].second];
+    pairs[k] = {std::min(a, b), std::max(a, b)};
+  }
+  std::vector<std::size_t> by(pairs.size());
+  std::iota(by.begin(), by.end(), std::size_t{0});
+  std::sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return pairs[a] < pairs[b]; });
+  std::vector<PairWarmStart> warm(m_pairs.size());
+  for (std::size_t k = 0; k < by.size(); ++k) {
+    m_pairs[k] = pairs[by[k]];
+    if (by[k] < m_pair_warm.size()) warm[k] = m_pair_warm[by[k]];
+  }
+  m_pair_warm.swap(warm);
+  // per-pair results of the last evaluation are rewritten by the next one before they are read
+  m_pair_hit.assign(m_pairs.size(), 0);
+  m_hit_pairs.clear();
+  m_fresh_pairs.clear();
+  link_pair_contacts();
+}
+
 System::ContactJob System::make_job(std::size_t i, long j, int w, const ContactPoint& cp, Contact* c) const {
   const ParticleTemplate& ti = m_templates[static_cast<std::size_t>(m_tmpl[i])];
   ContactJob job;
@@ -829,10 +904,11 @@ void System::compute_forces() {
   }
   ++m_stamp;  // every contact now untouched, without a pass over them
   m_touched = 0;
+  own_contact_links();  // (before a rebuild, which links the pairs and would hide that the walls' links are a copy's)
   const bool rebuild = !m_pairs_valid || moved > 0;
   if (rebuild) rebuild_pairs();
-  if (m_pair_contact_owner != this || m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
-  if (m_pair_contact_owner != this || m_pair_contact.size() != m_pairs.size() || m_in_pair.size() != n) link_pair_contacts();
+  if (m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
+  if (m_pair_contact.size() != m_pairs.size() || m_in_pair.size() != n) link_pair_contacts();
   lap(&PhaseTimes::pair_list);
   // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
   // another one, a plane or a wall piece: the rotation, as those contacts read the body frame; 2: a mesh
@@ -1256,6 +1332,10 @@ void System::step() {
   const std::size_t n = m_id.size();
   if (m_step == 0 && !m_have_last) compute_forces();
   lap(nullptr);  // each phase's time runs from the end of the one before
+  if (m_sort_interval > 0 && m_step > 0 && m_step % m_sort_interval == 0 && n >= m_sort_min) {
+    sort_particles();
+    lap(&PhaseTimes::pair_list);
+  }
   // per particle in the even shares (as many as the last force evaluation's, for today's particles), so on
   // any threads the same numbers
   const bool parallel = m_threads_pay;  // (see compute_forces)

@@ -28,6 +28,7 @@
 #include "dem/geometry.hpp"
 #include "dem/narrow_phase.hpp"
 #include "dem/owner_split.hpp"
+#include "dem/spatial_order.hpp"
 
 namespace st::dem {
 
@@ -209,6 +210,15 @@ class System {
   /// Loops shorter than this run serially (threads would only wait for each other); default 256.
   void set_parallel_threshold(std::size_t items) { m_parallel_min = items; }
   int threads() const { return m_threads; }
+  /// Every `steps` steps (0: never) a system of at least `min_particles` particles is put in spatial order
+  /// (spatial_order.hpp) before the step: the threads' shares become compact slabs, whose contacts lie
+  /// mostly within one share and whose particles stay on one core. A deterministic function of the state
+  /// and the step count, so the same on any threads and after a restart; the indices change (ids do not).
+  /// Defaults: every 1000 steps from 512 particles.
+  void set_sort_interval(std::uint64_t steps, std::size_t min_particles = 512) {
+    m_sort_interval = steps;
+    m_sort_min = min_particles;
+  }
   /// Wall time of each phase of a step, summed over the steps since timing was switched on (LAMMPS's
   /// breakdown at the end of a run): where a step's time goes, and which phases run on one thread only.
   struct PhaseTimes {
@@ -458,6 +468,15 @@ class System {
   std::vector<std::vector<PiecePose>> m_piece_pose;       // [wall][piece], this step
   int m_threads = 1;
   std::size_t m_parallel_min = 256;
+  std::uint64_t m_sort_interval = 1000;  // steps between spatial sorts (0: none)
+  std::size_t m_sort_min = 512;          // the fewest particles sorted
+  /// Puts the particles in spatial order (every per-particle array, the pair list with its warm starts,
+  /// the wall links; the contacts are keyed by id and stay).
+  void sort_particles();
+  /// A copy of a system holds the original's contact links (pointers into the original's history map):
+  /// the pairs relinked to its own map, the walls' links cleared (their contacts are found by key when they
+  /// go on). Before anything follows a link: a copy that followed one advanced the original's springs.
+  void own_contact_links();
   bool m_timing = false;
   PhaseTimes m_phase;
   double m_lap = 0.0;  // when the phase now running began (steady clock) [s]

@@ -551,6 +551,18 @@ std::string guard_message(System& sys, int steps) {
   return {};
 }
 
+/// `into` given the state of `from` through a checkpoint file `name` in the temporary directory.
+void restore_through_file(const System& from, System& into, const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  {
+    st::core::Hdf5Writer w(path);
+    from.save_state(w, "/state");
+    w.commit();
+  }
+  st::core::Hdf5Reader r(path);
+  into.load_state(r, "/state");
+}
+
 TEST(Guards, AnOverlapBeyondTheGuardStopsTheRunNamingTheContact) {
   // polyhedra pressed together: the contact opens shallow and deepens while it goes on (its laws run in the
   // narrow phase, here forced onto the threads), on one thread and on two; a sphere pressed into a plane
@@ -594,6 +606,22 @@ TEST(Contacts, TheContactsKeptAreExactlyThoseThatTouch) {
     last = sys.contact_count();
   }
   EXPECT_GT(ended, 3u) << "contacts began and ended in this run";
+}
+
+TEST(Contacts, AProbeOfTheOverlapsLeavesTheRunAsItWas) {
+  // overlaps() evaluates the contacts on a copy; the copy once kept the original's wall-contact links
+  // (pointers into the original's histories) when its evaluation rebuilt the pair list, and advanced the
+  // original's tangential springs: the probed run left the unprobed one at step 3502
+  System probed = pile(18), plain = pile(18);
+  for (int k = 0; k < 60; ++k) {
+    probed.run(100);
+    plain.run(100);
+    (void)probed.overlaps(0.0);
+  }
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_EQ(probed.position(i), plain.position(i)) << i;
+    EXPECT_EQ(probed.angular_momentum(i), plain.angular_momentum(i)) << i;
+  }
 }
 
 TEST(Threads, ThePhaseTimerAccountsForTheStepsWallTime) {
@@ -653,17 +681,8 @@ TEST(Checkpoint, RestartContinuesExactlyAsTheUninterruptedRun) {
   while (first.contact_count() == 0 && first.steps() < 30000) first.step();
   System full = pile(12);
   full.run(first.steps() + 4000);
-  const std::string path = (std::filesystem::temp_directory_path() / "st_dem_checkpoint.h5").string();
-  {
-    st::core::Hdf5Writer w(path);
-    first.save_state(w, "/state");
-    w.commit();
-  }
   System second = pile(12);
-  {
-    st::core::Hdf5Reader r(path);
-    second.load_state(r, "/state");
-  }
+  restore_through_file(first, second, "st_dem_checkpoint.h5");
   EXPECT_GT(first.contact_count(), 0u);
   EXPECT_EQ(second.contact_count(), first.contact_count());
   second.run(4000);
@@ -791,6 +810,83 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
     EXPECT_EQ(one.wall(0).angular_impulse, many.wall(0).angular_impulse) << threads;
     EXPECT_GT(many.energies().dissipated, 0.0);
     EXPECT_GT(many.wall(0).impulse.norm(), 0.0);
+  }
+}
+
+TEST(SpatialOrder, SlabsAlongTheWidestHorizontalAxisTheVerticalLast) {
+  // 300 points in a box 0.3 m along x, 1 m along y, 0.5 m high
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> x(300);
+  for (Vec3& p : x) p = Vec3(0.3 * u(rng), u(rng), 0.5 * u(rng));
+  EXPECT_EQ(spatial_axes(x, Vec3(0, 0, -9.81)), (std::array<int, 3>{1, 0, 2})) << "y (widest across gravity), x, z";
+  EXPECT_EQ(spatial_axes(x, Vec3(-9.81, 0, 0)), (std::array<int, 3>{1, 2, 0})) << "gravity along x: x last";
+  EXPECT_EQ(spatial_axes(x, Vec3::Zero()), (std::array<int, 3>{1, 2, 0})) << "no gravity: by extent";
+  const double cell = 0.1;
+  const std::vector<std::size_t> order = spatial_order(x, Vec3(0, 0, -9.81), cell);
+  std::vector<std::size_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k) << "a permutation";
+  auto key = [&](std::size_t i) {
+    return std::array<double, 4>{std::floor(x[i].y() / cell), std::floor(x[i].x() / cell), std::floor(x[i].z() / cell), static_cast<double>(i)};
+  };
+  for (std::size_t k = 1; k < order.size(); ++k) EXPECT_LT(key(order[k - 1]), key(order[k])) << k;
+  // the halves of the order are slabs across y: no cell of the first lies beyond a cell of the second
+  double first_max = -1e9, second_min = 1e9;
+  for (std::size_t k = 0; k < order.size(); ++k)
+    (k < order.size() / 2 ? first_max : second_min) =
+        k < order.size() / 2 ? std::max(first_max, key(order[k])[0]) : std::min(second_min, key(order[k])[0]);
+  EXPECT_LE(first_max, second_min);
+  EXPECT_EQ(spatial_order(x, Vec3(0, 0, -9.81), cell), order) << "a function of its input";
+}
+
+TEST(Threads, ASpatialSortKeepsTheContactsAndTheRunRepeatableOnAnyThreads) {
+  // sorted every 97 steps: the same contacts as a fresh narrow phase sees, the same trajectories (by id) on
+  // one and two threads, the unsorted run's to round-off (the sums' terms come in another order), and a
+  // restart between two sorts continues bit for bit
+  auto sorted = [](int threads) {
+    System s = pile(18);
+    s.set_sort_interval(97, 1);
+    s.set_threads(threads);
+    s.set_parallel_threshold(0);
+    return s;
+  };
+  System plain = pile(18), one = sorted(1), two = sorted(2);
+  plain.set_sort_interval(0);
+  bool reordered = false;
+  std::size_t most = 0;
+  for (int k = 0; k < 150; ++k) {
+    plain.run(100);
+    one.run(100);
+    two.run(100);
+    ASSERT_EQ(one.contact_count(), one.overlaps(0.0).size()) << "after step " << one.steps();
+    for (std::size_t i = 0; i < one.size(); ++i) reordered = reordered || one.id(i) != plain.id(i);
+    most = std::max(most, one.contact_count());
+  }
+  EXPECT_TRUE(reordered) << "the sort changed the order";
+  EXPECT_GE(most, 4u) << "contacts went on across sorts";
+  EXPECT_EQ(one.contact_count(), plain.contact_count());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    const std::uint64_t id = one.id(i);
+    EXPECT_EQ(one.position(i), two.position(two.index_of(id))) << "particle " << id;
+    EXPECT_EQ(one.angular_momentum(i), two.angular_momentum(two.index_of(id))) << "particle " << id;
+    EXPECT_LT((one.position(i) - plain.position(plain.index_of(id))).norm(), 1e-9) << "particle " << id;
+    EXPECT_LT((one.velocity(i) - plain.velocity(plain.index_of(id))).norm(), 1e-6) << "particle " << id;
+  }
+  EXPECT_NEAR(one.energies().dissipated, plain.energies().dissipated, 1e-9 * plain.energies().dissipated);
+  EXPECT_EQ(one.energies().dissipated, two.energies().dissipated);
+  // a checkpoint 50 steps after a sort, read into a fresh system, continues across the next sorts
+  System full = sorted(1);
+  full.run(15000 + 2 * 97 * 3);
+  one.run(50 + 97 * 155 - 15000);  // to step 97 x 155 + 50
+  System again = sorted(1);
+  restore_through_file(one, again, "st_dem_sorted_checkpoint.h5");
+  again.run(full.steps() - again.steps());
+  ASSERT_EQ(again.size(), full.size());
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    EXPECT_EQ(again.id(i), full.id(i));
+    EXPECT_EQ(again.position(i), full.position(i)) << i;
+    EXPECT_EQ(again.angular_momentum(i), full.angular_momentum(i)) << i;
   }
 }
 
