@@ -85,6 +85,12 @@ PeerDropResult run_peer_drop(const PeerDropOptions& o) {
   if (o.timing) {
     r.phases = sys.phase_times();
     r.table = phase_table(r.phases);
+    if (o.threads > 1) {
+      // where the narrow phases' shares ended (a spatial sort makes them slabs of about equal count)
+      std::string cuts;
+      for (double f : sys.owner_fractions()) cuts += fmt::format("{}{:.3f}", cuts.empty() ? "" : " ", f);
+      r.table += fmt::format("owner shares of the particles at the end (cuts as fractions of the index range): {}\n", cuts);
+    }
   }
   return r;
 }

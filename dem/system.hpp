@@ -246,6 +246,9 @@ class System {
     m_phase = PhaseTimes{};
   }
   const PhaseTimes& phase_times() const { return m_phase; }
+  /// The threads' shares of the particles in the narrow phases now: cut t as a fraction of the index range,
+  /// threads + 1 of them from 0 to 1 (owner_split.hpp) [-].
+  const std::vector<double>& owner_fractions() const { return m_split.fractions(); }
   /// Guard: mechanical-energy growth over 1000 steps above this fraction of the kinetic + elastic energy
   /// (at least of 10 % of lifting every particle by its own size, for resting beds) stops the run (0: off) [-].
   void set_energy_guard(double fraction) { m_energy_guard = fraction; }
