@@ -13,6 +13,7 @@
 #       sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5 --set bunker.segregation.particles=15000
 #         --set bunker.segregation.replicates=1 --set bunker.segregation.fill_time=24
 #         --set bunker.segregation.slice=3 --set bunker.segregation.stream_width=1
+# (with --set bunker.segregation.turbine=true as well, the same slice through the turbine: not flattened, README).
 name: Bunker cycle (filling and discharge, sinter A, 300 t/h)
 description: sinter plant -> bunker belt -> bunker (segregation from the DEM of its filling) -> blast furnace
 size_classes:

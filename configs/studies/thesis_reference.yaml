@@ -78,7 +78,10 @@ turbine:
         ones, and a discharge of 58, 65, 71, 73, 75, 59, 62, 65, 58, 55 % (the fine core first, the coarse rim
         last; a second seed 55, 63, 65, 73, 73, 64, 66, 63, 59, 60 %; with the thesis's 25/40/50 mm sizes 56,
         64, 73, 72, 67, 64, 67, 65, 57, 57 %), not the range
-        (about 80 % to 10 %); the turbine's case at that size is not run.
+        (about 80 % to 10 %). Through the turbine (5 rpm at the plant, 8.3 rpm in the model, 62 min) the same
+        slice discharges 67, 65, 69, 67, 69, 74, 64, 63, 53, 52 %: flatter in the first half, coarser at the end,
+        not flattened, so Figure 12.5 is not reproduced; the model turbine throws the coarse particles to the
+        walls (the pile's upper outer third 43 % fines).
 
 shatter:
   source: "section 11.1"
