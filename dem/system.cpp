@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "dem/spatial_order.hpp"
+
 namespace st::dem {
 
 namespace {
@@ -53,6 +55,9 @@ void even_cuts(std::size_t n, std::size_t shares, std::vector<std::size_t>& cut)
   cut.resize(shares + 1);
   for (std::size_t t = 0; t <= shares; ++t) cut[t] = n * t / shares;
 }
+
+/// The pair list's cell: as wide as the largest bounding diameter inflated by the skin [m].
+double list_cell(double rmax, double skin) { return 2.0 * (rmax + 0.5 * skin); }
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -488,7 +493,7 @@ void System::rebuild_pairs() {
   }
   m_pairs.clear();
   if (n > 1) {
-    const double cell = 2.0 * (rmax + 0.5 * m_skin);
+    const double cell = list_cell(rmax, m_skin);
     struct Cell {
       std::int64_t x, y, z;
       std::size_t i;
@@ -543,7 +548,7 @@ void System::sort_particles() {
   double rmax = 0.0;
   for (double r : m_rb) rmax = std::max(rmax, r);
   // cells as wide as the pair list's (the bins a sort needs are no finer than its neighbourhoods)
-  const std::vector<std::size_t> order = spatial_order(m_x, m_gravity, 2.0 * (rmax + 0.5 * m_skin));
+  const std::vector<std::size_t> order = spatial_order(m_x, m_gravity, list_cell(rmax, m_skin));
   bool moved = false;
   for (std::size_t k = 0; k < n && !moved; ++k) moved = order[k] != k;
   if (!moved) return;

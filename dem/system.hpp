@@ -28,7 +28,6 @@
 #include "dem/geometry.hpp"
 #include "dem/narrow_phase.hpp"
 #include "dem/owner_split.hpp"
-#include "dem/spatial_order.hpp"
 
 namespace st::dem {
 

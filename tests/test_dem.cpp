@@ -13,6 +13,7 @@
 #include <random>
 
 #include "dem/peer_drop.hpp"
+#include "dem/spatial_order.hpp"
 #include "dem/system.hpp"
 
 using namespace st::dem;
