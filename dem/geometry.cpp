@@ -16,6 +16,12 @@
 
 namespace st::dem {
 
+namespace {
+/// The dual's vertices and edges and the vertices' planes of `pl` (ConvexPolyhedron::Planes::violated),
+/// from the mesh and each triangle's plane.
+void build_plane_climb(ConvexPolyhedron::Planes& pl, const TriMesh& mesh, const std::vector<int>& plane_of);
+}  // namespace
+
 Quat random_orientation(std::mt19937& rng) {
   auto u = [&] { return static_cast<double>(rng()) / 4294967296.0; };
   const double u1 = u(), u2 = 2.0 * M_PI * u(), u3 = 2.0 * M_PI * u();
@@ -89,19 +95,22 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
   for (const auto& e : edges) p.m_edges.push_back({e.first, e.second});
   // the distinct planes: a triangle whose plane is already there (normals within 1e-12, offsets within
   // 1e-12 of the radius) adds nothing to the half-space intersection the body is
+  std::vector<int> plane_of(p.m_normals.size(), -1);  // each triangle's distinct plane
   for (std::size_t f = 0; f < p.m_normals.size(); ++f) {
     const Vec3& n = p.m_normals[f];
     const double d = n.dot(p.m_mesh.vertices[static_cast<std::size_t>(p.m_mesh.triangles[f][0])]);
-    bool known = false;
-    for (std::size_t k = 0; k < p.m_planes.size() && !known; ++k)
-      known = std::abs(p.m_planes.nx[k] - n.x()) < 1e-12 && std::abs(p.m_planes.ny[k] - n.y()) < 1e-12 &&
-              std::abs(p.m_planes.nz[k] - n.z()) < 1e-12 && std::abs(p.m_planes.offset[k] - d) < 1e-12 * p.m_radius;
-    if (known) continue;
+    for (std::size_t k = 0; k < p.m_planes.size() && plane_of[f] < 0; ++k)
+      if (std::abs(p.m_planes.nx[k] - n.x()) < 1e-12 && std::abs(p.m_planes.ny[k] - n.y()) < 1e-12 &&
+          std::abs(p.m_planes.nz[k] - n.z()) < 1e-12 && std::abs(p.m_planes.offset[k] - d) < 1e-12 * p.m_radius)
+        plane_of[f] = static_cast<int>(k);
+    if (plane_of[f] >= 0) continue;
+    plane_of[f] = static_cast<int>(p.m_planes.size());
     p.m_planes.nx.push_back(n.x());
     p.m_planes.ny.push_back(n.y());
     p.m_planes.nz.push_back(n.z());
     p.m_planes.offset.push_back(d);
   }
+  build_plane_climb(p.m_planes, p.m_mesh, plane_of);
   // neighbours for the hill-climbing support, and its start vertices
   const std::size_t nv = p.m_mesh.vertices.size();
   std::vector<std::vector<int>> nb(nv);
@@ -125,6 +134,70 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
 }
 
 double ConvexPolyhedron::equivalent_radius() const { return std::cbrt(3.0 * m_volume / (4.0 * M_PI)); }
+
+int ConvexPolyhedron::Planes::violated(const Vec3& p, int start) const {
+  if (adj_start.size() != size() + 1 || start < 0 || static_cast<std::size_t>(start) >= size()) return -1;
+  auto beyond = [&](std::size_t k) { return offset[k] - (nx[k] * p.x() + ny[k] * p.y() + nz[k] * p.z()) <= 0.0; };
+  auto height = [&](std::size_t k) { return ux[k] * p.x() + uy[k] * p.y() + uz[k] * p.z(); };
+  auto at = static_cast<std::size_t>(start);
+  if (beyond(at)) return start;
+  double best = height(at);
+  for (bool moved = true; moved;) {  // u . p rises with every move: it ends
+    moved = false;
+    std::size_t next = at;
+    for (int e = adj_start[at]; e < adj_start[at + 1]; ++e) {
+      const auto k = static_cast<std::size_t>(adj[static_cast<std::size_t>(e)]);
+      const double h = height(k);
+      if (!(h > best)) continue;
+      if (beyond(k)) return static_cast<int>(k);
+      best = h;
+      next = k;
+      moved = true;
+    }
+    at = next;
+  }
+  return -1;
+}
+
+namespace {
+void build_plane_climb(ConvexPolyhedron::Planes& pl, const TriMesh& mesh, const std::vector<int>& plane_of) {
+  const std::size_t n = pl.size();
+  pl.ux.resize(n);
+  pl.uy.resize(n);
+  pl.uz.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(pl.offset[k] > 0.0)) {  // the centroid on a face plane: no dual, every query a scan
+      pl.adj_start.clear();
+      pl.adj.clear();
+      pl.of_vertex.clear();
+      return;
+    }
+    pl.ux[k] = pl.nx[k] / pl.offset[k];
+    pl.uy[k] = pl.ny[k] / pl.offset[k];
+    pl.uz[k] = pl.nz[k] / pl.offset[k];
+  }
+  // planes across each mesh edge (the triangles on its two sides), and a plane through each vertex
+  std::map<std::pair<int, int>, std::vector<int>> sides;
+  pl.of_vertex.assign(mesh.vertices.size(), -1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const int a = mesh.triangles[t][static_cast<std::size_t>(c)], b = mesh.triangles[t][static_cast<std::size_t>((c + 1) % 3)];
+      sides[{std::min(a, b), std::max(a, b)}].push_back(plane_of[t]);
+      if (pl.of_vertex[static_cast<std::size_t>(a)] < 0) pl.of_vertex[static_cast<std::size_t>(a)] = plane_of[t];
+    }
+  std::vector<std::set<int>> nb(n);
+  for (const auto& [edge, planes] : sides)
+    for (int a : planes)
+      for (int b : planes)
+        if (a != b) nb[static_cast<std::size_t>(a)].insert(b);
+  pl.adj_start.assign(1, 0);
+  pl.adj.clear();
+  for (const auto& list : nb) {
+    pl.adj.insert(pl.adj.end(), list.begin(), list.end());
+    pl.adj_start.push_back(static_cast<int>(pl.adj.size()));
+  }
+}
+}  // namespace
 
 int ConvexPolyhedron::support_in(const std::vector<Vec3>& v, const Vec3& d) const { return support_in(v, d, -1); }
 

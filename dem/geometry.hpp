@@ -79,7 +79,18 @@ class ConvexPolyhedron {
   struct Planes {
     std::vector<double> nx, ny, nz;  ///< outward unit normals [-]
     std::vector<double> offset;      ///< n . x of the plane's points [m]
+    /// The polar dual's vertices u = n / offset [1/m] (offset > 0: the centroid is inside): a point p is
+    /// outside plane k exactly when u_k . p > 1, so the plane p lies farthest beyond maximises a linear
+    /// function over the dual polytope, whose edges are the planes that share a mesh edge.
+    std::vector<double> ux, uy, uz;
+    std::vector<int> adj_start, adj;  ///< planes sharing an edge (CSR): of k, adj[adj_start[k] .. adj_start[k + 1]) [-]
+    std::vector<int> of_vertex;       ///< a plane through each vertex [-]
     std::size_t size() const { return offset.size(); }
+    /// A plane k with offset[k] - n_k . p <= 0 (p, body frame, is on or outside it), found by a hill climb
+    /// of u . p over the dual's edges from plane `start`; -1 when the climb ends at a maximum without one
+    /// (p inside, up to a tie at round-off, which a caller settles by a scan). The distances are computed
+    /// as a scan computes them, so the climb changes which plane proves p outside, never the verdict.
+    int violated(const Vec3& p, int start) const;
   };
   const Planes& planes() const { return m_planes; }
 

@@ -406,24 +406,29 @@ bool gjk(const Body& a, const Body& b, std::vector<MVertex>& s, Vec3* separating
 
 /// EPA: penetration depth, the normal n (the direction to move A by depth to separate: A - B's nearest
 /// face normal, negated) and the witness points on A and B.
-bool epa(const Body& a, const Body& b, std::vector<MVertex> s, double& depth, Vec3& normal,
+bool epa(const Body& a, const Body& b, const std::vector<MVertex>& s, double& depth, Vec3& normal,
          Vec3& wa, Vec3& wb) {
-  // make a full tetrahedron around (or at least touching) the origin
-  const Vec3 dirs[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
-  for (int k = 0; s.size() < 4 && k < 6; ++k) {
-    const MVertex p = support(a, b, dirs[k]);
-    bool dup = false;
-    for (const auto& q : s) dup |= (q.p - p.p).squaredNorm() < 1e-24;
-    if (!dup) s.push_back(p);
-  }
-  if (s.size() < 4) return false;
-  std::vector<MVertex> v = s;
+  // the polytope's vertices, faces and each expansion's horizon: reused by the thread's calls (the
+  // contact kernel allocates nothing per contact and step)
   struct Face {
     int i, j, k;
     Vec3 n;
     double d;
   };
-  std::vector<Face> faces;
+  thread_local std::vector<MVertex> v;
+  thread_local std::vector<Face> faces;
+  thread_local std::vector<std::pair<int, int>> edges;
+  v.assign(s.begin(), s.end());
+  faces.clear();
+  // make a full tetrahedron around (or at least touching) the origin
+  const Vec3 dirs[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  for (int k = 0; v.size() < 4 && k < 6; ++k) {
+    const MVertex p = support(a, b, dirs[k]);
+    bool dup = false;
+    for (const auto& q : v) dup |= (q.p - p.p).squaredNorm() < 1e-24;
+    if (!dup) v.push_back(p);
+  }
+  if (v.size() < 4) return false;
   auto add = [&](int i, int j, int k) -> bool {
     Vec3 n = (v[static_cast<std::size_t>(j)].p - v[static_cast<std::size_t>(i)].p)
                  .cross(v[static_cast<std::size_t>(k)].p - v[static_cast<std::size_t>(i)].p);
@@ -479,22 +484,24 @@ bool epa(const Body& a, const Body& b, std::vector<MVertex> s, double& depth, Ve
     }
     v.push_back(p);
     const int pi = static_cast<int>(v.size()) - 1;
-    // remove faces that see p, keep their horizon
-    std::vector<std::pair<int, int>> edges;
-    std::vector<Face> kept;
-    for (const Face& f : faces) {
-      if (f.n.dot(p.p - v[static_cast<std::size_t>(f.i)].p) > 0.0) {
-        const std::pair<int, int> es[3] = {{f.i, f.j}, {f.j, f.k}, {f.k, f.i}};
+    // remove faces that see p (the others kept in their order, in place), keep their horizon
+    edges.clear();
+    std::size_t kept = 0;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const Face& fc = faces[f];
+      if (fc.n.dot(p.p - v[static_cast<std::size_t>(fc.i)].p) > 0.0) {
+        const std::pair<int, int> es[3] = {{fc.i, fc.j}, {fc.j, fc.k}, {fc.k, fc.i}};
         for (const auto& e : es) {
           auto rev = std::find(edges.begin(), edges.end(), std::make_pair(e.second, e.first));
           if (rev != edges.end()) edges.erase(rev);
           else edges.push_back(e);
         }
       } else {
-        kept.push_back(f);
+        if (kept != f) faces[kept] = fc;
+        ++kept;
       }
     }
-    faces = std::move(kept);
+    faces.resize(kept);
     for (const auto& [i, j] : edges) add(i, j, pi);
     if (faces.empty()) return false;
   }
@@ -527,8 +534,11 @@ struct FaceFrame {
 /// c = 0.2. For the faces that face `out` this is the distance to the surface along `out` (its gradient
 /// is the contact normal: the force is the gradient of the law's energy); a side face only limits it
 /// within a band of c times the depth, which keeps the depth continuous (zero wherever p leaves the
-/// body). <= 0 outside.
-double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
+/// body). <= 0 outside. `hint` (a particle's plane, -1: none) starts a climb to a plane p lies beyond
+/// (Planes::violated) and receives the one found: nine in ten of the points a contact's patch tests lie
+/// outside, beside the overlap, and a scan of the planes in their order took about 50 of a UV sphere's 110
+/// to find one (window C, N = 1000, 2026-12-23). Only the proof of "outside" changes, never the value.
+double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f, int& hint) {
   constexpr double c = 0.2;
   const Vec3 p = f.r.transpose() * (pw - f.x), out = f.r.transpose() * outw;
   double least = std::numeric_limits<double>::infinity();
@@ -537,6 +547,14 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f) {
     // where the face may lower the least
     const ConvexPolyhedron::Planes& pl = *f.planes;
     const double *nx = pl.nx.data(), *ny = pl.ny.data(), *nz = pl.nz.data(), *off = pl.offset.data();
+    if (hint >= 0) {
+      const int k = pl.violated(p, hint);
+      if (k >= 0) {
+        hint = k;
+        const auto q = static_cast<std::size_t>(k);
+        return off[q] - (nx[q] * p.x() + ny[q] * p.y() + nz[q] * p.z());
+      }
+    }
     for (std::size_t k = 0; k < pl.size(); ++k) {
       const double dist = off[k] - (nx[k] * p.x() + ny[k] * p.y() + nz[k] * p.z());
       if (dist <= 0.0) return dist;
@@ -679,9 +697,12 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // the vertices of `own` inside the slab both bodies share along the normal (i: below j's top, j: above
   // i's bottom), tested for their depth in the other body; found by a walk over a particle's cap from its
   // support point (heights in its own frame), by a scan of a bare point set
-  auto patch = [&](const Body& own, bool lower, std::size_t extreme, const FaceFrame& other) {
+  // (`other_extreme`: the other body's support vertex towards `own`, whose plane starts the climbs that
+  // prove a vertex outside it)
+  auto patch = [&](const Body& own, bool lower, std::size_t extreme, const FaceFrame& other, std::size_t other_extreme) {
     const Vec3 up_own = own.r ? Vec3(own.r->transpose() * up) : up;
     const double lift = own.r ? up.dot(*own.x) : 0.0;
+    int hint = other.planes && other_extreme < other.planes->of_vertex.size() ? other.planes->of_vertex[other_extreme] : -1;
     slab.clear();
     if (own.shape) {
       // lower (j): up . v >= bottom_i - lift; upper (i): -up . v >= lift - top_j
@@ -694,14 +715,14 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
     }
     for (int k : slab) {
       const Vec3 p = own.point(static_cast<std::size_t>(k));
-      const double d = depth_along(p, lower ? Vec3(-up) : up, other);
+      const double d = depth_along(p, lower ? Vec3(-up) : up, other, hint);
       if (d <= 0.0) continue;
       if (hits.empty() || d > hits[deepest].second) deepest = hits.size();
       hits.emplace_back(p, d);
     }
   };
-  patch(bi, false, low_i, fj);  // vertices of i below j's top
-  patch(bj, true, high_j, fi);  // vertices of j above i's bottom
+  patch(bi, false, low_i, fj, high_j);  // vertices of i below j's top
+  patch(bj, true, high_j, fi, low_i);   // vertices of j above i's bottom
   if (hits.empty()) return true;  // edge on edge: EPA's depth and point
   const double d_max = hits[deepest].second;
   // no vertex of one convex body lies deeper in the other along n than the bodies' penetration along

@@ -58,6 +58,8 @@ PeerDropResult run_peer_drop(const PeerDropOptions& o) {
   std::size_t samples = 0;
   double sum = 0.0;
   sys.set_timing(o.timing);
+  constexpr std::uint64_t census_every = 100;  // (a pass over the contacts: about 1 % of a step's time per 100 steps)
+  double census_samples = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 1; k <= o.steps; ++k) {
     sys.step();
@@ -66,6 +68,18 @@ PeerDropResult run_peer_drop(const PeerDropOptions& o) {
       sum += static_cast<double>(sys.contact_count());
       ++samples;
     }
+    if (o.timing && k % census_every == 0) {
+      const System::ContactCensus c = sys.census();
+      r.listed_pairs_mean += static_cast<double>(c.listed_pairs);
+      r.pair_contacts_mean += static_cast<double>(c.pair_contacts);
+      r.wall_contacts_mean += static_cast<double>(c.wall_contacts);
+      census_samples += 1.0;
+    }
+  }
+  if (census_samples > 0.0) {
+    r.listed_pairs_mean /= census_samples;
+    r.pair_contacts_mean /= census_samples;
+    r.wall_contacts_mean /= census_samples;
   }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.contacts_end = sys.contact_count();
@@ -85,6 +99,14 @@ PeerDropResult run_peer_drop(const PeerDropOptions& o) {
   if (o.timing) {
     r.phases = sys.phase_times();
     r.table = phase_table(r.phases);
+    // the narrow phases' cost per item and step: constant in N when the cost is linear in the contacts
+    const double steps = static_cast<double>(o.steps);
+    auto per = [&](double seconds, double items) { return items > 0.0 ? 1e9 * seconds / (items * steps) : 0.0; };
+    r.table += fmt::format(
+        "census (every {} steps): {:.1f} listed pairs, {:.1f} pair contacts, {:.1f} wall contacts; pair narrow phase {:.0f} ns "
+        "per listed pair and step, {:.0f} ns per pair contact; wall narrow phase {:.0f} ns per wall contact\n",
+        census_every, r.listed_pairs_mean, r.pair_contacts_mean, r.wall_contacts_mean, per(r.phases.pair_contacts, r.listed_pairs_mean),
+        per(r.phases.pair_contacts, r.pair_contacts_mean), per(r.phases.wall_contacts, r.wall_contacts_mean));
     if (o.threads > 1) {
       // where the narrow phases' shares ended (a spatial sort makes them slabs of about equal count)
       std::string cuts;

@@ -34,6 +34,8 @@ struct PeerDropResult {
   std::string line;            ///< the peers' summary line
   System::PhaseTimes phases;   ///< with `timing`: the steps' time by phase
   std::string table;           ///< with `timing`: the phases as a table (seconds, share, one thread or many)
+  /// With `timing`: the census (System::census) averaged over samples every 100 steps [-].
+  double listed_pairs_mean = 0.0, pair_contacts_mean = 0.0, wall_contacts_mean = 0.0;
 };
 
 /// The phases as a table: seconds, share of the steps' time, and whether a phase runs on the threads.

@@ -1505,6 +1505,13 @@ double System::particle_energy(std::size_t i) const {
   return 0.5 * t.mass * m_v[i].squaredNorm() + 0.5 * m_l[i].dot(angular_velocity(i)) - t.mass * m_gravity.dot(m_x[i]);
 }
 
+System::ContactCensus System::census() const {
+  ContactCensus c;
+  c.listed_pairs = m_pairs.size();
+  for (const auto& [key, contact] : m_contacts) ++((key.b & wall_bit) ? c.wall_contacts : c.pair_contacts);
+  return c;
+}
+
 Energies System::energies() const {
   Energies e;
   for (std::size_t i = 0; i < m_id.size(); ++i) {

@@ -309,6 +309,14 @@ class System {
   const Wall& wall(int w) const { return m_walls.at(static_cast<std::size_t>(w)); }
   std::size_t wall_count() const { return m_walls.size(); }
   std::size_t contact_count() const { return m_contacts.size(); }
+  /// What the narrow phases work on now: candidate pairs in the neighbour list, and the contacts with
+  /// another particle and with a wall (a census for benchmarks; a pass over the contacts).
+  struct ContactCensus {
+    std::size_t listed_pairs = 0;   ///< pairs in the neighbour list (the pair narrow phase's items) [-]
+    std::size_t pair_contacts = 0;  ///< particle-particle contacts [-]
+    std::size_t wall_contacts = 0;  ///< particle-wall contacts [-]
+  };
+  ContactCensus census() const;
   Energies energies() const;
   /// World vertices of a polyhedral particle.
   std::vector<Vec3> world_vertices(std::size_t i) const;

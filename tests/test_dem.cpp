@@ -6,10 +6,12 @@
 
 #include <memory>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "dem/peer_drop.hpp"
@@ -95,6 +97,47 @@ TEST(Geometry, ConvexHullOfCubeAndInteriorPoints) {
   EXPECT_EQ(hs.vertices.size(), 300u);
   EXPECT_NO_THROW(ConvexPolyhedron::from_mesh(hs));
   EXPECT_THROW(convex_hull({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}), std::invalid_argument);
+}
+
+TEST(Geometry, ThePlaneClimbProvesAPointOutsideFromEveryStart) {
+  // Planes::violated climbs the polar dual to a plane the point lies beyond: for a convex body a climb that
+  // stops found the farthest plane, so from any start it must prove every outside point outside and never
+  // an inside one; over a UV sphere (the bench's and the thesis's), a box (merged coplanar triangles) and
+  // a random hull (ellipsoid-like, of unequal faces)
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 1);
+  std::vector<Vec3> cloud;
+  for (int k = 0; k < 200; ++k) cloud.push_back(Vec3(g(rng), 0.6 * g(rng), 0.3 * g(rng)).normalized().cwiseProduct(Vec3(0.03, 0.02, 0.01)));
+  for (const TriMesh& mesh : {uv_sphere(0.04, 10, 11), uv_sphere(0.04, 18, 18), box(0.05, 0.03, 0.02), convex_hull(cloud)}) {
+    const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(mesh);
+    const ConvexPolyhedron::Planes& pl = p.planes();
+    ASSERT_EQ(pl.adj_start.size(), pl.size() + 1);
+    ASSERT_EQ(pl.of_vertex.size(), p.vertices().size());
+    std::size_t outside = 0, inside = 0;
+    for (int k = 0; k < 400; ++k) {
+      // points about the surface: within 20 % of the radius of it, either side
+      const Vec3 dir = Vec3(g(rng), g(rng), g(rng)).normalized();
+      const Vec3 x = p.vertices()[static_cast<std::size_t>(p.support(dir))].dot(dir) * (0.8 + 0.4 * (k % 100) / 99.0) * dir;
+      double worst = -std::numeric_limits<double>::infinity();
+      for (std::size_t q = 0; q < pl.size(); ++q) worst = std::max(worst, pl.nx[q] * x.x() + pl.ny[q] * x.y() + pl.nz[q] * x.z() - pl.offset[q]);
+      for (std::size_t start = 0; start < pl.size(); start += 7) {
+        const int found = pl.violated(x, static_cast<int>(start));
+        if (found >= 0) {
+          const auto q = static_cast<std::size_t>(found);
+          EXPECT_LE(pl.offset[q] - (pl.nx[q] * x.x() + pl.ny[q] * x.y() + pl.nz[q] * x.z()), 0.0) << "a plane the point is beyond";
+        }
+        if (worst > 1e-12) {
+          EXPECT_GE(found, 0) << "outside by " << worst << " m, from plane " << start << " of " << pl.size();
+        }
+        if (worst < -1e-12) {
+          EXPECT_EQ(found, -1) << "inside by " << -worst << " m";
+        }
+      }
+      ++(worst > 0.0 ? outside : inside);
+    }
+    EXPECT_GT(outside, 50u);
+    EXPECT_GT(inside, 20u);
+  }
 }
 
 TEST(Geometry, StlRoundTrip) {
@@ -602,11 +645,53 @@ TEST(Contacts, TheContactsKeptAreExactlyThoseThatTouch) {
   std::size_t ended = 0, last = 0;
   for (int k = 0; k < 300; ++k) {
     sys.run(20);
-    ASSERT_EQ(sys.contact_count(), sys.overlaps(0.0).size()) << "after step " << sys.steps();
+    const std::vector<System::Overlap> touching = sys.overlaps(0.0);
+    ASSERT_EQ(sys.contact_count(), touching.size()) << "after step " << sys.steps();
+    // the census (bench-drop --timing) counts the same contacts by kind
+    const System::ContactCensus census = sys.census();
+    const auto with_walls = static_cast<std::size_t>(std::count_if(touching.begin(), touching.end(), [](const System::Overlap& o) { return o.j < 0; }));
+    ASSERT_EQ(census.wall_contacts, with_walls) << "after step " << sys.steps();
+    ASSERT_EQ(census.pair_contacts, touching.size() - with_walls) << "after step " << sys.steps();
+    ASSERT_GE(census.listed_pairs, census.pair_contacts) << "every touching pair is a listed one";
     if (sys.contact_count() < last) ++ended;
     last = sys.contact_count();
   }
   EXPECT_GT(ended, 3u) << "contacts began and ended in this run";
+}
+
+TEST(Contacts, ThePairContactsAreThoseANarrowPhaseWithoutWarmStartsFinds) {
+  // a pair keeps from step to step its separating direction, its enclosing tetrahedron and its climbs'
+  // starts (PairWarmStart), and a patch's vertices are proved outside by a climb over the planes (Planes::
+  // violated): every 25 steps of a settling, spinning pile of polyhedra the system's pair contacts must be
+  // exactly the pairs a narrow phase without any warm start finds touching at the same poses
+  SinterSteel s = sinter_steel(0.43);
+  System sys(s.mats, make_contact_model("hooke"));
+  const ConvexPolyhedron shape = ConvexPolyhedron::from_mesh(uv_sphere(0.04, 10, 11));
+  const int t = sys.add_template(ParticleTemplate::make("40_poly", s.sinter, poly(uv_sphere(0.04, 10, 11)), 0.0, sys.materials()));
+  sys.add_wall(System::plane("plate", s.steel, Vec3::Zero(), Vec3::UnitZ()));
+  sys.set_time_step(5e-6);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 36; ++k) {
+    const Vec3 x(0.043 * (k % 3), 0.043 * ((k / 3) % 3), 0.025 + 0.043 * (k / 9));
+    sys.add_particle(t, x, Vec3(0.2 * g(rng), 0.2 * g(rng), -0.5), Quat(g(rng), g(rng), g(rng), g(rng)).normalized(),
+                     Vec3(20 * g(rng), 20 * g(rng), 20 * g(rng)));
+  }
+  std::size_t contacts = 0;
+  for (int k = 0; k < 400; ++k) {
+    sys.run(25);
+    std::size_t touching = 0;
+    for (std::size_t i = 0; i < sys.size(); ++i)
+      for (std::size_t j = i + 1; j < sys.size(); ++j) {
+        ContactPoint cp;
+        const Mat3 ri = sys.orientation(i).toRotationMatrix(), rj = sys.orientation(j).toRotationMatrix();
+        touching += polyhedron_polyhedron(shape, ri, sys.position(i), shape, rj, sys.position(j), cp);
+      }
+    const System::ContactCensus census = sys.census();
+    ASSERT_EQ(census.pair_contacts, touching) << "after step " << sys.steps();
+    contacts += touching;
+  }
+  EXPECT_GT(contacts, 300u) << "the pile has contacts";
 }
 
 TEST(Contacts, AProbeOfTheOverlapsLeavesTheRunAsItWas) {
