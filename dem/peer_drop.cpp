@@ -58,7 +58,7 @@ PeerDropResult run_peer_drop(const PeerDropOptions& o) {
   std::size_t samples = 0;
   double sum = 0.0;
   sys.set_timing(o.timing);
-  constexpr std::uint64_t census_every = 100;  // (a pass over the contacts: about 1 % of a step's time per 100 steps)
+  constexpr std::uint64_t census_every = 100;  // (a pass over the contacts; only with `timing`, inside the timed loop)
   double census_samples = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 1; k <= o.steps; ++k) {
