@@ -175,11 +175,15 @@ bool polyhedron_plane(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, c
   return combine_vertex_depths(hits, n, c);
 }
 
-void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
-                     std::vector<ContactPoint>& out) {
-  Vec3 centre = Vec3::Zero();
-  for (const Vec3& p : v) centre += p;
-  centre /= static_cast<double>(v.size());
+namespace {
+
+/// The contacts of a polyhedron with the triangles of a mesh, given how to reach its vertices:
+/// `pierce(n, a, visit)` calls visit(p) for every world vertex p with -n . (p - a) > 0 (below triangle
+/// (n, a)'s plane) in vertex order (it may offer more: each is tested), and `gjk(tri, cp)` is the
+/// polyhedron against the triangle's three world points (GJK + EPA).
+template <class Pierce, class Gjk>
+void mesh_contacts(const Vec3& centre, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals, Pierce&& pierce, Gjk&& gjk_triangle,
+                   std::vector<ContactPoint>& out) {
   struct Group {
     Vec3 n;
     double d;
@@ -201,9 +205,9 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
       for (const auto& g : groups) h += g.hits.size();
       return h;
     }();
-    for (const Vec3& p : v) {
+    pierce(n, a, [&](const Vec3& p) {
       const double depth = -n.dot(p - a);
-      if (depth <= 0.0 || depth > radius) continue;
+      if (depth <= 0.0 || depth > radius) return;
       const Vec3 q = p + depth * n;
       // inside the triangle (barycentric, small tolerance)
       const Vec3 v0 = b - a, v1 = c - a, v2 = q - a;
@@ -211,7 +215,7 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
       const double den = d00 * d11 - d01 * d01;
       const double bv = (d11 * d20 - d01 * d21) / den, bw = (d00 * d21 - d01 * d20) / den, bu = 1.0 - bv - bw;
       const double eps = -1e-9;
-      if (bu < eps || bv < eps || bw < eps) continue;
+      if (bu < eps || bv < eps || bw < eps) return;
       const double plane_d = n.dot(a);
       Group* g = nullptr;
       for (auto& gr : groups)
@@ -225,7 +229,7 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
         if ((h.first - q).norm() <= 1e-12 * radius) seen = true;  // a vertex on a shared edge counts once
       if (!seen) g->hits.emplace_back(q, depth);
       g->deepest = std::max(g->deepest, depth);
-    }
+    });
     std::size_t hits_after = 0;
     for (const auto& g : groups) hits_after += g.hits.size();
     if (hits_after == hits_before) {
@@ -257,7 +261,7 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
     const std::vector<Vec3> tv = {mesh.vertices[static_cast<std::size_t>(tri[0])], mesh.vertices[static_cast<std::size_t>(tri[1])],
                                   mesh.vertices[static_cast<std::size_t>(tri[2])]};
     ContactPoint cp;
-    if (!polyhedron_polyhedron(v, TriMesh{}, {}, tv, TriMesh{}, {}, cp)) continue;
+    if (!gjk_triangle(tv, cp)) continue;
     bool dup = false;
     // triangles sharing the pressing edge give the same normal: one contact (the deepest)
     for (std::size_t k = first; k < out.size(); ++k)
@@ -271,6 +275,22 @@ void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& m
     cp.feature = static_cast<int>(t);
     out.push_back(cp);
   }
+}
+
+
+}  // namespace
+
+void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
+                     std::vector<ContactPoint>& out) {
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& p : v) centre += p;
+  centre /= static_cast<double>(v.size());
+  mesh_contacts(
+      centre, radius, mesh, normals,
+      [&](const Vec3&, const Vec3&, auto&& visit) {
+        for (const Vec3& p : v) visit(p);
+      },
+      [&](const std::vector<Vec3>& tv, ContactPoint& cp) { return polyhedron_polyhedron(v, TriMesh{}, {}, tv, TriMesh{}, {}, cp); }, out);
 }
 
 namespace {
@@ -594,6 +614,39 @@ bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const V
                              const std::vector<Vec3>& nj, ContactPoint& c) {
   return polyhedron_pair(Body{pi.vertices(), &pi, &ri, &xi}, FaceFrame{pi.vertices(), pi.mesh(), pi.face_normals(), ri, xi, &pi.planes()},
                          Body{vj}, FaceFrame{vj, mj, nj}, c, nullptr);
+}
+
+void polyhedron_mesh(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, const TriMesh& mesh, const std::vector<Vec3>& normals,
+                     std::vector<ContactPoint>& out) {
+  const std::vector<Vec3>& v = p.vertices();
+  // the centre as the world-vertex overload takes it: the mean of the vertices (in the body frame, moved)
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& q : v) mean += q;
+  const Vec3 centre = x + r * Vec3(mean / static_cast<double>(v.size()));
+  const double radius = p.bounding_radius();
+  thread_local std::vector<int> below;
+  int start = -1;  // the last triangle's deepest vertex: the next climb starts there
+  mesh_contacts(
+      centre, radius, mesh, normals,
+      [&](const Vec3& n, const Vec3& a, auto&& visit) {
+        // depth of vertex k: -n . (x + r v_k - a) = down . v_k - h; the vertices below the plane are the
+        // cap of the body in `down`, found by a walk from the deepest one (a margin of round-off below the
+        // plane: visit tests each vertex's depth from its world position, as the other overload does)
+        const Vec3 down = -(r.transpose() * n);
+        const double h = n.dot(x - a);
+        start = p.support_in(v, down, start);
+        const double limit = h - 1e-12 * radius;
+        if (down.dot(v[static_cast<std::size_t>(start)]) < limit) return;  // no vertex below
+        p.cap(v, down, limit, start, below);
+        std::sort(below.begin(), below.end());  // in vertex order, as the world-vertex overload visits them
+        for (int k : below) visit(Vec3(x + r * v[static_cast<std::size_t>(k)]));
+      },
+      [&](const std::vector<Vec3>& tv, ContactPoint& cp) {
+        static const TriMesh none;
+        static const std::vector<Vec3> no_normals;
+        return polyhedron_pair(Body{v, &p, &r, &x}, FaceFrame{v, none, no_normals}, Body{tv}, FaceFrame{tv, none, no_normals}, cp, nullptr);
+      },
+      out);
 }
 
 namespace {

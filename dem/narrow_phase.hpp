@@ -90,6 +90,13 @@ bool polyhedron_plane(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, c
 /// A polyhedron (world vertices, bounding radius) against the triangles of a mesh; appends contacts.
 void polyhedron_mesh(const std::vector<Vec3>& vertices, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
                      std::vector<ContactPoint>& out);
+/// The same for a particle: the shape `p` in the pose (rotation r, position x; its bounding radius as the
+/// reach). The vertices below each triangle's plane are found by a walk over the shape's cap from its
+/// deepest vertex, in the body frame, and only those are moved into the world: a body resting on a belt
+/// moves a few of its vertices per step instead of all of them. The contacts are the other overload's for
+/// the world vertices x + r v (to round-off: a tie between two deepest vertices may start the walk elsewhere).
+void polyhedron_mesh(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, const TriMesh& mesh, const std::vector<Vec3>& normals,
+                     std::vector<ContactPoint>& out);
 
 /// True if the convex hulls of two point sets intersect (GJK on the Minkowski difference).
 bool gjk_intersect(const std::vector<Vec3>& a, const std::vector<Vec3>& b);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "core/schema.hpp"
 #include "dem/shapes.hpp"
@@ -16,7 +17,6 @@
 #include "dem/yaml_read.hpp"
 #include "pbm/size_classes.hpp"
 
-#include <omp.h>
 
 namespace st::dem {
 
@@ -97,7 +97,7 @@ const core::Schema& Scenario::schema() {
           .number_list("gravity", "acceleration", "m/s2", false, -inf, inf, "gravity (default [0, 0, -9.81])")
           .integer("seed", 1, 0, 4294967295L, "seed of the mt19937 stream of the factories")
           .number("max_overlap_fraction", "fraction", "", 0.5, 1e-6, 10.0, "guard: overlap / contact radius")
-          .integer("threads", 0, 0, 1024, "OpenMP threads of the narrow phase (0: all; results do not depend on it)")
+          .integer("threads", 0, 0, 1024, "threads of the steps (0: all cores; results do not depend on it)")
           .integer("sort_interval", 1000, 0, 1000000000L,
                    "steps between spatial sorts of the particles (0: never; from 512 particles; the threads' shares become slabs)")
           .node("contact_model", false, "contact model parts")
@@ -394,7 +394,7 @@ System Scenario::build_empty() const {
   for (const auto& w : walls) sys.add_wall(w);
   sys.set_gravity(gravity);
   sys.set_max_overlap_fraction(max_overlap_fraction);
-  sys.set_threads(threads > 0 ? threads : omp_get_max_threads());
+  sys.set_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   sys.set_sort_interval(sort_interval);
   sys.set_time_step(time_step, max_speed);
   return sys;

@@ -51,7 +51,7 @@ struct Scenario {
   double checkpoint_interval = 300.0;  ///< wall-clock time between checkpoints of `sintertwin dem` (0: at the end only) [s]
   bool vtk = true;
   double max_overlap_fraction = 0.5;
-  int threads = 0;                ///< OpenMP threads of the narrow phase (0: all available)
+  int threads = 0;                ///< threads of the steps (0: all cores)
   std::uint64_t sort_interval = 1000;  ///< steps between spatial sorts of the particles (System::set_sort_interval; 0: never) [-]
   MaterialTable materials;
   ContactModel model;

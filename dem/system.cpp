@@ -1,7 +1,6 @@
 #include "dem/system.hpp"
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <atomic>
@@ -18,36 +17,37 @@
 namespace st::dem {
 
 namespace {
-/// body(i) for i in [0, n): on `threads` OpenMP threads when `parallel`, else in a plain loop (an OpenMP
-/// region whose if-clause keeps it on one thread still costs libgomp calls and futex system calls, three
-/// per step). `chunk` 0: static schedule, else dynamic with that chunk.
+/// body(i) for i in [0, n): on the team's threads when `parallel` (chunks of `chunk` indices handed out in
+/// turn, so a thread that finishes early takes more), else in a plain loop.
 template <class F>
-void parallel_for(std::size_t n, int threads, bool parallel, int chunk, F&& body) {
-  if (!parallel) {
+void parallel_for(std::size_t n, TeamSlot& team, int threads, bool parallel, std::size_t chunk, F&& body) {
+  if (!parallel || threads < 2) {
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
-  if (chunk <= 0) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i) body(i);
-  } else {
-#pragma omp parallel for schedule(dynamic, chunk) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i) body(i);
-  }
+  chunk = std::max<std::size_t>(1, chunk);
+  std::atomic<std::size_t> next{0};
+  team.get(threads).run([&](int) {
+    for (std::size_t lo; (lo = next.fetch_add(chunk, std::memory_order_relaxed)) < n;)
+      for (std::size_t i = lo; i < std::min(n, lo + chunk); ++i) body(i);
+  });
 }
 
-/// body(t, lo, hi) for each share t of `cut` (particles cut[t] .. cut[t + 1]): thread t takes share t when
-/// `parallel`, else the shares run one after the other in their order (the same numbers either way).
+/// body(t, lo, hi) for each share t of `cut` (particles cut[t] .. cut[t + 1]): thread t of the team takes
+/// share t when `parallel`, else the shares run one after the other in their order (the same numbers
+/// either way).
 template <class F>
-void for_shares(const std::vector<std::size_t>& cut, bool parallel, F&& body) {
+void for_shares(const std::vector<std::size_t>& cut, TeamSlot& team, bool parallel, F&& body) {
   const std::size_t shares = cut.size() - 1;
   if (!parallel || shares < 2) {
     for (std::size_t t = 0; t < shares; ++t) body(t, cut[t], cut[t + 1]);
     return;
   }
-#pragma omp parallel num_threads(static_cast<int>(shares))
-  for (auto t = static_cast<std::size_t>(omp_get_thread_num()); t < shares; t += static_cast<std::size_t>(omp_get_num_threads()))
-    body(t, cut[t], cut[t + 1]);
+  ThreadTeam& crew = team.get(static_cast<int>(shares));
+  const auto size = static_cast<std::size_t>(crew.size());
+  crew.run([&](int thread) {
+    for (auto t = static_cast<std::size_t>(thread); t < shares; t += size) body(t, cut[t], cut[t + 1]);
+  });
 }
 
 /// `shares` shares of n particles of (nearly) equal count, as contiguous ranges.
@@ -405,8 +405,13 @@ void System::set_motion(std::size_t i, const Vec3& v, const Vec3& omega) {
 Vec3 System::angular_velocity(std::size_t i) const {
   const auto t = static_cast<std::size_t>(m_tmpl[i]);
   if (m_isotropic[t]) return m_l[i].cwiseProduct(m_inv_inertia[t]);  // any frame: I is a multiple of 1
-  const Mat3 r = m_q[i].toRotationMatrix();
-  const Vec3& in = m_templates[static_cast<std::size_t>(m_tmpl[i])].inertia;
+  return angular_velocity(i, m_q[i].toRotationMatrix());
+}
+
+Vec3 System::angular_velocity(std::size_t i, const Mat3& r) const {
+  const auto t = static_cast<std::size_t>(m_tmpl[i]);
+  if (m_isotropic[t]) return m_l[i].cwiseProduct(m_inv_inertia[t]);
+  const Vec3& in = m_templates[t].inertia;
   return r * (r.transpose() * m_l[i]).cwiseQuotient(in);
 }
 
@@ -578,7 +583,6 @@ void System::sort_particles() {
   permute(m_slot);
   permute(m_tag);
   if (!permute(m_w)) m_w.clear();
-  if (!permute(m_world_v)) m_world_v.clear();
   if (!permute(m_world_r)) m_world_r.clear();
   for (std::size_t i = 0; i < n; ++i) m_index[m_id[i]] = i;
   if (m_wall_link.size() == n * nw) {
@@ -813,7 +817,7 @@ void System::accumulate_contacts() {
   if (m_block_ledger.size() != blocks) m_block_ledger.assign(blocks, BlockLedger{});
   if (m_wall_ledger.size() != blocks * nw) m_wall_ledger.assign(blocks * nw, WallLedger{});
   const bool parallel = m_threads_pay && m_touched > m_parallel_min;
-  for_shares(m_cut, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+  for_shares(m_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
       m_t[i].setZero();
@@ -877,12 +881,14 @@ void System::lap(double PhaseTimes::*phase) {
 void System::compute_forces() {
   lap(nullptr);  // (also when called outside a step: a restore, a probe)
   const std::size_t n = m_id.size();
-  // threads pay only for enough polyhedral contact work (or very many particles): a sphere pair costs less
-  // than the cache lines its data move between the cores (window C spheres, N = 1000, 2026-12-21: 32.5 s
-  // on one thread, 80.4 s on two with every loop on the threads); from the pair list of the last rebuild
-  // and a scene of a few hundred particles stays on one thread whatever its contacts (a belt transfer of
-  // about 300 polyhedra, 2026-12-21: 27.9 s on one thread, 36.8 s on two, 34.1 s with every loop on them)
-  m_threads_pay = m_threads > 1 && n > 2 * m_parallel_min && (m_poly_pairs > m_parallel_min || n > 32 * m_parallel_min);
+  // threads pay for enough polyhedral work: contacts (the pair list of the last rebuild) or polyhedra (the
+  // last evaluation's count; a polyhedron's rotation, pose and wall contacts cost most of a dilute stream's
+  // step), or very many particles. Spheres alone stay on one thread: their loops are memory-bound (window
+  // C spheres, N = 1000, 2026-12-23: 30.8 s on one thread, 31.4 s on two with every loop on the team; with
+  // an OpenMP region per loop it had been 80.4 s). A belt transfer of 100 to 400 polyhedra gains from
+  // 64 polyhedra on (README, "A team instead of OpenMP regions")
+  m_threads_pay = m_threads > 1 && n > 2 * m_parallel_min &&
+                  (m_poly_pairs > m_parallel_min || m_polyhedra > 2 * m_parallel_min || n > 32 * m_parallel_min);
   const bool per_particle = m_threads_pay;  // (which implies more than 2 x the threshold of particles)
   // the particles' owners (owner_split.hpp): the narrow phases and the sums run share t of m_cut on thread t,
   // the cheap per-particle loops share t of the even split m_even_cut
@@ -891,10 +897,11 @@ void System::compute_forces() {
   even_cuts(n, m_cut.size() - 1, m_even_cut);
   const std::size_t shares = m_cut.size() - 1;
   m_share_count.assign(shares, 0);
+  m_share_poly.assign(shares, 0);
   // the skin test, per particle in the even shares (the loads are reset where they are summed):
   // neighbour list with a skin, rebuilt when a particle has moved more than half the skin
   const double skin2 = 0.25 * m_skin * m_skin;
-  for_shares(m_even_cut, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+  for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     std::size_t moved = 0;
     for (std::size_t i = lo; i < hi; ++i)
       if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++moved;
@@ -918,7 +925,6 @@ void System::compute_forces() {
   // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
   // another one, a plane or a wall piece: the rotation, as those contacts read the body frame; 2: a mesh
   // wall: also the world vertices, which its contacts read): flying particles cost nothing here
-  m_world_v.resize(n);
   m_world_r.resize(n);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
   const std::size_t np = m_pairs.size();
@@ -966,39 +972,35 @@ void System::compute_forces() {
     return false;
   };
   // per particle on its owner thread: whether it is near a wall, its angular velocity (the contacts read
-  // it), its rotation and, near a mesh wall, its world vertices. A parallel region's fork and join cost
-  // several microseconds on a VM: regions run on the threads only when their work is worth it (cheap
-  // per-particle loops: 2 x the threshold; the narrow phases: that many pairs or particles near a wall)
+  // it) and, for a polyhedron that may touch something, its rotation (every contact reads a polyhedron in
+  // its body frame: no world vertices are made). Regions run on the threads only when their work is worth
+  // it (per-particle loops: 2 x the threshold; the narrow phases: that many pairs or particles near a wall)
   m_w.resize(n);
-  for_shares(m_even_cut, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    std::size_t near_count = 0;
+  for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    std::size_t near_count = 0, polyhedra = 0;
     for (std::size_t i = lo; i < hi; ++i) {
-      char needs = m_in_pair[i];
       bool near = false;
-      for (std::size_t w = 0; w < nw && needs < 2; ++w)
-        if (near_wall(i, w, bound(i))) {
-          near = true;
-          needs = m_walls[w].pieces.empty() && !m_walls[w].is_plane ? 2 : std::max<char>(needs, 1);
-        }
+      for (std::size_t w = 0; w < nw && !near; ++w) near = near_wall(i, w, bound(i));
       if (near) ++near_count;
-      m_w[i] = angular_velocity(i);
-      const auto& poly = m_templates[static_cast<std::size_t>(m_tmpl[i])].shape.polyhedron;
-      if (!poly) continue;
-      if (!needs) {
-        // free: release the cache of particles that touch nothing (memory stays O(1) per particle)
-        if (!m_world_v[i].empty()) std::vector<Vec3>().swap(m_world_v[i]);
+      const auto tp = static_cast<std::size_t>(m_tmpl[i]);
+      const bool is_poly = m_templates[tp].shape.polyhedron != nullptr;
+      polyhedra += is_poly;
+      const bool posed = is_poly && (m_in_pair[i] || near);
+      if (!posed && m_isotropic[tp]) {
+        m_w[i] = angular_velocity(i);
         continue;
       }
       const Mat3 r = m_q[i].toRotationMatrix();
-      m_world_r[i] = r;
-      if (needs < 2) continue;
-      m_world_v[i].resize(poly->vertices().size());
-      for (std::size_t k = 0; k < poly->vertices().size(); ++k) m_world_v[i][k] = m_x[i] + r * poly->vertices()[k];
+      m_w[i] = angular_velocity(i, r);
+      if (posed) m_world_r[i] = r;
     }
     m_share_count[t] = near_count;
+    m_share_poly[t] = polyhedra;
   });
   std::size_t near_walls = 0;
   for (std::size_t c : m_share_count) near_walls += c;
+  m_polyhedra = 0;
+  for (std::size_t c : m_share_poly) m_polyhedra += c;
   lap(&PhaseTimes::poses);
   // the narrow phases on the owner threads (pure functions of the poses): a share's pairs (those whose
   // lower index it owns: the list is sorted, so they are one range) and its particles' wall contacts; a
@@ -1102,7 +1104,7 @@ void System::compute_forces() {
       } else if (tp.shape.is_sphere()) {
         sphere_mesh(m_x[i], rb, wall.mesh, wall.normals, cps);
       } else {
-        polyhedron_mesh(m_world_v[i], rb, wall.mesh, wall.normals, cps);
+        polyhedron_mesh(*tp.shape.polyhedron, m_world_r[i], m_x[i], wall.mesh, wall.normals, cps);
       }
       if (cps.empty()) continue;
       std::vector<ContactJob>& jobs = m_wall_jobs[t];
@@ -1125,7 +1127,7 @@ void System::compute_forces() {
   };
   double pair_time0 = 0.0, wall_time0 = 0.0;  // share 0's (the phase timer's split of the region)
   const bool narrow_parallel = m_threads_pay && (np > m_parallel_min || near_walls > m_parallel_min);
-  for_shares(m_cut, narrow_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+  for_shares(m_cut, m_team, narrow_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     const double t0 = now_s();
     for (std::size_t k = m_pair_cut[t]; k < m_pair_cut[t + 1]; ++k) pair_narrow(k);
     const double t1 = now_s();
@@ -1200,7 +1202,7 @@ void System::compute_forces() {
   // contacts of one history (a mesh wall's features keyed alike) go one by one
   const std::size_t nf = m_fresh_pairs.size(), nj = m_new_wall_jobs.size();
   const std::size_t fresh = nf + nj;
-  parallel_for(fresh, m_threads, m_threads_pay && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
+  parallel_for(fresh, m_team, m_threads, m_threads_pay && !m_jobs_shared && fresh > 2 * m_parallel_min, 64, [&](std::size_t k) {
     evaluate_contact(k < nf ? m_pair_job[m_fresh_pairs[k]] : *m_new_wall_jobs[k - nf]);
   });
   lap(&PhaseTimes::laws);
@@ -1348,7 +1350,7 @@ void System::step() {
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
   constexpr std::size_t group = 2;
-  for_shares(m_even_cut, parallel, [&](std::size_t, std::size_t lo, std::size_t hi) {
+  for_shares(m_even_cut, m_team, parallel, [&](std::size_t, std::size_t lo, std::size_t hi) {
     for (std::size_t g = lo; g < hi; g += group) {
       Quat* q[group];
       const Vec3* l[group];
@@ -1399,7 +1401,7 @@ void System::step() {
   }
   const bool last_parallel = m_threads_pay;  // (the evaluation may have changed it)
   m_share_count.assign(m_even_cut.size() - 1, 0);
-  for_shares(m_even_cut, last_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+  for_shares(m_even_cut, m_team, last_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     std::size_t bad = 0;
     for (std::size_t i = lo; i < hi; ++i) {
       m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];

@@ -28,6 +28,7 @@
 #include "dem/geometry.hpp"
 #include "dem/narrow_phase.hpp"
 #include "dem/owner_split.hpp"
+#include "dem/thread_team.hpp"
 
 namespace st::dem {
 
@@ -204,9 +205,9 @@ class System {
   double time_step() const { return m_dt; }
   double time() const { return m_time; }
   std::uint64_t steps() const { return m_step; }
-  /// OpenMP threads of the narrow phase (results do not depend on the number).
+  /// Threads of the steps (a ThreadTeam; results do not depend on the number).
   void set_threads(int n) { m_threads = std::max(1, n); }
-  /// Loops shorter than this run serially (threads would only wait for each other); default 256.
+  /// Loops shorter than this run serially (threads would only wait for each other); default 64 [items].
   void set_parallel_threshold(std::size_t items) { m_parallel_min = items; }
   int threads() const { return m_threads; }
   /// Every `steps` steps (0: never) a system of at least `min_particles` particles is put in spatial order
@@ -427,10 +428,11 @@ class System {
   std::vector<int> m_cf_partner;    // its partner (compressive_partner)
   std::vector<std::int64_t> m_slot;
   std::vector<std::int64_t> m_tag;
-  std::vector<std::vector<Vec3>> m_world_v;  // polyhedra: world vertices of this step
   std::vector<Mat3> m_world_r;               // polyhedra: rotation of this step (faces are read in the body frame)
   std::vector<char> m_in_pair;                           // per particle: in a pair of the list (its rotation is needed; link_pair_contacts)
   std::size_t m_poly_pairs = 0;                          // pairs of the list with a polyhedron in them
+  std::size_t m_polyhedra = 0;                           // polyhedral particles at the last force evaluation
+  std::vector<std::size_t> m_share_poly;                 // per share: its polyhedra (the poses' loop)
   bool m_threads_pay = false;                            // this step's loops may go to the threads (compute_forces)
   std::vector<char> m_pair_hit;                          // narrow-phase results of this step, per candidate pair
   std::vector<ContactPoint> m_pair_cp;
@@ -477,12 +479,15 @@ class System {
   };
   std::vector<std::vector<PiecePose>> m_piece_pose;       // [wall][piece], this step
   int m_threads = 1;
-  std::size_t m_parallel_min = 256;
+  std::size_t m_parallel_min = 64;
+  TeamSlot m_team;  ///< the threads of the steps (made when a step first runs on more than one)
   std::uint64_t m_sort_interval = 1000;  // steps between spatial sorts (0: none)
   std::size_t m_sort_min = 512;          // the fewest particles sorted
   /// Puts the particles in spatial order (every per-particle array, the pair list with its warm starts,
   /// the wall links; the contacts are keyed by id and stay).
   void sort_particles();
+  /// The angular velocity of particle i with its rotation matrix r already made [rad/s].
+  Vec3 angular_velocity(std::size_t i, const Mat3& r) const;
   /// A copy of a system holds the original's contact links (pointers into the original's history map):
   /// the pairs relinked to its own map, the walls' links cleared (their contacts are found by key when they
   /// go on). Before anything follows a link: a copy that followed one advanced the original's springs.

@@ -8,15 +8,20 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "dem/peer_drop.hpp"
 #include "dem/spatial_order.hpp"
 #include "dem/system.hpp"
+#include "dem/thread_team.hpp"
 
 using namespace st::dem;
 
@@ -874,6 +879,50 @@ TEST(Scenario, ImpactExampleRunsAndRestartsExactly) {
 
 namespace {
 
+TEST(Threads, TheTeamRunsEveryShareOnItsOwnThreadAndPassesOnExceptions) {
+  for (int size : {1, 2, 3}) {
+    ThreadTeam team(size);
+    ASSERT_EQ(team.size(), size);
+    // many short jobs in a row (the steps' hand-offs): each share once per job, each on its own thread,
+    // share 0 on the caller; the results written by the workers are seen after run returns
+    std::vector<long> sum(static_cast<std::size_t>(size), 0);
+    std::vector<std::thread::id> who(static_cast<std::size_t>(size));
+    for (int job = 1; job <= 5000; ++job)
+      team.run([&](int t) {
+        sum[static_cast<std::size_t>(t)] += job;
+        who[static_cast<std::size_t>(t)] = std::this_thread::get_id();
+      });
+    for (int t = 0; t < size; ++t) EXPECT_EQ(sum[static_cast<std::size_t>(t)], 5000L * 5001L / 2) << size << " threads, share " << t;
+    EXPECT_EQ(who[0], std::this_thread::get_id());
+    for (int t = 1; t < size; ++t)
+      for (int u = 0; u < t; ++u) EXPECT_NE(who[static_cast<std::size_t>(t)], who[static_cast<std::size_t>(u)]);
+    // a pause longer than the spin: the workers sleep, and the next job wakes them
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::atomic<int> ran{0};
+    team.run([&](int) { ran.fetch_add(1); });
+    EXPECT_EQ(ran.load(), size);
+    // an exception on any thread comes back from run (the lowest share's first), after every share ended;
+    // the team works on after it
+    for (int bad = 0; bad < size; ++bad) {
+      ran = 0;
+      try {
+        team.run([&](int t) {
+          ran.fetch_add(1);
+          if (t >= bad) throw std::runtime_error("share " + std::to_string(t));
+        });
+        ADD_FAILURE() << "no exception";
+      } catch (const std::runtime_error& e) {
+        EXPECT_EQ(std::string(e.what()), "share " + std::to_string(bad));
+      }
+      EXPECT_EQ(ran.load(), size);
+      ran = 0;
+      team.run([&](int) { ran.fetch_add(1); });
+      EXPECT_EQ(ran.load(), size);
+    }
+  }
+  EXPECT_THROW(ThreadTeam(0), std::invalid_argument);
+}
+
 TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
   // one, two and three threads (three shares on a two-core machine: the shares then move with the measured
   // times as they would anywhere): trajectories, the dissipation ledger and the belt's loads bit for bit
@@ -1119,6 +1168,70 @@ TEST(NarrowPhase, MeshEdgeIntoPolyhedronFaceIsSeen) {
   ASSERT_EQ(out.size(), 1u);
   EXPECT_NEAR(out[0].overlap, 1e-4, 1e-9);
   EXPECT_NEAR(out[0].normal.z(), 1.0, 1e-6);
+}
+
+TEST(NarrowPhase, TheMeshContactInTheBodyFrameIsTheWorldVertexOne) {
+  // a particle against a mesh in its pose (the vertices below each triangle found by a walk over the
+  // body's cap, moved into the world one by one) must give the contacts of the world-vertex overload: a
+  // UV sphere, a box and a random hull, in random poses around a roof ridge and a trough (a belt), from
+  // clear of it to a few millimetres deep, and the ridge pressing into a flat face (no vertex below)
+  std::mt19937 rng(20261223);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<Vec3> cloud;
+  for (int k = 0; k < 80; ++k) cloud.push_back(Vec3(0.03 * gauss(rng), 0.02 * gauss(rng), 0.015 * gauss(rng)));
+  TriMesh roof;
+  roof.vertices = {Vec3(-1, -1, -0.5), Vec3(0, -1, 0), Vec3(0, 1, 0), Vec3(-1, 1, -0.5), Vec3(1, -1, -0.5), Vec3(1, 1, -0.5)};
+  roof.triangles = {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}};
+  TriMesh trough;  // a troughed belt's cross-section: two wings at 30 deg beside a flat middle, 0.1 m wide
+  const double w = 0.05, s30 = 0.5, c30 = std::sqrt(3.0) / 2.0;
+  trough.vertices = {Vec3(-w - 0.3 * c30, -1, 0.3 * s30), Vec3(-w, -1, 0), Vec3(w, -1, 0), Vec3(w + 0.3 * c30, -1, 0.3 * s30),
+                     Vec3(-w - 0.3 * c30, 1, 0.3 * s30),  Vec3(-w, 1, 0),  Vec3(w, 1, 0),  Vec3(w + 0.3 * c30, 1, 0.3 * s30)};
+  trough.triangles = {{0, 5, 1}, {0, 4, 5}, {1, 6, 2}, {1, 5, 6}, {2, 7, 3}, {2, 6, 7}};
+  const std::vector<Wall> walls = {System::mesh_wall("roof", 0, roof), System::mesh_wall("trough", 0, trough)};
+  int compared = 0, touching = 0, ridge = 0;
+  for (const TriMesh& shape : {uv_sphere(0.04, 18, 18), box(0.06, 0.04, 0.03), convex_hull(cloud)}) {
+    const ConvexPolyhedron p = ConvexPolyhedron::from_mesh(shape);
+    for (const Wall& wall : walls)
+      for (int trial = 0; trial < 300; ++trial) {
+        const Quat q = Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
+        const Mat3 r = q.toRotationMatrix();
+        // the centre over the surface: the lowest vertex from 2 mm clear to 4 mm deep
+        Vec3 x(0.06 * uni(rng), 0.3 * uni(rng), 0.0);
+        if (&wall == &walls[1]) x.x() = 0.12 * uni(rng);
+        double low = std::numeric_limits<double>::infinity();
+        for (const Vec3& v : p.vertices()) low = std::min(low, (r * v).z());
+        const double surface = &wall == &walls[0] ? -0.5 * std::abs(x.x()) : (std::abs(x.x()) <= w ? 0.0 : (std::abs(x.x()) - w) * s30 / c30);
+        x.z() = surface - low - 0.004 + 0.006 * (0.5 + 0.5 * uni(rng));
+        std::vector<Vec3> world;
+        for (const Vec3& v : p.vertices()) world.push_back(x + r * v);
+        std::vector<ContactPoint> a, b;
+        polyhedron_mesh(world, p.bounding_radius(), wall.mesh, wall.normals, a);
+        polyhedron_mesh(p, r, x, wall.mesh, wall.normals, b);
+        ASSERT_EQ(a.size(), b.size()) << "trial " << trial;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+          EXPECT_NEAR(a[k].overlap, b[k].overlap, 1e-12 + 1e-9 * a[k].overlap);
+          EXPECT_NEAR((a[k].normal - b[k].normal).norm(), 0.0, 1e-9);
+          EXPECT_NEAR((a[k].point - b[k].point).norm(), 0.0, 1e-9);
+          EXPECT_NEAR(a[k].stiffness_scale, b[k].stiffness_scale, 1e-9 * a[k].stiffness_scale);
+          EXPECT_EQ(a[k].feature, b[k].feature);
+        }
+        ++compared;
+        if (!a.empty()) ++touching;
+      }
+  }
+  // the ridge into a face: the box's flat bottom over the ridge, 0.1 mm deep, no vertex below a triangle
+  const ConvexPolyhedron flat = ConvexPolyhedron::from_mesh(box(0.1, 0.1, 0.02));
+  std::vector<ContactPoint> b;
+  polyhedron_mesh(flat, Mat3::Identity(), Vec3(0, 0, 0.01 - 1e-4), walls[0].mesh, walls[0].normals, b);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_NEAR(b[0].overlap, 1e-4, 1e-9);
+  EXPECT_NEAR(b[0].normal.z(), 1.0, 1e-6);
+  ridge = static_cast<int>(b.size());
+  EXPECT_EQ(compared, 1800);
+  EXPECT_GT(touching, 600);  // most poses touch (the cases are not all clear of the wall)
+  EXPECT_LT(touching, compared);
+  EXPECT_EQ(ridge, 1);
 }
 
 }  // namespace
