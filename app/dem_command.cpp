@@ -1,46 +1,17 @@
 /// `sintertwin dem SCENARIO.yaml`: runs a DEM scenario with a progress line and writes its results.
 #include <fmt/format.h>
 
-#include <csignal>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/interrupt.hpp"
 #include "dem/peer_drop.hpp"
 #include "dem/scenario.hpp"
 
 namespace st::app {
 
-namespace {
-volatile std::sig_atomic_t g_interrupt = 0;
-extern "C" void on_interrupt(int) { g_interrupt = 1; }
-
-/// SIGINT and SIGTERM set a flag the run polls after every step, for the life of the guard; each handler
-/// resets itself (SA_RESETHAND), so a second signal terminates the process as usual.
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_interrupt = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_interrupt;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &m_int);
-    sigaction(SIGTERM, &sa, &m_term);
-  }
-  ~InterruptGuard() {
-    sigaction(SIGINT, &m_int, nullptr);
-    sigaction(SIGTERM, &m_term, nullptr);
-  }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-  static bool requested() { return g_interrupt != 0; }
-
- private:
-  struct sigaction m_int {}, m_term {};
-};
-}  // namespace
 
 void add_dem(CLI::App& app, std::function<int()>& action) {
   struct Options {

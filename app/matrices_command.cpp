@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "app/commands.hpp"
+#include "app/interrupt.hpp"
 #include "coupling/bunker_fill.hpp"
 #include "coupling/dem_source.hpp"
 #include "plant/flowsheet.hpp"
@@ -30,6 +31,7 @@ std::shared_ptr<coupling::DemContext> register_dem(bool* quiet) {
                              p.simulated, p.particle_steps_per_second, eta)
               << std::flush;
   };
+  ctx->interrupt = [] { return InterruptGuard::requested(); };  // (false unless a command installed the guard)
   coupling::register_dem_source(plant::matrix_sources(), ctx);
   coupling::register_dem_segregation_source(plant::segregation_sources(), ctx);
   return ctx;
@@ -80,12 +82,24 @@ void add_matrices(CLI::App& app, std::function<int()>& action, std::shared_ptr<c
   m->add_option("--cache", ctx->cache_dir, "matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet)");
   m->add_option("--set", o->sets, "override a key: unit.key=value (repeatable)");
   m->add_option("--write-scenarios", ctx->scenario_dir, "write every replicate's DEM scenario there (run one with 'sintertwin dem')");
+  m->add_option("--checkpoint-interval", ctx->checkpoint_interval,
+                 "wall seconds between the checkpoints of a running replicate (0: only on Ctrl-C); an interrupted build resumes")
+      ->check(CLI::NonNegativeNumber);
   m->add_flag("--quiet", *quiet, "print nothing on success");
   m->callback([&action, o, ctx, quiet]() {
     action = [o, ctx, quiet]() {
       const auto t0 = std::chrono::steady_clock::now();
       plant::Flowsheet fs = plant::Flowsheet::load(o->file, o->sets);
-      fs.solve_steady();  // asks every transfer point for its matrix in flowsheet order: missing ones are built
+      // Ctrl-C checkpoints the running replicates (beside the matrix files in the cache) and stops; the
+      // same command resumes them
+      const InterruptGuard guard;
+      try {
+        fs.solve_steady();  // asks every transfer point for its matrix in flowsheet order: missing ones are built
+      } catch (const coupling::BuildInterrupted& e) {
+        std::cerr << "\n";
+        std::cout << e.what() << "\nContinue with the same command (the same flowsheet, --set and --cache).\n";
+        return 1;
+      }
       if (!*quiet) {
         std::cerr << "\n";
         print_matrix_reports(std::cout, ctx->reports);

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/interrupt.hpp"
 #include "core/atomic_file.hpp"
 #include "coupling/dem_source.hpp"
 #include "study/study.hpp"
@@ -51,9 +52,20 @@ void add_study(CLI::App& app, std::function<int()>& action, std::shared_ptr<coup
         for (const std::string& x : o->only) command += " --options \"" + x + "\"";
         if (!dem->cache_dir.empty()) command += " --cache " + dem->cache_dir;
         if (!*quiet) std::cerr << "study " << s.file << ": " << s.title << "\n";
-        study::StudyResult r = study::run_study(s, *dem, [&](const std::string& line) {
-          if (!*quiet) std::cerr << "\n" << line << "\n";
-        });
+        // Ctrl-C checkpoints the running DEM replicates (beside the matrix files in the cache) and stops;
+        // the same command resumes: the options already built from the cache, the interrupted replicates
+        // from their checkpoints
+        const InterruptGuard guard;
+        study::StudyResult r;
+        try {
+          r = study::run_study(s, *dem, [&](const std::string& line) {
+            if (!*quiet) std::cerr << "\n" << line << "\n";
+          });
+        } catch (const coupling::BuildInterrupted& e) {
+          std::cerr << "\n";
+          std::cout << e.what() << "\nContinue with: " << command << "\n";
+          return 1;
+        }
         r.command = command;
         const std::filesystem::path base = o->out.empty() ? std::filesystem::path("results") : std::filesystem::path(o->out);
         const std::string out =

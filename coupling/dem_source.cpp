@@ -29,8 +29,9 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 5 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
+    "sintertwin-dem 6 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
     "particle pairs in the body frames (distinct face planes, the contact's vertices by a walk over the cap), "
+    "mesh walls in the body frame (the vertices below a triangle by a walk over the cap), "
     "velocity Verlet + free-rotor splitting, exact rotation of isotropic bodies, "
     "pattern library 1, "
     "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";
@@ -87,7 +88,72 @@ class TransferRun final : public dem::StepObserver {
   std::size_t collected() const { return m_done; }
   double particle_steps() const { return m_particle_steps; }
   /// Collects every particle left in the scene as it is (retained material at the end of a run).
-  void collect_all(dem::System& sys) { collect(sys, true); }
+  void collect_all(dem::Simulation& run) {
+    dem::System& sys = run.system();
+    if (m_class_of.size() != sys.template_count()) classify_templates(sys, run.breakage());
+    collect(sys, true);
+  }
+  /// Writes the run's books under `g`: the feed stream's state and counters, every fed particle's outcome
+  /// so far, the rotors' torque records (with the simulation's checkpoint, a replicate resumes from them).
+  void save(core::Hdf5Writer& h5, const std::string& g) const {
+    h5.group(g);
+    std::ostringstream rng;
+    rng << m_rng;
+    h5.write_strings(g + "/rng", {rng.str()});
+    h5.write(g + "/counters", std::vector<std::uint64_t>{m_next, m_done, m_rotors_found ? 1u : 0u}, {3});
+    h5.write(g + "/sums", std::vector<double>{m_owed, m_last_feed, m_particle_steps}, {3}, "kg, s, particle-steps");
+    std::vector<std::uint64_t> cls(m_out.cls.begin(), m_out.cls.end());
+    h5.write(g + "/class", cls, {cls.size()});
+    h5.write(g + "/mass", m_out.mass, {m_out.mass.size()}, "kg");
+    std::vector<double> collected;
+    for (const auto& c : m_out.collected) collected.insert(collected.end(), c.begin(), c.end());
+    h5.write(g + "/collected", collected, {m_out.collected.size(), m_classes}, "kg");
+    h5.write(g + "/rotor_wall", std::vector<std::int64_t>(m_rotor_wall.begin(), m_rotor_wall.end()), {m_rotor_wall.size()});
+    for (std::size_t k = 0; k < m_rotors.size(); ++k) {
+      const RotorRecord& r = m_rotors[k];
+      const std::string q = fmt::format("{}/rotor_{}", g, k);
+      h5.group(q);
+      h5.write_strings(q + "/wall", {r.wall});
+      h5.write(q + "/omega_bin", std::vector<double>{r.omega, r.bin}, {2}, "rad/s, s");
+      h5.write(q + "/torque_impulse", r.torque, {r.torque.size()}, "N m s per bin");
+    }
+  }
+  /// Reads what save wrote (into a run made for the same scenario and seed).
+  void load(const core::Hdf5Reader& in, const std::string& g) {
+    std::istringstream rng(in.strings(g + "/rng").at(0));
+    rng >> m_rng;
+    const std::vector<std::uint64_t> counters = in.u64(g + "/counters");
+    const std::vector<double> sums = in.doubles(g + "/sums");
+    if (counters.size() != 3 || sums.size() != 3 || counters[0] > m_order.size())
+      throw std::runtime_error("a replicate checkpoint of another transfer run (" + g + ")");
+    m_next = static_cast<std::size_t>(counters[0]);
+    m_done = static_cast<std::size_t>(counters[1]);
+    m_rotors_found = counters[2] != 0;
+    m_owed = sums[0];
+    m_last_feed = sums[1];
+    m_particle_steps = sums[2];
+    const std::vector<std::uint64_t> cls = in.u64(g + "/class");
+    m_out.cls.assign(cls.begin(), cls.end());
+    m_out.mass = in.doubles(g + "/mass");
+    const std::vector<double> collected = in.doubles(g + "/collected");
+    if (m_out.mass.size() != m_out.cls.size() || collected.size() != m_out.cls.size() * m_classes)
+      throw std::runtime_error("a replicate checkpoint of another class grid (" + g + ")");
+    m_out.collected.assign(m_out.cls.size(), std::vector<double>(m_classes, 0.0));
+    for (std::size_t p = 0; p < m_out.cls.size(); ++p)
+      std::copy_n(collected.begin() + static_cast<std::ptrdiff_t>(p * m_classes), m_classes, m_out.collected[p].begin());
+    const std::vector<std::int64_t> walls = in.i64(g + "/rotor_wall");
+    m_rotor_wall.assign(walls.begin(), walls.end());
+    m_rotors.assign(m_rotor_wall.size(), RotorRecord{});
+    for (std::size_t k = 0; k < m_rotors.size(); ++k) {
+      RotorRecord& r = m_rotors[k];
+      const std::string q = fmt::format("{}/rotor_{}", g, k);
+      r.wall = in.strings(q + "/wall").at(0);
+      const std::vector<double> ob = in.doubles(q + "/omega_bin");
+      r.omega = ob.at(0);
+      r.bin = ob.at(1);
+      r.torque = in.doubles(q + "/torque_impulse");
+    }
+  }
   /// The rotating walls' torque records, with their work and the run's duration (from the walls' own
   /// integrals).
   std::vector<RotorRecord> rotors(const dem::System& sys) const {
@@ -251,6 +317,36 @@ class TransferRun final : public dem::StepObserver {
   bool m_rotors_found = false;
   std::vector<int> m_rotor_wall;
   std::vector<RotorRecord> m_rotors;
+};
+
+/// Writes a replicate's checkpoint every `interval` wall seconds (0: never on a timer) and, once
+/// `interrupt` returns true, one last time; the run's stop rule then stops it (interrupted()).
+class ReplicateCheckpointer final : public dem::StepObserver {
+ public:
+  ReplicateCheckpointer(double interval, std::function<bool()> interrupt, std::function<void()> write)
+      : m_interval(interval), m_interrupt(std::move(interrupt)), m_write(std::move(write)), m_last(std::chrono::steady_clock::now()) {}
+  void after_step(dem::Simulation&) override {
+    if (m_interrupted) return;
+    if (m_interrupt && m_interrupt()) {
+      m_write();
+      m_interrupted = true;
+      return;
+    }
+    if (!(m_interval > 0.0) || ++m_steps % 64 != 0) return;  // (the clock read every 64 steps)
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - m_last).count() < m_interval) return;
+    m_write();
+    m_last = std::chrono::steady_clock::now();
+  }
+  bool interrupted() const { return m_interrupted; }
+
+ private:
+  double m_interval;
+  std::function<bool()> m_interrupt;
+  std::function<void()> m_write;
+  std::chrono::steady_clock::time_point m_last;
+  std::uint64_t m_steps = 0;
+  bool m_interrupted = false;
 };
 
 /// An empty spectrum of a scenario's judged impacts: its walls by name, other particles, other; E_cs from
@@ -847,7 +943,8 @@ DemMatrix read_matrix_file(const std::string& path, const std::string& key, std:
 }
 
 DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, const std::string& work_dir,
-                           const std::function<void(const BuildProgress&)>& progress, const std::string& scenario_dir, ReplicateFarm* farm) {
+                           const std::function<void(const BuildProgress&)>& progress, const std::string& scenario_dir, ReplicateFarm* farm,
+                           const ReplicateCheckpoints& checkpoints) {
   const auto w0 = std::chrono::steady_clock::now();
   fs::create_directories(work_dir);
   const pbm::SizeClasses& c = *x.classes;
@@ -918,6 +1015,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   std::mutex setup;       // scenario loading reads the pattern library (HDF5 is not thread-safe)
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
+  std::atomic<bool> interrupted{false};  // a replicate stopped at a checkpoint (checkpoints.interrupt)
 
   auto report = [&](std::size_t r, const dem::Simulation& sim, const TransferRun& run, std::size_t particles) {
     std::lock_guard<std::mutex> lock(books);
@@ -954,6 +1052,20 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
 
   auto run_replicate = [&](std::size_t r) {
     Replicate& me = reps[r];
+    if (!checkpoints.stem.empty()) {
+      const std::string done = fmt::format("{}.r{}.done", checkpoints.stem, r);
+      if (fs::is_regular_file(done)) {
+        std::lock_guard<std::mutex> lock(books);
+        try {
+          read_replicates(read_text(done), reps, n);
+        } catch (const std::exception& e) {
+          throw std::runtime_error(fmt::format("{}: the books of finished replicate {} cannot be read ({}); delete the file to run it again",
+                                               done, r, e.what()));
+        }
+        me.finished = true;
+        return;
+      }
+    }
     // what reads the flowsheet's YAML or the pattern library's HDF5 runs one replicate at a time
     TransferScenario t;
     std::unique_ptr<dem::Simulation> sim_ptr;
@@ -969,18 +1081,45 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       sim_ptr = std::make_unique<dem::Simulation>(sc);
     }
     dem::Simulation& sim = *sim_ptr;
-    sim.system().set_threads(threads_per_run);
     if (sim.breakage() && !(sim.breakage()->library().options().classes == c))
       throw std::logic_error(x.node + ": the DEM breakage library's size classes differ from the flowsheet's");
     TransferRun run(t, sim.system(), c, sim.scenario().seed * 2654435761u + 7u, o.hold_time, me.out);
+    // a checkpoint of this replicate from an interrupted build: the run goes on from it, bit for bit
+    const std::string part = checkpoints.stem.empty() ? std::string() : fmt::format("{}.r{}.part.h5", checkpoints.stem, r);
+    if (!part.empty() && fs::is_regular_file(part)) {
+      std::lock_guard<std::mutex> lock(setup);
+      try {
+        sim.restart(part);
+        run.load(core::Hdf5Reader(part), "/transfer");
+      } catch (const std::exception& e) {
+        throw std::runtime_error(fmt::format("{}: the checkpoint of replicate {} cannot be resumed ({}); delete it to start the replicate afresh",
+                                             part, r, e.what()));
+      }
+    }
+    sim.system().set_threads(threads_per_run);
     sim.add_observer(run);
+    // (a farm's ranks would not stop at the same replicate: there only the timer's checkpoints are written)
+    ReplicateCheckpointer keeper(checkpoints.interval, farmed ? std::function<bool()>() : checkpoints.interrupt, [&] {
+      if (part.empty()) return;
+      std::lock_guard<std::mutex> lock(setup);
+      core::Hdf5Writer h5(part);
+      sim.save(h5);
+      run.save(h5, "/transfer");
+      h5.commit();
+    });
+    sim.add_observer(keeper);
     {
       std::lock_guard<std::mutex> lock(books);
       me.running = true;
     }
     try {
-      sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(r, sim, run, particles); },
-              [&](const dem::Simulation& s) { return failed.load() || run.done(s.system()) || run.held(s.system()); });
+      if (!(run.done(sim.system()) || run.held(sim.system())))  // (a checkpoint taken at the run's last step)
+        sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(r, sim, run, particles); },
+                [&](const dem::Simulation& s) { return failed.load() || keeper.interrupted() || run.done(s.system()) || run.held(s.system()); });
+      if (keeper.interrupted()) {
+        interrupted = true;
+        return;
+      }
     } catch (const dem::SimulationError& e) {
       me.expected = fmt::format("a DEM run of the transfer point that stays stable (matrix: dem, replicate {})", r);
       me.found = std::string("a guard fired: ") + e.what();
@@ -1001,7 +1140,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
         // a few particles at rest in the device (on a rock box's bed, a chute's corner): collected as they are
         me.retained_particles = sys.size();
         me.retained_mass = held;
-        run.collect_all(sim.system());
+        run.collect_all(sim);
       } else {
         me.expected = fmt::format("a device that passes its flow (matrix: dem, replicate {})", r);
         me.found = fmt::format("a blockage: {} of {} particles fed, {} particles ({:.3g} kg) still held {:.3g} s after the last "
@@ -1062,11 +1201,19 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     me.fed = run.fed();
     me.running = false;
     me.finished = true;
+    if (!part.empty()) {
+      // the finished replicate's books: a resumed build reads them instead of running it again
+      std::string blob;
+      append_replicate(blob, static_cast<int>(r), me);
+      core::write_file_atomically(fmt::format("{}.r{}.done", checkpoints.stem, r), [&](std::ostream& os) { os << blob; });
+      std::error_code ec;
+      fs::remove(part, ec);
+    }
   };
 
   std::vector<int> mine;  // this round's replicates of this rank (all of them without a farm)
   auto worker = [&]() {
-    for (int k = next++; k < static_cast<int>(mine.size()); k = next++) {
+    for (int k = next++; k < static_cast<int>(mine.size()) && !interrupted.load(); k = next++) {
       const auto r = static_cast<std::size_t>(mine[static_cast<std::size_t>(k)]);
       try {
         run_replicate(r);
@@ -1122,6 +1269,10 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
     for (int k = 1; k < workers; ++k) pool.emplace_back(worker);
     worker();
     for (auto& th : pool) th.join();
+    if (interrupted.load())
+      throw BuildInterrupted(fmt::format("node '{}': interrupted; the running replicates were checkpointed ({}.r*.part.h5) and the "
+                                         "finished ones kept ({}.r*.done): the same command resumes them",
+                                         x.node, checkpoints.stem, checkpoints.stem));
     if (farmed) {
       // every rank gets every replicate's books, so every rank assembles the same matrix
       std::string blob;
@@ -1192,6 +1343,12 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
   if (!err.empty()) throw std::logic_error("node '" + x.node + "': the DEM matrix does not conserve mass: " + err);
   m.report.particles = m.outcomes.size();
   m.report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  if (!checkpoints.stem.empty())
+    for (int r = 0; r < end; ++r) {  // the replicates' checkpoints and books have served
+      std::error_code ec;
+      fs::remove(fmt::format("{}.r{}.part.h5", checkpoints.stem, r), ec);
+      fs::remove(fmt::format("{}.r{}.done", checkpoints.stem, r), ec);
+    }
   return m;
 }
 
@@ -1309,7 +1466,11 @@ class DemSource final : public plant::MatrixSource {
     } else {
       if (m_ctx->read_only)
         throw std::runtime_error("node '" + x.node + "': no DEM matrix in the cache (" + m_file + "); build it with 'sintertwin matrices'");
-      m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir, m_ctx->farm.get());
+      ReplicateCheckpoints checkpoints;
+      checkpoints.stem = m_file.substr(0, m_file.size() - 3);  // (m_file ends in ".h5")
+      checkpoints.interval = m_ctx->checkpoint_interval;
+      checkpoints.interrupt = m_ctx->interrupt;
+      m_result = build_dem_matrix(x, m_options, dir, m_ctx->progress, m_ctx->scenario_dir, m_ctx->farm.get(), checkpoints);
       m_result.family = family;
       m_result.design_psd = x.inflow_psd;
       m_result.design_mass_flow = x.mass_flow;

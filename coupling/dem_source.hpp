@@ -16,6 +16,7 @@
 /// inflow: in a sweep in flowsheet order, so upstream DEM nodes are already built), and kept.
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -96,6 +97,12 @@ struct DemContext {
   std::function<void(const BuildProgress&)> progress;
   std::vector<NodeReport> reports;       ///< one per node resolved, in order
   std::shared_ptr<ReplicateFarm> farm;   ///< set under MPI: replicates spread over the ranks
+  /// Wall time between the checkpoints of a running replicate (beside its matrix file in the cache; a
+  /// build that stopped resumes from them) [s]; 0: only when interrupted.
+  double checkpoint_interval = 300.0;
+  /// Polled during builds: true checkpoints the running replicates and stops with BuildInterrupted (not
+  /// under a farm). Empty: never.
+  std::function<bool()> interrupt;
   /// Called with every matrix the source resolves (built or read), after its report is complete: a study
   /// keeps the matrices of the nodes it looks at (their replicates' outcomes).
   std::function<void(const plant::TransferSpec&, const DemMatrix&)> on_matrix;
@@ -179,11 +186,31 @@ std::string content_hash(const std::string& text);
 void write_matrix_file(const std::string& path, const std::string& key, const DemMatrix& m);
 DemMatrix read_matrix_file(const std::string& path, const std::string& key, std::size_t classes);
 
+/// Where a build keeps the checkpoints of its replicates, how often, and when it stops for a resume.
+struct ReplicateCheckpoints {
+  /// The files' common start: `<stem>.r<R>.part.h5` the checkpoint of running replicate R (the simulation's
+  /// and the transfer run's books), `<stem>.r<R>.done` a finished replicate's books. A build finds them and
+  /// resumes: a running replicate from its checkpoint (bit for bit the uninterrupted run), a finished one is
+  /// not run again. Empty: no checkpoints, no resume.
+  std::string stem;
+  double interval = 300.0;  ///< wall time between a running replicate's checkpoints [s]; 0: only when interrupted
+  /// Polled after every step of every running replicate: true checkpoints them all and stops them; the
+  /// build then throws BuildInterrupted (Ctrl-C in `sintertwin matrices`).
+  std::function<bool()> interrupt;
+};
+
+/// A build stopped by ReplicateCheckpoints::interrupt, its replicates checkpointed for a resume.
+class BuildInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Builds a node's matrix by DEM (no cache): the replicates, the force calibration of its bodies (cached
-/// in `work_dir`), the pattern library (cached there too).
+/// in `work_dir`), the pattern library (cached there too). With `checkpoints.stem` set, the replicates
+/// checkpoint and resume (see ReplicateCheckpoints); their files are removed once the matrix is built.
 /// With a farm of more than one rank the call is collective: every rank calls it for the same node.
 DemMatrix build_dem_matrix(const plant::TransferSpec& spec, const DemOptions& options, const std::string& work_dir,
                            const std::function<void(const BuildProgress&)>& progress = {}, const std::string& scenario_dir = "",
-                           ReplicateFarm* farm = nullptr);
+                           ReplicateFarm* farm = nullptr, const ReplicateCheckpoints& checkpoints = {});
 
 }  // namespace st::coupling

@@ -685,6 +685,8 @@ StudyResult run_study(const StudyDefinition& s, coupling::DemContext& dem, const
     try {
       fc = plant::make_forecast(f, f.solve_steady());
       plant::add_intervals(f, fc, f.interval_options());
+    } catch (const coupling::BuildInterrupted&) {
+      throw;  // Ctrl-C: the command says how to resume
     } catch (const core::ConfigError& e) {
       // located at the node (a failed replicate: a blockage, a guard) or at the override: the option is named
       throw core::ConfigError(e.where(), e.key_path(), e.expected(), e.found() + fmt::format(" (study option '{}')", o.label));

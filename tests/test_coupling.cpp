@@ -112,6 +112,73 @@ TEST(DemMatrix, FreeDropIsStochasticConservesMassAndRepeats) {
   EXPECT_NE(a.collected, c.collected);
 }
 
+// a build stopped mid-way (Ctrl-C in `sintertwin matrices`) resumes: the finished replicates are read
+// back, the running one goes on from its checkpoint, and the matrix is the uninterrupted build's bit for bit
+TEST(DemMatrix, AnInterruptedBuildResumesFromItsCheckpointsBitForBit) {
+  Spec s("free_drop", "", 3.0, "steel", {{1, 0.3}, {2, 0.3}, {3, 0.4}});
+  const std::string dir = work_dir("resume");
+  coupling::DemOptions o = small(24, 3);
+  o.threads = 1;  // the replicates one after the other: which ones finished is known
+  const coupling::DemMatrix a = coupling::build_dem_matrix(s.x, o, dir);
+  ASSERT_GT(a.report.breakages, 0u);
+  const std::string stem = dir + "/node-0123456789abcdef";
+  for (int r = 0; r < 3; ++r) {
+    fs::remove(fmt::format("{}.r{}.part.h5", stem, r));
+    fs::remove(fmt::format("{}.r{}.done", stem, r));
+  }
+  // the steps of the whole build (the interrupt is polled once per step), then a stop half-way: in replicate 1
+  std::size_t steps = 0;
+  coupling::ReplicateCheckpoints count;
+  count.stem = stem;
+  count.interval = 0.0;
+  count.interrupt = [&] { return ++steps == 0; };
+  const coupling::DemMatrix counted = coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, count);
+  EXPECT_EQ(counted.matrix.matrix(), a.matrix.matrix()) << "checkpointing changes nothing";
+  EXPECT_FALSE(fs::exists(stem + ".r0.done")) << "a built matrix leaves no replicate files";
+  ASSERT_GT(steps, 300u);
+  // stopped 40 steps into replicate 1 (while it feeds: its stream's state is in the checkpoint), then
+  // again half-way through what is left, from that checkpoint
+  std::size_t calls = 0;
+  coupling::ReplicateCheckpoints stop = count;
+  stop.interrupt = [&] { return fs::exists(stem + ".r0.done") && ++calls > 40; };
+  EXPECT_THROW(coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, stop), coupling::BuildInterrupted);
+  EXPECT_TRUE(fs::is_regular_file(stem + ".r0.done"));
+  EXPECT_TRUE(fs::is_regular_file(stem + ".r1.part.h5"));
+  EXPECT_FALSE(fs::exists(stem + ".r1.done"));
+  EXPECT_FALSE(fs::exists(stem + ".r2.part.h5"));
+  calls = 0;
+  stop.interrupt = [&] { return ++calls > steps / 6; };
+  EXPECT_THROW(coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, stop), coupling::BuildInterrupted);
+  EXPECT_TRUE(fs::is_regular_file(stem + ".r1.part.h5"));
+  coupling::ReplicateCheckpoints resume = count;
+  resume.interrupt = {};
+  const coupling::DemMatrix b = coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, resume);
+  EXPECT_EQ(b.matrix.matrix(), a.matrix.matrix());
+  EXPECT_EQ(*b.matrix.standard_errors(), *a.matrix.standard_errors());
+  EXPECT_EQ(b.outcomes.outcomes(), a.outcomes.outcomes());
+  EXPECT_EQ(b.collected, a.collected);
+  EXPECT_EQ(b.report.breakages, a.report.breakages);
+  EXPECT_EQ(b.spectrum.counts, a.spectrum.counts);
+  EXPECT_EQ(b.decided_expectation, a.decided_expectation);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_FALSE(fs::exists(fmt::format("{}.r{}.part.h5", stem, r))) << r;
+    EXPECT_FALSE(fs::exists(fmt::format("{}.r{}.done", stem, r))) << r;
+  }
+  // a damaged checkpoint is named, never silently restarted
+  {
+    std::ofstream bad(stem + ".r0.part.h5");
+    bad << "not an HDF5 file";
+  }
+  try {
+    coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, resume);
+    ADD_FAILURE() << "a damaged checkpoint was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(stem + ".r0.part.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot be resumed"), std::string::npos) << e.what();
+  }
+  fs::remove(stem + ".r0.part.h5");
+}
+
 // the stop rule: rounds of replicates with the next seeds, so a run the cap stopped after R rounds is the
 // one-round run of R times the replicates and particles, bit for bit; a loose target stops after one round;
 // the interval it reports is the particles' and shrinks with more of them
