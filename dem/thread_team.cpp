@@ -18,11 +18,14 @@ inline void cpu_relax() {
 #endif
 }
 
-/// One turn of a wait loop: a pause for the first turns, then the core offered to another thread (a worker
-/// that the OS took off its core, when more threads run than there are cores, gets it back at once
-/// instead of after the spinning thread's time slice).
+/// One turn of a wait loop: a pause for the first 256 turns (a few microseconds), then the core offered to
+/// another thread: a worker that the OS took off its core, when more threads run than there are cores, gets
+/// it back at once instead of after the spinning thread's time slice. Measured on the 2-core VM: three
+/// threads of one system (`Threads.SerialAndThreadedRunsGiveTheSameTrajectories`, 1, 2 and 3 threads)
+/// 9.0 s with the yield after 4096 pauses, 1.3 s after 256; two such processes at once 18.2 s against
+/// 2.8 s; the belt transfer on two threads alone on the VM 17.2-17.7 s against 16.9-17.0 s.
 inline void relax(unsigned spins) {
-  if (spins < 4096)
+  if (spins < 256)
     cpu_relax();
   else
     std::this_thread::yield();
