@@ -18,7 +18,8 @@ namespace st::dem {
 /// (`/tmp` harness of 2026-12-23, 200 000 repetitions; README, "A team instead of OpenMP regions"). For a
 /// belt transfer of 300 polyhedra at 63 us per step, 16 us of fork-join per step took all the second
 /// thread could give. A worker spins for a short while after each job (`kSpin`), then sleeps on the job
-/// counter (a futex), so an idle team costs no core; the caller spins while it waits for the workers.
+/// counter (a futex), so an idle team costs no core; the caller spins while it waits for the workers. A
+/// waiting thread yields its core after 256 pauses (more threads than cores: see relax in thread_team.cpp).
 ///
 /// The team is not reentrant (a body must not call run) and is driven by one thread at a time. An
 /// exception thrown by a body is caught on its thread and rethrown by run, the lowest t's first, after
