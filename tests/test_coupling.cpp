@@ -127,13 +127,21 @@ TEST(DemMatrix, AnInterruptedBuildResumesFromItsCheckpointsBitForBit) {
     fs::remove(fmt::format("{}.r{}.done", stem, r));
   }
   // the steps of the whole build (the interrupt is polled once per step), then a stop half-way: in replicate 1
+  // (with checkpoints on the timer as often as it goes: every 64 steps; seen beside the running replicate)
   std::size_t steps = 0;
+  bool periodic = false;
   coupling::ReplicateCheckpoints count;
   count.stem = stem;
-  count.interval = 0.0;
-  count.interrupt = [&] { return ++steps == 0; };
+  count.interval = 1e-9;
+  count.interrupt = [&] {
+    if (steps % 50 == 0 && fs::is_regular_file(stem + ".r1.part.h5")) periodic = true;
+    return ++steps == 0;
+  };
   const coupling::DemMatrix counted = coupling::build_dem_matrix(s.x, o, dir, {}, "", nullptr, count);
+  EXPECT_TRUE(periodic) << "the timer's checkpoints";
   EXPECT_EQ(counted.matrix.matrix(), a.matrix.matrix()) << "checkpointing changes nothing";
+  EXPECT_EQ(counted.outcomes.outcomes(), a.outcomes.outcomes());
+  count.interval = 0.0;
   EXPECT_FALSE(fs::exists(stem + ".r0.done")) << "a built matrix leaves no replicate files";
   ASSERT_GT(steps, 300u);
   // stopped 40 steps into replicate 1 (while it feeds: its stream's state is in the checkpoint), then
