@@ -73,6 +73,8 @@ ConvexPolyhedron ConvexPolyhedron::from_mesh(const TriMesh& mesh, Quat* rot_out,
   p.m_volume = mp.volume;
   p.m_inertia = es.eigenvalues();
   for (const Vec3& v : p.m_mesh.vertices) p.m_radius = std::max(p.m_radius, v.norm());
+  for (const Vec3& v : p.m_mesh.vertices) p.m_vertex_mean += v;
+  p.m_vertex_mean /= static_cast<double>(p.m_mesh.vertices.size());
   std::set<std::pair<int, int>> edges;
   for (const auto& t : p.m_mesh.triangles) {
     const Vec3 &a = p.m_mesh.vertices[static_cast<std::size_t>(t[0])], &b = p.m_mesh.vertices[static_cast<std::size_t>(t[1])],

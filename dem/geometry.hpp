@@ -53,6 +53,8 @@ class ConvexPolyhedron {
   /// Principal moments of inertia for density 1 [m5].
   const Vec3& principal_inertia() const { return m_inertia; }
   double bounding_radius() const { return m_radius; }                   ///< max |vertex| [m]
+  /// The mean of the vertices (body frame; not the centroid, which is the origin) [m].
+  const Vec3& vertex_mean() const { return m_vertex_mean; }
   /// Radius of the sphere of the same volume [m]: the R of the contact laws for a polyhedron (R*).
   double equivalent_radius() const;
   /// The vertex farthest along `direction` (body frame) and its index.
@@ -104,6 +106,7 @@ class ConvexPolyhedron {
   double m_volume = 0.0;
   Vec3 m_inertia = Vec3::Zero();
   double m_radius = 0.0;
+  Vec3 m_vertex_mean = Vec3::Zero();
 };
 
 /// Index of the point of `v` farthest along `d` (the first of ties); `v` must not be empty.

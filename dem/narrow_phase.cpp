@@ -277,7 +277,6 @@ void mesh_contacts(const Vec3& centre, double radius, const TriMesh& mesh, const
   }
 }
 
-
 }  // namespace
 
 void polyhedron_mesh(const std::vector<Vec3>& v, double radius, const TriMesh& mesh, const std::vector<Vec3>& normals,
@@ -619,10 +618,8 @@ bool polyhedron_convex_solid(const ConvexPolyhedron& pi, const Mat3& ri, const V
 void polyhedron_mesh(const ConvexPolyhedron& p, const Mat3& r, const Vec3& x, const TriMesh& mesh, const std::vector<Vec3>& normals,
                      std::vector<ContactPoint>& out) {
   const std::vector<Vec3>& v = p.vertices();
-  // the centre as the world-vertex overload takes it: the mean of the vertices (in the body frame, moved)
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& q : v) mean += q;
-  const Vec3 centre = x + r * Vec3(mean / static_cast<double>(v.size()));
+  // the centre as the world-vertex overload takes it: the mean of the vertices (the shape's, moved)
+  const Vec3 centre = x + r * p.vertex_mean();
   const double radius = p.bounding_radius();
   thread_local std::vector<int> below;
   int start = -1;  // the last triangle's deepest vertex: the next climb starts there

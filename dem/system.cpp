@@ -922,9 +922,9 @@ void System::compute_forces() {
   if (m_wall_link.size() != n * m_walls.size()) m_wall_link.assign(n * m_walls.size(), ContactLink{});
   if (m_pair_contact.size() != m_pairs.size() || m_in_pair.size() != n) link_pair_contacts();
   lap(&PhaseTimes::pair_list);
-  // the poses of the polyhedra that may touch something this step (1: their bounding sphere reaches
-  // another one, a plane or a wall piece: the rotation, as those contacts read the body frame; 2: a mesh
-  // wall: also the world vertices, which its contacts read): flying particles cost nothing here
+  // the poses of the polyhedra that may touch something this step (their bounding sphere reaches another
+  // one or a wall): the rotation, as every contact reads a polyhedron in its body frame; flying particles
+  // cost nothing here
   m_world_r.resize(n);
   auto bound = [&](std::size_t i) { return m_rb[i]; };
   const std::size_t np = m_pairs.size();
