@@ -122,6 +122,7 @@ class TransferRun final : public dem::StepObserver {
   void load(const core::Hdf5Reader& in, const std::string& g) {
     std::istringstream rng(in.strings(g + "/rng").at(0));
     rng >> m_rng;
+    m_candidate.reset();
     const std::vector<std::uint64_t> counters = in.u64(g + "/counters");
     const std::vector<double> sums = in.doubles(g + "/sums");
     if (counters.size() != 3 || sums.size() != 3 || counters[0] > m_order.size())
@@ -220,14 +221,25 @@ class TransferRun final : public dem::StepObserver {
       const std::size_t k = m_order[m_next];
       const dem::ParticleTemplate& tp = sys.particle_template(m_tmpl[k]);
       if (m_owed < tp.mass) return;
-      std::mt19937 probe = m_rng;  // draw only what is inserted
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      const Vec3 x(lo.x() + u(probe) * (hi.x() - lo.x()), lo.y() + u(probe) * (hi.y() - lo.y()), lo.z() + u(probe) * (hi.z() - lo.z()));
+      // the next body's place and orientation are drawn once from a copy of the stream and kept while the
+      // place is taken (the stream moves on only with an insertion: the same draws step after step)
+      if (!m_candidate) {
+        Candidate c{m_rng, Vec3::Zero(), dem::Quat::Identity()};
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        c.x = Vec3(lo.x() + u(c.rng) * (hi.x() - lo.x()), lo.y() + u(c.rng) * (hi.y() - lo.y()), lo.z() + u(c.rng) * (hi.z() - lo.z()));
+        c.q = dem::random_orientation(c.rng);
+        m_candidate = std::move(c);
+      }
+      const Vec3 x = m_candidate->x;
       const double r = tp.shape.bounding_radius();
-      for (std::size_t i = 0; i < sys.size(); ++i)
-        if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
-      const dem::Quat q = dem::random_orientation(probe);
-      m_rng = probe;
+      for (std::size_t i = 0; i < sys.size(); ++i) {
+        const double reach = r + sys.particle_template(sys.template_of(i)).shape.bounding_radius();
+        const Vec3 d = sys.position(i) - x;
+        if (std::abs(d.z()) < reach && d.norm() < reach) return;  // (|dz| >= reach: the norm is too)
+      }
+      const dem::Quat q = m_candidate->q;
+      m_rng = m_candidate->rng;
+      m_candidate.reset();
       const std::size_t serial = m_out.cls.size();
       m_out.cls.push_back(m_t.feed[k].cls);
       m_out.mass.push_back(tp.mass);
@@ -304,6 +316,13 @@ class TransferRun final : public dem::StepObserver {
  private:
   const TransferScenario& m_t;
   std::mt19937 m_rng;
+  /// The next insertion's draws, made from a copy of m_rng (a function of it: not part of a checkpoint).
+  struct Candidate {
+    std::mt19937 rng;  // the stream after the draws
+    Vec3 x;            // place [m]
+    dem::Quat q;       // orientation
+  };
+  std::optional<Candidate> m_candidate;
   pbm::SizeClasses m_grid;
   std::size_t m_classes;
   double m_hold;

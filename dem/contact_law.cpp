@@ -1,6 +1,8 @@
 #include "dem/contact_law.hpp"
 
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <limits>
 #include <stdexcept>
 
@@ -181,7 +183,9 @@ double restitution_of_damping(bool hertz, double zeta) {
   // dimensionless impact x(0) = 0, x'(0) = 1; the contact ends when x returns to 0 or the force would pull
   auto acc = [&](double x, double v) {
     const double xp = std::max(x, 0.0);
-    const double f = hertz ? -std::pow(xp, 1.5) - 2.0 * zeta * std::pow(xp, 0.25) * v : -xp - 2.0 * zeta * v;
+    // (x^1.5 and x^0.25 from square roots: a pow costs as much as the rest of a step of the integration)
+    const double r = std::sqrt(xp);
+    const double f = hertz ? -xp * r - 2.0 * zeta * std::sqrt(r) * v : -xp - 2.0 * zeta * v;
     return std::min(f, 0.0);  // never attractive
   };
   double x = 0.0, v = 1.0;
@@ -211,14 +215,45 @@ double restitution_of_damping(bool hertz, double zeta) {
 double damping_for_restitution(bool hertz, double e) {
   if (!(e > 0.0 && e <= 1.0)) throw std::invalid_argument("restitution must be in (0, 1]");
   if (e >= 1.0) return 0.0;
-  double lo = std::log(1e-9), hi = std::log(20.0);  // restitution falls monotonically with zeta
-  if (restitution_of_damping(hertz, std::exp(hi)) > e) throw std::invalid_argument("restitution too low to reach");
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    if (restitution_of_damping(hertz, std::exp(mid)) > e) lo = mid;
-    else hi = mid;
+  // a pair table is set up from the same few restitutions again and again (every calibration step, every
+  // system of a study): each answer is kept, per process (the function is pure)
+  static std::mutex mutex;
+  static std::map<std::pair<bool, double>, double> known;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = known.find({hertz, e});
+    if (it != known.end()) return it->second;
   }
-  return std::exp(0.5 * (lo + hi));
+  // the root of g(u) = e(exp u) - e in u = ln zeta (restitution falls monotonically with zeta), bracketed
+  // in [ln 1e-9, ln 20] and narrowed by regula falsi with the Illinois rule (a bisection step whenever the
+  // secant would stall): some 10 impacts integrated instead of a bisection's 60
+  double lo = std::log(1e-9), hi = std::log(20.0);
+  double g_lo = restitution_of_damping(hertz, std::exp(lo)) - e, g_hi = restitution_of_damping(hertz, std::exp(hi)) - e;
+  if (g_hi > 0.0) throw std::invalid_argument("restitution too low to reach");
+  if (g_lo <= 0.0) return std::exp(lo);  // (an e within 1e-9 of 1: as good as no damping)
+  int side = 0;  // which end was kept the last time (the Illinois rule halves its value when kept twice)
+  for (int it = 0; it < 200 && hi - lo > 1e-13; ++it) {
+    double u = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+    if (!(u > lo && u < hi)) u = 0.5 * (lo + hi);
+    const double g = restitution_of_damping(hertz, std::exp(u)) - e;
+    if (std::abs(g) < 1e-15) {  // (the integration's own round-off)
+      lo = hi = u;
+      break;
+    }
+    if (g > 0.0) {
+      lo = u, g_lo = g;
+      if (side == -1) g_hi *= 0.5;
+      side = -1;
+    } else {
+      hi = u, g_hi = g;
+      if (side == 1) g_lo *= 0.5;
+      side = 1;
+    }
+  }
+  const double zeta = std::exp(0.5 * (lo + hi));
+  const std::lock_guard<std::mutex> lock(mutex);
+  known.emplace(std::make_pair(hertz, e), zeta);
+  return zeta;
 }
 
 PairParameters PairParameters::from_targets(double youngs, double shear, double e, double mu_s, double mu_r) {

@@ -816,7 +816,12 @@ void System::accumulate_contacts() {
   const std::size_t bsize = OwnerSplit::block_size(n), blocks = (n + bsize - 1) / bsize;
   if (m_block_ledger.size() != blocks) m_block_ledger.assign(blocks, BlockLedger{});
   if (m_wall_ledger.size() != blocks * nw) m_wall_ledger.assign(blocks * nw, WallLedger{});
-  const bool parallel = m_threads_pay && m_touched > m_parallel_min;
+  // a step's closing half kick rides along (m_kick_h): the sums of a share are its particles' whole forces,
+  // so the kick follows them on the same thread, one hand-off for both; the loop then runs on the threads
+  // whenever the kick would have
+  const double kick = m_kick_h;
+  const bool parallel = m_threads_pay && (m_touched > m_parallel_min || kick > 0.0);
+  m_share_bad.assign(m_cut.size() - 1, 0);
   for_shares(m_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
@@ -844,6 +849,15 @@ void System::accumulate_contacts() {
     }
     // the share's wall contacts, particle by particle and wall by wall (listed so in the narrow phase)
     for (const ContactJob& job : m_wall_jobs[t]) accumulate_contact(job, lo, hi, job.i / bsize);
+    if (kick > 0.0) {
+      std::size_t bad = 0;
+      for (std::size_t i = lo; i < hi; ++i) {
+        m_v[i] += (0.5 * kick * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
+        m_l[i] += 0.5 * kick * m_t[i];
+        if (!finite_state(i)) ++bad;
+      }
+      m_share_bad[t] = bad;
+    }
   });
   // the blocks' ledgers in block order (serial: a few dozen numbers)
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -886,10 +900,11 @@ void System::compute_forces() {
   // step), or very many particles. Spheres alone stay on one thread: their loops are memory-bound (window
   // C spheres, N = 1000, 2026-12-23: 30.8 s on one thread, 31.4 s on two with every loop on the team; with
   // an OpenMP region per loop it had been 80.4 s). A belt transfer of 100 to 400 polyhedra gains from
-  // 64 polyhedra on (README, "A team instead of OpenMP regions")
-  m_threads_pay = m_threads > 1 && n > 2 * m_parallel_min &&
-                  (m_poly_pairs > m_parallel_min || m_polyhedra > 2 * m_parallel_min || n > 32 * m_parallel_min);
-  const bool per_particle = m_threads_pay;  // (which implies more than 2 x the threshold of particles)
+  // 64 polyhedra on: its stream's first and last tenths of a second, with fewer than 128 bodies, had run on
+  // one thread (README, "A team instead of OpenMP regions")
+  m_threads_pay = m_threads > 1 && n > m_parallel_min &&
+                  (m_poly_pairs > m_parallel_min || m_polyhedra > m_parallel_min || n > 32 * m_parallel_min);
+  const bool per_particle = m_threads_pay;  // (which implies more than the threshold of particles)
   // the particles' owners (owner_split.hpp): the narrow phases and the sums run share t of m_cut on thread t,
   // the cheap per-particle loops share t of the even split m_even_cut
   m_split.set_shares(m_threads_pay ? static_cast<std::size_t>(m_threads) : 1);
@@ -900,15 +915,21 @@ void System::compute_forces() {
   m_share_poly.assign(shares, 0);
   // the skin test, per particle in the even shares (the loads are reset where they are summed):
   // neighbour list with a skin, rebuilt when a particle has moved more than half the skin
-  const double skin2 = 0.25 * m_skin * m_skin;
-  for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    std::size_t moved = 0;
-    for (std::size_t i = lo; i < hi; ++i)
-      if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++moved;
-    m_share_count[t] = moved;
-  });
+  // (a step counts them in its drift, with the same positions: no pass of its own then)
   std::size_t moved = 0;
-  for (std::size_t c : m_share_count) moved += c;
+  if (m_moved_ahead >= 0) {
+    moved = static_cast<std::size_t>(m_moved_ahead);
+  } else {
+    const double skin2 = 0.25 * m_skin * m_skin;
+    for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+      std::size_t count = 0;
+      for (std::size_t i = lo; i < hi; ++i)
+        if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++count;
+      m_share_count[t] = count;
+    });
+    for (std::size_t c : m_share_count) moved += c;
+  }
+  m_moved_ahead = -1;
   for (auto& w : m_walls) {
     w.force.setZero();
     w.torque.setZero();
@@ -1350,7 +1371,13 @@ void System::step() {
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
   constexpr std::size_t group = 2;
-  for_shares(m_even_cut, m_team, parallel, [&](std::size_t, std::size_t lo, std::size_t hi) {
+  // the force evaluation's skin test on the way: the particles that moved beyond half the skin since the
+  // pair list was built (when there is a list for today's particles)
+  const bool count_moved = m_pairs_valid && m_x_at_build.size() == n;
+  const double skin2 = 0.25 * m_skin * m_skin;
+  m_share_count.assign(m_even_cut.size() - 1, 0);
+  for_shares(m_even_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    std::size_t moved = 0;
     for (std::size_t g = lo; g < hi; g += group) {
       Quat* q[group];
       const Vec3* l[group];
@@ -1376,7 +1403,16 @@ void System::step() {
         for (int j = 0; j < lanes; ++j) rotate<1>(q + j, l + j, inv + j, h);
       }
     }
+    if (count_moved)
+      for (std::size_t i = lo; i < hi; ++i)
+        if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++moved;
+    m_share_count[t] = moved;
   });
+  if (count_moved) {
+    std::size_t moved = 0;
+    for (std::size_t c : m_share_count) moved += c;
+    m_moved_ahead = static_cast<long long>(moved);
+  }
   for (auto& w : m_walls) {
     const auto kind = w.motion.kind;
     if (kind == WallMotion::Kind::translation || kind == WallMotion::Kind::oscillation || kind == WallMotion::Kind::path) {
@@ -1393,25 +1429,24 @@ void System::step() {
     }
   }
   lap(&PhaseTimes::integration);
+  // the closing half kick, given by the force evaluation's sums to each particle once its force is whole
+  // (accumulate_contacts); reset however the evaluation ends
+  struct KickScope {
+    double& h;
+    ~KickScope() { h = 0.0; }
+  } kick_scope{m_kick_h};
+  m_kick_h = h;
+  m_share_bad.clear();
   compute_forces();
+  m_kick_h = 0.0;
+  m_moved_ahead = -1;
   for (Wall& w : m_walls) {  // the means over any interval (a sensor's reading, a smoothed turbine torque)
     w.impulse += h * w.force;
     w.angular_impulse += h * w.torque;
     w.energy += h * w.power;
   }
-  const bool last_parallel = m_threads_pay;  // (the evaluation may have changed it)
-  m_share_count.assign(m_even_cut.size() - 1, 0);
-  for_shares(m_even_cut, m_team, last_parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    std::size_t bad = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      m_v[i] += (0.5 * h * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
-      m_l[i] += 0.5 * h * m_t[i];
-      if (!finite_state(i)) ++bad;
-    }
-    m_share_count[t] = bad;
-  });
   std::size_t nonfinite = 0;
-  for (std::size_t c : m_share_count) nonfinite += c;
+  for (std::size_t c : m_share_bad) nonfinite += c;
   m_split.rebalance();
   m_time += h;
   ++m_step;

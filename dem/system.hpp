@@ -450,6 +450,9 @@ class System {
   std::vector<std::size_t> m_even_cut;                   // the same number of shares of equal count (the cheap loops)
   std::vector<std::size_t> m_pair_cut;                   // the pairs whose lower index is in share t: pair_cut[t] ..
   std::vector<std::size_t> m_share_count;                // per share: a count of this step's loop
+  std::vector<std::size_t> m_share_bad;                  // per share: particles left non-finite by the closing kick
+  double m_kick_h = 0.0;                                 // the step whose closing half kick the sums give (step) [s]; 0: none
+  long long m_moved_ahead = -1;                          // particles beyond half the skin, counted by the step's drift; -1: not
   /// Per block of particles (OwnerSplit::block_size): the dissipation and wall work of its contacts [J].
   struct BlockLedger {
     double dissipated = 0.0, wall_work = 0.0;

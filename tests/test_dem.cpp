@@ -229,6 +229,25 @@ INSTANTIATE_TEST_SUITE_P(
                       RestitutionCase{"hertz_mindlin", 0.7}, RestitutionCase{"hertz_mindlin", 0.9}),
     [](const auto& info) { return info.param.law + "_" + std::to_string(static_cast<int>(info.param.e * 100)); });
 
+// The law's damping number for a target restitution (the root-finder of damping_for_restitution) gives
+// that restitution, for both springs over the range of materials, and agrees with a plain bisection.
+TEST(NormalRestitution, TheDampingNumberOfARestitutionGivesItBack) {
+  for (const bool hertz : {false, true})
+    for (const double e : {0.02, 0.1, 0.3, 0.43, 0.7, 0.9, 0.99}) {
+      const double zeta = damping_for_restitution(hertz, e);
+      EXPECT_NEAR(restitution_of_damping(hertz, zeta), e, 1e-12) << (hertz ? "hertz" : "linear") << " e " << e;
+      double lo = std::log(1e-9), hi = std::log(20.0);
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (restitution_of_damping(hertz, std::exp(mid)) > e ? lo : hi) = mid;
+      }
+      EXPECT_NEAR(zeta, std::exp(0.5 * (lo + hi)), 1e-9 * zeta) << (hertz ? "hertz" : "linear") << " e " << e;
+      EXPECT_EQ(damping_for_restitution(hertz, e), zeta);  // (the kept answer)
+    }
+  EXPECT_EQ(damping_for_restitution(true, 1.0), 0.0);
+  EXPECT_THROW(damping_for_restitution(true, 0.0), std::invalid_argument);
+}
+
 TEST(NormalRestitution, ReportedForUvSpherePolyhedra) {
   // The thesis configured e = 0.43 and measured 0.77 with 18 x 18 UV-sphere polyhedra (large overlaps of
   // vertex contacts). Here: 25 random orientations at 5 m/s, Hooke, exact damping.

@@ -1,10 +1,14 @@
 # Unit case: box_fill_settles with the elastic-plastic spring rolling law: 20 UV-sphere polyhedra dropped
 # into a closed-bottom box settle, the container carries their whole weight, they come to rest, and a run
 # restarted halfway ends bit for bit where the full run ends (the springs' torques are in the checkpoint).
+# The pile's last rearrangement is at about 0.65 s (the wall's 10 ms means read 8.608 N from then on,
+# with spikes of 10.6 N before): 1 s leaves the driver's window, the last quarter, after it. (At 0.8 s
+# the window took in the last spike: within 1 % of the weight by chance, 1.011 after a change of the
+# damping number in its 14th digit.)
 # expect_wall_force_z: container weight 0.01
 # expect_mean_velocity: 0.0 0.0 0.0 0.01
 name: box_fill_epsd_settles
-duration: 0.8 s
+duration: 1.0 s
 time_step: 2e-5 s
 max_speed: 3 m/s
 seed: 4
