@@ -511,23 +511,31 @@ void System::rebuild_pairs() {
       return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z != b.z ? a.z < b.z : a.i < b.i;
     };
     std::sort(cells.begin(), cells.end(), key_less);
+    // the 13 neighbour cells "after" a cell, and the cell itself from the next entry on (each pair once), as
+    // five columns of cells along z: (0, 0) from z + 1, (0, 1), (1, -1), (1, 0) and (1, 1) from z - 1 to
+    // z + 1. A column's first cell grows with the cell in the sorted order, so each column keeps a cursor
+    // that only moves forward: no search per cell (the 13 binary searches per particle had cost most of a
+    // rebuild, a few per cent of a dilute stream's time on one thread)
+    constexpr int columns[5][3] = {{0, 0, 1}, {0, 1, -1}, {1, -1, -1}, {1, 0, -1}, {1, 1, -1}};  // dx, dy, first dz
+    std::size_t cursor[5] = {0, 0, 0, 0, 0};
+    const auto before = [](const Cell& c, std::int64_t x, std::int64_t y, std::int64_t z) {
+      return c.x != x ? c.x < x : c.y != y ? c.y < y : c.z < z;
+    };
+    const auto try_pair = [&](std::size_t i, double ri, std::size_t j) {
+      const double rj = m_rb[j] + 0.5 * m_skin;
+      if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
+    };
     for (std::size_t a = 0; a < n; ++a) {
       const Cell& c = cells[a];
       const std::size_t i = c.i;
       const double ri = m_rb[i] + 0.5 * m_skin;
-      // the 13 neighbour cells "after" this one and this cell itself (from the next entry on): each pair once
-      for (int dx = 0; dx <= 1; ++dx)
-        for (int dy = dx == 0 ? 0 : -1; dy <= 1; ++dy)
-          for (int dz = (dx == 0 && dy == 0) ? 0 : -1; dz <= 1; ++dz) {
-            const bool own = dx == 0 && dy == 0 && dz == 0;
-            const Cell probe{c.x + dx, c.y + dy, c.z + dz, own ? i + 1 : 0};
-            auto it = own ? cells.begin() + static_cast<std::ptrdiff_t>(a + 1) : std::lower_bound(cells.begin(), cells.end(), probe, key_less);
-            for (; it != cells.end() && it->x == probe.x && it->y == probe.y && it->z == probe.z; ++it) {
-              const std::size_t j = it->i;
-              const double rj = m_rb[j] + 0.5 * m_skin;
-              if ((m_x[i] - m_x[j]).squaredNorm() <= (ri + rj) * (ri + rj)) m_pairs.emplace_back(std::min(i, j), std::max(i, j));
-            }
-          }
+      for (std::size_t b = a + 1; b < n && cells[b].x == c.x && cells[b].y == c.y && cells[b].z == c.z; ++b) try_pair(i, ri, cells[b].i);
+      for (int k = 0; k < 5; ++k) {
+        const std::int64_t x = c.x + columns[k][0], y = c.y + columns[k][1], z0 = c.z + columns[k][2];
+        std::size_t& at = cursor[k];
+        while (at < n && before(cells[at], x, y, z0)) ++at;
+        for (std::size_t b = at; b < n && cells[b].x == x && cells[b].y == y && cells[b].z <= c.z + 1; ++b) try_pair(i, ri, cells[b].i);
+      }
     }
   }
   std::sort(m_pairs.begin(), m_pairs.end());  // a fixed order: repeatable sums
@@ -667,6 +675,7 @@ System::ContactJob System::open_contact(std::size_t i, long j, int w, const Cont
 }
 
 void System::link_pair_contacts() {
+  ++m_links_version;  // (m_in_pair may change: poses made before are stale)
   m_pair_contact.assign(m_pairs.size(), nullptr);
   m_pair_ended.assign(m_pairs.size(), 0);
   m_in_pair.assign(m_id.size(), 0);
@@ -892,6 +901,71 @@ void System::lap(double PhaseTimes::*phase) {
   m_lap = now;
 }
 
+void System::place_walls() {
+  const std::size_t nw = m_walls.size();
+  // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
+  // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
+  m_wall_lo.assign(nw, Vec3::Constant(std::numeric_limits<double>::infinity()));
+  m_wall_hi.assign(nw, Vec3::Constant(-std::numeric_limits<double>::infinity()));
+  for (std::size_t w = 0; w < nw; ++w)
+    for (const Vec3& v : m_walls[w].mesh.vertices) {
+      m_wall_lo[w] = m_wall_lo[w].cwiseMin(v);
+      m_wall_hi[w] = m_wall_hi[w].cwiseMax(v);
+    }
+  m_piece_pose.resize(nw);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wall = m_walls[w];
+    m_piece_pose[w].resize(wall.pieces.size());
+    for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
+      const WallPiece& piece = wall.pieces[k];
+      PiecePose& pose = m_piece_pose[w][k];
+      pose.v.clear();
+      pose.n.clear();
+      pose.d.clear();
+      pose.lo = pose.hi = wall.mesh.vertices[static_cast<std::size_t>(piece.vertices[0])];
+      for (int v : piece.vertices) {
+        pose.v.push_back(wall.mesh.vertices[static_cast<std::size_t>(v)]);
+        pose.lo = pose.lo.cwiseMin(pose.v.back());
+        pose.hi = pose.hi.cwiseMax(pose.v.back());
+      }
+      for (std::size_t f = 0; f < piece.triangles.size(); ++f) {
+        pose.n.push_back(wall.normals[static_cast<std::size_t>(piece.triangles[f])]);
+        pose.d.push_back(pose.n.back().dot(pose.v[static_cast<std::size_t>(piece.faces.triangles[f][0])]));
+      }
+    }
+  }
+}
+
+bool System::near_wall(std::size_t i, std::size_t w, double r) const {
+  const Wall& wall = m_walls[w];
+  if (wall.is_plane) return wall.plane_normal.dot(m_x[i]) - wall.plane_offset < r;
+  if (!((m_x[i] - m_wall_lo[w]).minCoeff() > -r && (m_wall_hi[w] - m_x[i]).minCoeff() > -r)) return false;
+  if (wall.pieces.empty()) return true;
+  for (const PiecePose& pose : m_piece_pose[w])
+    if (pose.within(m_x[i], r)) return true;
+  return false;
+}
+
+void System::pose_particle(std::size_t i, std::size_t& near_count, std::size_t& polyhedra) {
+  // whether it is near a wall, its angular velocity (the contacts read it) and, for a polyhedron that may
+  // touch something, its rotation (every contact reads a polyhedron in its body frame: no world vertices)
+  const std::size_t nw = m_walls.size();
+  bool near = false;
+  for (std::size_t w = 0; w < nw && !near; ++w) near = near_wall(i, w, m_rb[i]);
+  if (near) ++near_count;
+  const auto tp = static_cast<std::size_t>(m_tmpl[i]);
+  const bool is_poly = m_templates[tp].shape.polyhedron != nullptr;
+  polyhedra += is_poly;
+  const bool posed = is_poly && (m_in_pair[i] || near);
+  if (!posed && m_isotropic[tp]) {
+    m_w[i] = angular_velocity(i);
+    return;
+  }
+  const Mat3 r = m_q[i].toRotationMatrix();
+  m_w[i] = angular_velocity(i, r);
+  if (posed) m_world_r[i] = r;
+}
+
 void System::compute_forces() {
   lap(nullptr);  // (also when called outside a step: a restore, a probe)
   const std::size_t n = m_id.size();
@@ -945,83 +1019,33 @@ void System::compute_forces() {
   lap(&PhaseTimes::pair_list);
   // the poses of the polyhedra that may touch something this step (their bounding sphere reaches another
   // one or a wall): the rotation, as every contact reads a polyhedron in its body frame; flying particles
-  // cost nothing here
+  // cost nothing here. A particle in a pair of the list (m_in_pair, noted with the list by
+  // link_pair_contacts) needs its rotation: a superset of those whose bounding spheres meet one, known
+  // without a pass over the pairs. Per particle on its owner thread (pose_particle); regions run on the
+  // threads only when their work is worth it (per-particle loops: the threshold; the narrow phases: that
+  // many pairs or particles near a wall). A step poses its particles in its drift, with the same pair list
+  // and walls: no pass of its own then.
   m_world_r.resize(n);
-  auto bound = [&](std::size_t i) { return m_rb[i]; };
   const std::size_t np = m_pairs.size();
-  // a particle in a pair of the list (m_in_pair, noted with the list by link_pair_contacts) needs its
-  // rotation: a superset of those whose bounding spheres meet one, known without a pass over the pairs
-  // the bounding box of every mesh wall this step: a particle whose bounding sphere misses it cannot touch
-  // the wall (polyhedron_mesh would find nothing), so it is neither transformed nor tested against it
   const std::size_t nw = m_walls.size();
-  m_wall_lo.assign(nw, Vec3::Constant(std::numeric_limits<double>::infinity()));
-  m_wall_hi.assign(nw, Vec3::Constant(-std::numeric_limits<double>::infinity()));
-  for (std::size_t w = 0; w < nw; ++w)
-    for (const Vec3& v : m_walls[w].mesh.vertices) {
-      m_wall_lo[w] = m_wall_lo[w].cwiseMin(v);
-      m_wall_hi[w] = m_wall_hi[w].cwiseMax(v);
-    }
-  m_piece_pose.resize(nw);
-  for (std::size_t w = 0; w < nw; ++w) {
-    const Wall& wall = m_walls[w];
-    m_piece_pose[w].resize(wall.pieces.size());
-    for (std::size_t k = 0; k < wall.pieces.size(); ++k) {
-      const WallPiece& piece = wall.pieces[k];
-      PiecePose& pose = m_piece_pose[w][k];
-      pose.v.clear();
-      pose.n.clear();
-      pose.d.clear();
-      pose.lo = pose.hi = wall.mesh.vertices[static_cast<std::size_t>(piece.vertices[0])];
-      for (int v : piece.vertices) {
-        pose.v.push_back(wall.mesh.vertices[static_cast<std::size_t>(v)]);
-        pose.lo = pose.lo.cwiseMin(pose.v.back());
-        pose.hi = pose.hi.cwiseMax(pose.v.back());
-      }
-      for (std::size_t f = 0; f < piece.triangles.size(); ++f) {
-        pose.n.push_back(wall.normals[static_cast<std::size_t>(piece.triangles[f])]);
-        pose.d.push_back(pose.n.back().dot(pose.v[static_cast<std::size_t>(piece.faces.triangles[f][0])]));
-      }
-    }
+  if (!m_poses_ahead) place_walls();
+  auto near_wall = [&](std::size_t i, std::size_t w, double r) { return this->near_wall(i, w, r); };
+  const bool posed_ahead = m_poses_ahead && m_links_version == m_poses_links;
+  m_poses_ahead = false;
+  if (!posed_ahead) {
+    m_w.resize(n);
+    for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+      std::size_t near_count = 0, polyhedra = 0;
+      for (std::size_t i = lo; i < hi; ++i) pose_particle(i, near_count, polyhedra);
+      m_share_count[t] = near_count;
+      m_share_poly[t] = polyhedra;
+    });
+    m_near_walls = 0;
+    for (std::size_t c : m_share_count) m_near_walls += c;
+    m_polyhedra = 0;
+    for (std::size_t c : m_share_poly) m_polyhedra += c;
   }
-  auto near_wall = [&](std::size_t i, std::size_t w, double r) {
-    const Wall& wall = m_walls[w];
-    if (wall.is_plane) return wall.plane_normal.dot(m_x[i]) - wall.plane_offset < r;
-    if (!((m_x[i] - m_wall_lo[w]).minCoeff() > -r && (m_wall_hi[w] - m_x[i]).minCoeff() > -r)) return false;
-    if (wall.pieces.empty()) return true;
-    for (const PiecePose& pose : m_piece_pose[w])
-      if (pose.within(m_x[i], r)) return true;
-    return false;
-  };
-  // per particle on its owner thread: whether it is near a wall, its angular velocity (the contacts read
-  // it) and, for a polyhedron that may touch something, its rotation (every contact reads a polyhedron in
-  // its body frame: no world vertices are made). Regions run on the threads only when their work is worth
-  // it (per-particle loops: 2 x the threshold; the narrow phases: that many pairs or particles near a wall)
-  m_w.resize(n);
-  for_shares(m_even_cut, m_team, per_particle, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    std::size_t near_count = 0, polyhedra = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      bool near = false;
-      for (std::size_t w = 0; w < nw && !near; ++w) near = near_wall(i, w, bound(i));
-      if (near) ++near_count;
-      const auto tp = static_cast<std::size_t>(m_tmpl[i]);
-      const bool is_poly = m_templates[tp].shape.polyhedron != nullptr;
-      polyhedra += is_poly;
-      const bool posed = is_poly && (m_in_pair[i] || near);
-      if (!posed && m_isotropic[tp]) {
-        m_w[i] = angular_velocity(i);
-        continue;
-      }
-      const Mat3 r = m_q[i].toRotationMatrix();
-      m_w[i] = angular_velocity(i, r);
-      if (posed) m_world_r[i] = r;
-    }
-    m_share_count[t] = near_count;
-    m_share_poly[t] = polyhedra;
-  });
-  std::size_t near_walls = 0;
-  for (std::size_t c : m_share_count) near_walls += c;
-  m_polyhedra = 0;
-  for (std::size_t c : m_share_poly) m_polyhedra += c;
+  const std::size_t near_walls = m_near_walls;
   lap(&PhaseTimes::poses);
   // the narrow phases on the owner threads (pure functions of the poses): a share's pairs (those whose
   // lower index it owns: the list is sorted, so they are one range) and its particles' wall contacts; a
@@ -1371,13 +1395,40 @@ void System::step() {
   // in pairs of particles, whose rotations run side by side (see rotate); each particle's numbers are
   // those it has alone
   constexpr std::size_t group = 2;
-  // the force evaluation's skin test on the way: the particles that moved beyond half the skin since the
-  // pair list was built (when there is a list for today's particles)
-  const bool count_moved = m_pairs_valid && m_x_at_build.size() == n;
+  // the walls move first (their motion is prescribed), so the drift can also pose the particles for the
+  // force evaluation
+  for (auto& w : m_walls) {
+    const auto kind = w.motion.kind;
+    if (kind == WallMotion::Kind::translation || kind == WallMotion::Kind::oscillation || kind == WallMotion::Kind::path) {
+      // move by the exact displacement of the prescribed motion over this step
+      const Vec3 dx = w.motion.offset_at(m_time + h) - w.motion.offset_at(m_time);
+      w.current_velocity = w.motion.velocity_at_time(m_time + h);
+      if (w.is_plane) w.plane_offset += w.plane_normal.dot(dx);
+      for (Vec3& v : w.mesh.vertices) v += dx;
+      w.motion.axis_point += dx;
+    } else if (w.motion.kind == WallMotion::Kind::rotation) {
+      const Eigen::AngleAxisd r(w.motion.omega * h, w.motion.axis);
+      for (Vec3& v : w.mesh.vertices) v = w.motion.axis_point + r * (v - w.motion.axis_point);
+      for (Vec3& nn : w.normals) nn = r * nn;
+    }
+  }
+  // the force evaluation's skin test and poses on the way, while the particle's lines are at hand: the
+  // particles that moved beyond half the skin since the pair list was built, and each one's angular
+  // velocity, rotation and nearness to a wall (pose_particle), when there is a list for today's
+  // particles; a rebuild of the list makes the evaluation pose them again (m_links_version)
+  const bool count_moved = m_pairs_valid && m_x_at_build.size() == n && m_in_pair.size() == n;
   const double skin2 = 0.25 * m_skin * m_skin;
-  m_share_count.assign(m_even_cut.size() - 1, 0);
+  const std::size_t shares = m_even_cut.size() - 1;
+  m_share_count.assign(shares, 0);
+  m_share_near.assign(shares, 0);
+  m_share_poly.assign(shares, 0);
+  if (count_moved) {
+    place_walls();
+    m_w.resize(n);
+    m_world_r.resize(n);
+  }
   for_shares(m_even_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    std::size_t moved = 0;
+    std::size_t moved = 0, near_count = 0, polyhedra = 0;
     for (std::size_t g = lo; g < hi; g += group) {
       Quat* q[group];
       const Vec3* l[group];
@@ -1404,29 +1455,23 @@ void System::step() {
       }
     }
     if (count_moved)
-      for (std::size_t i = lo; i < hi; ++i)
+      for (std::size_t i = lo; i < hi; ++i) {
         if ((m_x[i] - m_x_at_build[i]).squaredNorm() > skin2) ++moved;
+        pose_particle(i, near_count, polyhedra);
+      }
     m_share_count[t] = moved;
+    m_share_near[t] = near_count;
+    m_share_poly[t] = polyhedra;
   });
   if (count_moved) {
     std::size_t moved = 0;
     for (std::size_t c : m_share_count) moved += c;
     m_moved_ahead = static_cast<long long>(moved);
-  }
-  for (auto& w : m_walls) {
-    const auto kind = w.motion.kind;
-    if (kind == WallMotion::Kind::translation || kind == WallMotion::Kind::oscillation || kind == WallMotion::Kind::path) {
-      // move by the exact displacement of the prescribed motion over this step
-      const Vec3 dx = w.motion.offset_at(m_time + h) - w.motion.offset_at(m_time);
-      w.current_velocity = w.motion.velocity_at_time(m_time + h);
-      if (w.is_plane) w.plane_offset += w.plane_normal.dot(dx);
-      for (Vec3& v : w.mesh.vertices) v += dx;
-      w.motion.axis_point += dx;
-    } else if (w.motion.kind == WallMotion::Kind::rotation) {
-      const Eigen::AngleAxisd r(w.motion.omega * h, w.motion.axis);
-      for (Vec3& v : w.mesh.vertices) v = w.motion.axis_point + r * (v - w.motion.axis_point);
-      for (Vec3& nn : w.normals) nn = r * nn;
-    }
+    m_near_walls = m_polyhedra = 0;
+    for (std::size_t c : m_share_near) m_near_walls += c;
+    for (std::size_t c : m_share_poly) m_polyhedra += c;
+    m_poses_ahead = true;
+    m_poses_links = m_links_version;
   }
   lap(&PhaseTimes::integration);
   // the closing half kick, given by the force evaluation's sums to each particle once its force is whole
@@ -1440,6 +1485,7 @@ void System::step() {
   compute_forces();
   m_kick_h = 0.0;
   m_moved_ahead = -1;
+  m_poses_ahead = false;
   for (Wall& w : m_walls) {  // the means over any interval (a sensor's reading, a smoothed turbine torque)
     w.impulse += h * w.force;
     w.angular_impulse += h * w.torque;

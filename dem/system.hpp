@@ -385,6 +385,13 @@ class System {
   /// (m_in_pair, m_poly_pairs); called on rebuild and whenever
   /// the pointers may not be this object's (a copy, a restore, a removal).
   void link_pair_contacts();
+  /// The mesh walls' bounding boxes and their solid pieces' planes at today's wall positions.
+  void place_walls();
+  /// Whether particle i's bounding sphere (radius r) may reach wall w (place_walls first) [m].
+  bool near_wall(std::size_t i, std::size_t w, double r) const;
+  /// Particle i's angular velocity, and for a polyhedron in a pair or near a wall its rotation, for the
+  /// contacts; counts it among those near a wall and the polyhedra.
+  void pose_particle(std::size_t i, std::size_t& near_count, std::size_t& polyhedra);
   /// A contact found in an earlier evaluation (stamp) and kept for the next without a lookup.
   struct ContactLink {
     Contact* c = nullptr;
@@ -453,6 +460,11 @@ class System {
   std::vector<std::size_t> m_share_bad;                  // per share: particles left non-finite by the closing kick
   double m_kick_h = 0.0;                                 // the step whose closing half kick the sums give (step) [s]; 0: none
   long long m_moved_ahead = -1;                          // particles beyond half the skin, counted by the step's drift; -1: not
+  std::vector<std::size_t> m_share_near;                 // per share: its particles near a wall (the drift's poses)
+  bool m_poses_ahead = false;                            // the step's drift posed the particles (pose_particle) for the evaluation
+  std::uint64_t m_links_version = 0;                     // counts link_pair_contacts (which may change m_in_pair)
+  std::uint64_t m_poses_links = 0;                       // m_links_version when the drift posed them
+  std::size_t m_near_walls = 0;                          // particles near a wall at the last posing
   /// Per block of particles (OwnerSplit::block_size): the dissipation and wall work of its contacts [J].
   struct BlockLedger {
     double dissipated = 0.0, wall_work = 0.0;
