@@ -16,6 +16,7 @@ void add_calibrate(CLI::App& app, std::function<int()>& action) {
     std::vector<double> velocities{6.0, 12.0, 18.0, 24.0};
     int impacts = 1000;
     unsigned seed = 1;
+    int threads = 1;
     double target = 0.0, speed = 5.0;
     bool quiet = false;
   };
@@ -28,6 +29,8 @@ void add_calibrate(CLI::App& app, std::function<int()>& action) {
   f->add_option("--impacts", o->impacts, "random orientations per speed (default 1000, section 10.4)")->check(CLI::PositiveNumber);
   f->add_option("--wall-material", o->wall, "material of the plate (default: the scenario's first wall)");
   f->add_option("--seed", o->seed, "seed of the orientations");
+  f->add_option("-j,--threads", o->threads, "threads of each impact system (the same forces on any number; default 1)")
+      ->check(CLI::PositiveNumber);
   f->add_flag("--quiet", o->quiet, "print nothing on success");
   f->callback([&action, o]() {
     action = [o]() {
@@ -37,6 +40,7 @@ void add_calibrate(CLI::App& app, std::function<int()>& action) {
       io.impacts = o->impacts;
       io.seed = o->seed;
       io.wall_material = o->wall;
+      io.threads = o->threads;
       auto progress = [&](const std::string& what, std::size_t done, std::size_t total) {
         if (!o->quiet) std::cerr << fmt::format("\r  calibrate-force: {} ({} of {} impact series)   ", what, done, total) << std::flush;
       };

@@ -987,6 +987,7 @@ DemMatrix build_dem_matrix(const plant::TransferSpec& x, const DemOptions& o, co
       io.impacts = o.calibration_impacts;
       io.wall_material = "steel";
       io.per_class_level = o.calibration_bodies;
+      io.threads = o.threads > 0 ? o.threads : available_cores();  // (the node's threads, before the replicates start)
       dem::write_force_calibration(calibration, dem::calibrate_force(sc, io), "transfer point " + x.node);
     }
   };

@@ -13,9 +13,10 @@ namespace st::dem {
 
 std::vector<double> impact_peak_forces(const MaterialTable& materials, const ContactModel& model, const ParticleTemplate& t,
                                        int wall_material, double speed, double dt, int impacts, std::mt19937& rng,
-                                       std::vector<double>* rebound) {
+                                       std::vector<double>* rebound, int threads) {
   if (impacts < 1) throw std::invalid_argument("impacts: at least one");
   System sys(materials, model);
+  sys.set_threads(threads);
   const int tmpl = sys.add_template(t);
   sys.add_wall(System::plane("plate", wall_material, Vec3::Zero(), Vec3::UnitZ()));
   sys.set_gravity(Vec3::Zero());
@@ -106,7 +107,7 @@ ForceCalibrationResult calibrate_force(const Scenario& s, const ImpactOptions& o
     double svf = 0.0, svv = 0.0;
     for (double v : o.velocities) {
       if (progress) progress(t.name, done, bodies.size() * o.velocities.size());
-      const double f = median(impact_peak_forces(templates.materials(), s.model, t, wall, v, s.time_step, o.impacts, rng));
+      const double f = median(impact_peak_forces(templates.materials(), s.model, t, wall, v, s.time_step, o.impacts, rng, nullptr, o.threads));
       tf.median_force.push_back(f);
       svf += v * f;
       svv += v * v;

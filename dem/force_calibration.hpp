@@ -26,6 +26,8 @@ struct ImpactOptions {
   /// At most this many breakable bodies of each (class, level) are impact-tested (the roots always); the
   /// others take the power law a(m) fitted to the tested ones (Figure 10.12). 0: every body [-].
   int per_class_level = 0;
+  /// Threads of each impact system (the impacts are the same on any number) [-].
+  int threads = 1;
 };
 
 /// One template's impacts.
@@ -53,7 +55,7 @@ using CalibrationProgress = std::function<void(const std::string& what, std::siz
 /// the impact speed [-].
 std::vector<double> impact_peak_forces(const MaterialTable& materials, const ContactModel& model, const ParticleTemplate& t,
                                        int wall_material, double speed, double dt, int impacts, std::mt19937& rng,
-                                       std::vector<double>* rebound = nullptr);
+                                       std::vector<double>* rebound = nullptr, int threads = 1);
 
 
 /// The breakage section's bodies (or, without one, every polyhedral template).

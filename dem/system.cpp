@@ -1427,7 +1427,13 @@ void System::step() {
     m_w.resize(n);
     m_world_r.resize(n);
   }
-  for_shares(m_even_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+  // the drift's shares follow its own measured times (a polyhedron's rotation and pose cost several times a
+  // sphere's, and the kinds are not spread evenly over the index range): at every join the shorter share
+  // would wait for the longer
+  m_drift_split.set_shares(shares);
+  m_drift_split.cuts(n, m_drift_cut);
+  for_shares(m_drift_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
+    const double t0 = parallel ? now_s() : 0.0;
     std::size_t moved = 0, near_count = 0, polyhedra = 0;
     for (std::size_t g = lo; g < hi; g += group) {
       Quat* q[group];
@@ -1462,7 +1468,9 @@ void System::step() {
     m_share_count[t] = moved;
     m_share_near[t] = near_count;
     m_share_poly[t] = polyhedra;
+    if (parallel) m_drift_split.record(t, now_s() - t0);
   });
+  if (parallel) m_drift_split.rebalance();
   if (count_moved) {
     std::size_t moved = 0;
     for (std::size_t c : m_share_count) moved += c;

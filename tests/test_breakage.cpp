@@ -721,6 +721,14 @@ max_seeds: 4
   EXPECT_GT(q.exponent, 0.3);
   EXPECT_LT(q.exponent, 0.9);
   EXPECT_NEAR(q.coefficient * std::pow(r.templates[2].mass, q.exponent) / r.templates[2].a, 1.0, 0.1);  // the untested half
+  // on two threads (enough impacts for the steps to go to them) the same forces, bit for bit
+  o.impacts = 130;
+  o.velocities = {12.0};
+  const ForceCalibrationResult one = calibrate_force(s, o);
+  o.threads = 2;
+  const ForceCalibrationResult two = calibrate_force(s, o);
+  ASSERT_EQ(one.templates.size(), two.templates.size());
+  for (std::size_t k = 0; k < one.templates.size(); ++k) EXPECT_EQ(one.templates[k].median_force, two.templates[k].median_force);
 }
 
 // Section 10.5: for spheres the rebound equals the law's restitution, so bisection must return the target.
