@@ -283,9 +283,9 @@ class TransferRun final : public dem::StepObserver {
     }
   }
   void collect(dem::System& sys, bool all = false) {
+    // (every particle, every step: the template is looked up only for one that may leave)
     for (std::size_t i = sys.size(); i-- > 0;) {
       const Vec3& x = sys.position(i);
-      const dem::ParticleTemplate& tp = sys.particle_template(sys.template_of(i));
       const bool lost = std::abs(x.x()) > 30.0 || std::abs(x.y()) > 10.0 || x.z() < -1.0 || x.z() > 50.0;
       bool through = false;
       if (sys.state_slot(i) < 0) {
@@ -294,12 +294,14 @@ class TransferRun final : public dem::StepObserver {
           through = true;
         } else if (x.z() < m_t.scene.collect_below) {
           // its speed relative to the receiving surface and what falling onto it (normal gravity) adds
+          const double rb = sys.particle_template(sys.template_of(i)).shape.bounding_radius();
           const double v2 = (sys.velocity(i) - m_t.scene.receiving_velocity).squaredNorm() +
-                            2.0 * -m_t.scene.gravity.z() * std::max(0.0, x.z() - tp.shape.bounding_radius());
+                            2.0 * -m_t.scene.gravity.z() * std::max(0.0, x.z() - rb);
           through = v2 < v_break * v_break;
         }
       }
       if (!lost && !through && !all) continue;
+      const dem::ParticleTemplate& tp = sys.particle_template(sys.template_of(i));
       const std::int64_t tag = sys.tag(i);
       const auto serial = static_cast<std::size_t>(tag / 256);
       const int cls = m_class_of[static_cast<std::size_t>(sys.template_of(i))];

@@ -805,7 +805,10 @@ void System::accumulate_contact(const ContactJob& job, std::size_t lo, std::size
   if (j < 0) {
     const Wall& wall = m_walls[static_cast<std::size_t>(job.w)];
     WallLedger& wl = m_wall_ledger[block * m_walls.size() + static_cast<std::size_t>(job.w)];
-    if (!wl.used) wl = WallLedger{Vec3::Zero(), Vec3::Zero(), 0.0, true};
+    if (!wl.used) {
+      wl = WallLedger{Vec3::Zero(), Vec3::Zero(), 0.0, true};
+      ledger.walls |= std::uint64_t{1} << std::min<std::size_t>(static_cast<std::size_t>(job.w), 63);
+    }
     wl.force -= f;
     wl.torque -= (cp.point - wall.motion.axis_point).cross(f) + roll;
     const double power = f.dot(job.vj) + roll.dot(job.wj);  // the wall's surface moves: it works on the particle
@@ -868,13 +871,17 @@ void System::accumulate_contacts() {
       m_share_bad[t] = bad;
     }
   });
-  // the blocks' ledgers in block order (serial: a few dozen numbers)
+  // the blocks' ledgers in block order (serial: a few dozen numbers; of the walls' ledgers, one cache line
+  // each, only those in use are read)
   for (std::size_t b = 0; b < blocks; ++b) {
     BlockLedger& ledger = m_block_ledger[b];
     m_dissipated += ledger.dissipated;
     m_wall_work += ledger.wall_work;
+    const std::uint64_t used = ledger.walls;
     ledger = BlockLedger{};
-    for (std::size_t w = 0; w < nw; ++w) {
+    for (std::size_t w = 0; w < nw && used != 0; ++w) {
+      if (w < 63 && !(used >> w & 1)) continue;
+      if (w >= 63 && !(used >> 63 & 1)) break;
       WallLedger& wl = m_wall_ledger[b * nw + w];
       if (!wl.used) continue;
       Wall& wall = m_walls[w];

@@ -470,6 +470,7 @@ class System {
   /// Per block of particles (OwnerSplit::block_size): the dissipation and wall work of its contacts [J].
   struct BlockLedger {
     double dissipated = 0.0, wall_work = 0.0;
+    std::uint64_t walls = 0;  // bit w: wall w's ledger of the block is in use (bit 63: some wall from 63 on)
   };
   /// Per block and wall: the loads its contacts put on the wall (one cache line) [N, N m, W].
   struct alignas(64) WallLedger {
