@@ -29,10 +29,11 @@
 namespace st::coupling {
 
 const char* const kDemEngineVersion =
-    "sintertwin-dem 6 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
+    "sintertwin-dem 7 (smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
     "particle pairs in the body frames (distinct face planes, the contact's vertices by a walk over the cap), "
     "mesh walls in the body frame (the vertices below a triangle by a walk over the cap), "
     "velocity Verlet + free-rotor splitting, exact rotation of isotropic bodies, "
+    "damping numbers by regula falsi (round-off differs from the bisection's), "
     "pattern library 1, "
     "section 10.8 replacement, automatic step 1/16 of the shortest contact time)";
 
