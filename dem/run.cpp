@@ -196,6 +196,7 @@ void Simulation::run(const DemProgress& progress, const std::function<bool(const
     for (std::size_t i = before; i < sys.size(); ++i)
       m_summary.fed_mass[static_cast<std::size_t>(sys.template_of(i))] += sys.particle_template(sys.template_of(i)).mass;
     sys.step();
+    const std::size_t stepped = sys.size(), events = m_breakage ? m_breakage->events().size() : 0;
     if (m_breakage) m_breakage->after_step(sys);
     if (sc.has_domain)
       for (std::size_t i = sys.size(); i-- > 0;) {
@@ -205,7 +206,13 @@ void Simulation::run(const DemProgress& progress, const std::function<bool(const
           sys.remove_particle(sys.id(i));
         }
       }
-    for (std::size_t i = 0; i < sys.size(); ++i) m_summary.max_compressive_force = std::max(m_summary.max_compressive_force, sys.compressive_force(i));
+    // the largest force on the particles that stay: the step's own maximum (its threads found it where they
+    // summed the forces) when none was replaced or removed, else a pass over the particles
+    if (sys.size() == stepped && (!m_breakage || m_breakage->events().size() == events))
+      m_summary.max_compressive_force = std::max(m_summary.max_compressive_force, sys.max_compressive_force());
+    else
+      for (std::size_t i = 0; i < sys.size(); ++i)
+        m_summary.max_compressive_force = std::max(m_summary.max_compressive_force, sys.compressive_force(i));
     for (StepObserver* o : m_observers) o->after_step(*this);
     const auto now = std::chrono::steady_clock::now();
     if (progress && std::chrono::duration<double>(now - last_report).count() > 0.5) {

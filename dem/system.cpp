@@ -834,6 +834,7 @@ void System::accumulate_contacts() {
   const double kick = m_kick_h;
   const bool parallel = m_threads_pay && (m_touched > m_parallel_min || kick > 0.0);
   m_share_bad.assign(m_cut.size() - 1, 0);
+  m_share_cf_max.assign(m_cut.size() - 1, 0.0);
   for_shares(m_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
@@ -861,16 +862,23 @@ void System::accumulate_contacts() {
     }
     // the share's wall contacts, particle by particle and wall by wall (listed so in the narrow phase)
     for (const ContactJob& job : m_wall_jobs[t]) accumulate_contact(job, lo, hi, job.i / bsize);
+    double cf_max = 0.0;  // (the share's largest compressive force, read where it was summed)
     if (kick > 0.0) {
       std::size_t bad = 0;
       for (std::size_t i = lo; i < hi; ++i) {
         m_v[i] += (0.5 * kick * m_inv_mass[static_cast<std::size_t>(m_tmpl[i])]) * m_f[i];
         m_l[i] += 0.5 * kick * m_t[i];
         if (!finite_state(i)) ++bad;
+        cf_max = std::max(cf_max, m_cf[i]);
       }
       m_share_bad[t] = bad;
+    } else {
+      for (std::size_t i = lo; i < hi; ++i) cf_max = std::max(cf_max, m_cf[i]);
     }
+    m_share_cf_max[t] = cf_max;
   });
+  m_cf_max = 0.0;
+  for (double c : m_share_cf_max) m_cf_max = std::max(m_cf_max, c);
   // the blocks' ledgers in block order (serial: a few dozen numbers; of the walls' ledgers, one cache line
   // each, only those in use are read)
   for (std::size_t b = 0; b < blocks; ++b) {

@@ -279,6 +279,8 @@ class System {
   /// Compressive force of this step: the sum of the normal contact forces on the particle [N]
   /// (the quantity the breakage model watches, section 10.8).
   double compressive_force(std::size_t i) const { return m_cf[i]; }
+  /// The largest compressive_force of any particle at the last force evaluation (0 with none) [N].
+  double max_compressive_force() const { return m_cf_max; }
   /// What exerted the strongest single normal force on the particle this step: a wall index (>= 0),
   /// kParticleContact (another particle) or kNoContact [-]
   int compressive_partner(std::size_t i) const { return m_cf_partner[i]; }
@@ -459,6 +461,8 @@ class System {
   std::vector<std::size_t> m_drift_cut;                  // this step's drift shares
   std::vector<std::size_t> m_pair_cut;                   // the pairs whose lower index is in share t: pair_cut[t] ..
   std::vector<std::size_t> m_share_count;                // per share: a count of this step's loop
+  std::vector<double> m_share_cf_max;                    // per share: its largest compressive force (the sums) [N]
+  double m_cf_max = 0.0;                                 // max_compressive_force [N]
   std::vector<std::size_t> m_share_bad;                  // per share: particles left non-finite by the closing kick
   double m_kick_h = 0.0;                                 // the step whose closing half kick the sums give (step) [s]; 0: none
   long long m_moved_ahead = -1;                          // particles beyond half the skin, counted by the step's drift; -1: not

@@ -952,7 +952,17 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
     System many = pile(18);
     many.set_threads(threads);
     many.set_parallel_threshold(0);  // thread even this small pile
-    many.run(15000);
+    // (in chunks: the step's largest compressive force, found by the threads where they summed the forces,
+    // is the largest of the particles' at every thousandth step; some of them while the pile is pressed)
+    int pressed = 0;
+    for (int chunk = 0; chunk < 15; ++chunk) {
+      many.run(1000);
+      double cf_max = 0.0;
+      for (std::size_t i = 0; i < many.size(); ++i) cf_max = std::max(cf_max, many.compressive_force(i));
+      EXPECT_EQ(many.max_compressive_force(), cf_max) << threads << " threads, chunk " << chunk;
+      pressed += cf_max > 0.0;
+    }
+    EXPECT_GT(pressed, 0) << threads;
     for (std::size_t i = 0; i < one.size(); ++i) {
       EXPECT_EQ(one.position(i), many.position(i)) << threads << " threads, particle " << i;
       EXPECT_EQ(one.angular_momentum(i), many.angular_momentum(i)) << threads << " threads, particle " << i;
@@ -964,6 +974,7 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
     EXPECT_EQ(one.wall(0).angular_impulse, many.wall(0).angular_impulse) << threads;
     EXPECT_GT(many.energies().dissipated, 0.0);
     EXPECT_GT(many.wall(0).impulse.norm(), 0.0);
+    EXPECT_EQ(one.max_compressive_force(), many.max_compressive_force()) << threads;
   }
 }
 
