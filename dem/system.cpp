@@ -1044,7 +1044,6 @@ void System::compute_forces() {
   const std::size_t np = m_pairs.size();
   const std::size_t nw = m_walls.size();
   if (!m_poses_ahead) place_walls();
-  auto near_wall = [&](std::size_t i, std::size_t w, double r) { return this->near_wall(i, w, r); };
   const bool posed_ahead = m_poses_ahead && m_links_version == m_poses_links;
   m_poses_ahead = false;
   if (!posed_ahead) {
@@ -1442,13 +1441,7 @@ void System::step() {
     m_w.resize(n);
     m_world_r.resize(n);
   }
-  // the drift's shares follow its own measured times (a polyhedron's rotation and pose cost several times a
-  // sphere's, and the kinds are not spread evenly over the index range): at every join the shorter share
-  // would wait for the longer
-  m_drift_split.set_shares(shares);
-  m_drift_split.cuts(n, m_drift_cut);
-  for_shares(m_drift_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
-    const double t0 = parallel ? now_s() : 0.0;
+  for_shares(m_even_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     std::size_t moved = 0, near_count = 0, polyhedra = 0;
     for (std::size_t g = lo; g < hi; g += group) {
       Quat* q[group];
@@ -1483,9 +1476,7 @@ void System::step() {
     m_share_count[t] = moved;
     m_share_near[t] = near_count;
     m_share_poly[t] = polyhedra;
-    if (parallel) m_drift_split.record(t, now_s() - t0);
   });
-  if (parallel) m_drift_split.rebalance();
   if (count_moved) {
     std::size_t moved = 0;
     for (std::size_t c : m_share_count) moved += c;
@@ -1498,17 +1489,18 @@ void System::step() {
   }
   lap(&PhaseTimes::integration);
   // the closing half kick, given by the force evaluation's sums to each particle once its force is whole
-  // (accumulate_contacts); reset however the evaluation ends
-  struct KickScope {
-    double& h;
-    ~KickScope() { h = 0.0; }
-  } kick_scope{m_kick_h};
+  // (accumulate_contacts); it and the drift's counts and poses are cleared however the evaluation ends
+  struct AheadScope {
+    System& s;
+    ~AheadScope() {
+      s.m_kick_h = 0.0;
+      s.m_moved_ahead = -1;
+      s.m_poses_ahead = false;
+    }
+  } ahead_scope{*this};
   m_kick_h = h;
   m_share_bad.clear();
   compute_forces();
-  m_kick_h = 0.0;
-  m_moved_ahead = -1;
-  m_poses_ahead = false;
   for (Wall& w : m_walls) {  // the means over any interval (a sensor's reading, a smoothed turbine torque)
     w.impulse += h * w.force;
     w.angular_impulse += h * w.torque;

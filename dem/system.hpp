@@ -457,8 +457,6 @@ class System {
   OwnerSplit m_split;                                    // which thread owns which particles (owner_split.hpp)
   std::vector<std::size_t> m_cut;                        // this step's shares of the particles: cut[t] .. cut[t + 1]
   std::vector<std::size_t> m_even_cut;                   // the same number of shares of equal count (the cheap loops)
-  OwnerSplit m_drift_split;                              // the drift's shares, after its own times (step)
-  std::vector<std::size_t> m_drift_cut;                  // this step's drift shares
   std::vector<std::size_t> m_pair_cut;                   // the pairs whose lower index is in share t: pair_cut[t] ..
   std::vector<std::size_t> m_share_count;                // per share: a count of this step's loop
   std::vector<double> m_share_cf_max;                    // per share: its largest compressive force (the sums) [N]
