@@ -73,6 +73,7 @@ class TransferRun final : public dem::StepObserver {
   void after_step(dem::Simulation& run) override {
     dem::System& sys = run.system();
     if (m_class_of.size() != sys.template_count()) classify_templates(sys, run.breakage());
+    watch(sys);
     feed(sys);
     collect(sys);
     fast_forward(sys);
@@ -283,37 +284,69 @@ class TransferRun final : public dem::StepObserver {
       }
     }
   }
-  void collect(dem::System& sys, bool all = false) {
-    // (every particle, every step: the template is looked up only for one that may leave)
-    for (std::size_t i = sys.size(); i-- > 0;) {
-      const Vec3& x = sys.position(i);
-      const bool lost = std::abs(x.x()) > 30.0 || std::abs(x.y()) > 10.0 || x.z() < -1.0 || x.z() > 50.0;
-      bool through = false;
-      if (sys.state_slot(i) < 0) {
-        const double v_break = m_breaking_speed[static_cast<std::size_t>(sys.template_of(i))];
-        if (v_break < 0.0) {
-          through = true;
-        } else if (x.z() < m_t.scene.collect_below) {
-          // its speed relative to the receiving surface and what falling onto it (normal gravity) adds
-          const double rb = sys.particle_template(sys.template_of(i)).shape.bounding_radius();
-          const double v2 = (sys.velocity(i) - m_t.scene.receiving_velocity).squaredNorm() +
-                            2.0 * -m_t.scene.gravity.z() * std::max(0.0, x.z() - rb);
-          through = v2 < v_break * v_break;
-        }
+  /// The particles collect() may take, flagged by the step's threads: lost, not breakable, or below the
+  /// collection height (collect checks each again).
+  struct CollectWatch final : dem::ParticleWatch {
+    std::vector<double> breaking_speed;  // per template [m/s] (TransferRun::m_breaking_speed)
+    double collect_below = 0.0;          // [m]
+    void flag(const dem::System& sys, std::size_t lo, std::size_t hi, std::vector<std::size_t>& flagged) const override {
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Vec3& x = sys.position(i);
+        const auto t = static_cast<std::size_t>(sys.template_of(i));
+        if (lost(x) || t >= breaking_speed.size() || breaking_speed[t] < 0.0 || x.z() < collect_below) flagged.push_back(i);
       }
-      if (!lost && !through && !all) continue;
-      const dem::ParticleTemplate& tp = sys.particle_template(sys.template_of(i));
-      const std::int64_t tag = sys.tag(i);
-      const auto serial = static_cast<std::size_t>(tag / 256);
-      const int cls = m_class_of[static_cast<std::size_t>(sys.template_of(i))];
-      if (tag < 0 || serial >= m_out.cls.size() || cls < 0)
-        throw std::logic_error("transfer run: a particle without a feed class or size class ('" + tp.name + "')");
-      m_out.collected[serial][static_cast<std::size_t>(cls)] += tp.mass;
-      sys.remove_particle(sys.id(i));
-      if (std::abs(std::accumulate(m_out.collected[serial].begin(), m_out.collected[serial].end(), 0.0) - m_out.mass[serial]) <=
-          1e-9 * m_out.mass[serial])
-        ++m_done;
     }
+  };
+  static bool lost(const Vec3& x) { return std::abs(x.x()) > 30.0 || std::abs(x.y()) > 10.0 || x.z() < -1.0 || x.z() > 50.0; }
+  void watch(dem::System& sys) {
+    if (m_watch && m_watched == &sys && m_watch->breaking_speed.size() == m_breaking_speed.size()) return;
+    auto w = std::make_shared<CollectWatch>();
+    w->breaking_speed = m_breaking_speed;
+    w->collect_below = m_t.scene.collect_below;
+    m_watch = std::move(w);
+    m_watch_number = sys.add_watch(m_watch);
+    m_watched = &sys;
+  }
+  void collect(dem::System& sys, bool all = false) {
+    // the particles the step's threads flagged (CollectWatch) and those fed since, else every particle; from
+    // the last index down either way (a removal moves the last particle into the hole)
+    const std::vector<std::size_t>* flagged = all || m_watched != &sys ? nullptr : sys.watched(m_watch_number);
+    if (!flagged) {
+      for (std::size_t i = sys.size(); i-- > 0;) collect_one(sys, i, all);
+      return;
+    }
+    for (std::size_t i = sys.size(); i-- > sys.watched_size();) collect_one(sys, i, all);
+    for (std::size_t k = flagged->size(); k-- > 0;) collect_one(sys, (*flagged)[k], all);
+  }
+  void collect_one(dem::System& sys, std::size_t i, bool all) {
+    // (the template is looked up only for a particle that may leave)
+    const Vec3& x = sys.position(i);
+    const bool lost = TransferRun::lost(x);
+    bool through = false;
+    if (sys.state_slot(i) < 0) {
+      const double v_break = m_breaking_speed[static_cast<std::size_t>(sys.template_of(i))];
+      if (v_break < 0.0) {
+        through = true;
+      } else if (x.z() < m_t.scene.collect_below) {
+        // its speed relative to the receiving surface and what falling onto it (normal gravity) adds
+        const double rb = sys.particle_template(sys.template_of(i)).shape.bounding_radius();
+        const double v2 = (sys.velocity(i) - m_t.scene.receiving_velocity).squaredNorm() +
+                          2.0 * -m_t.scene.gravity.z() * std::max(0.0, x.z() - rb);
+        through = v2 < v_break * v_break;
+      }
+    }
+    if (!lost && !through && !all) return;
+    const dem::ParticleTemplate& tp = sys.particle_template(sys.template_of(i));
+    const std::int64_t tag = sys.tag(i);
+    const auto serial = static_cast<std::size_t>(tag / 256);
+    const int cls = m_class_of[static_cast<std::size_t>(sys.template_of(i))];
+    if (tag < 0 || serial >= m_out.cls.size() || cls < 0)
+      throw std::logic_error("transfer run: a particle without a feed class or size class ('" + tp.name + "')");
+    m_out.collected[serial][static_cast<std::size_t>(cls)] += tp.mass;
+    sys.remove_particle(sys.id(i));
+    if (std::abs(std::accumulate(m_out.collected[serial].begin(), m_out.collected[serial].end(), 0.0) - m_out.mass[serial]) <=
+        1e-9 * m_out.mass[serial])
+      ++m_done;
   }
 
  private:
@@ -337,6 +370,9 @@ class TransferRun final : public dem::StepObserver {
   std::size_t m_next = 0, m_done = 0;
   double m_owed = 0.0, m_last_feed = 0.0, m_particle_steps = 0.0;
   bool m_rotors_found = false;
+  std::shared_ptr<CollectWatch> m_watch;  // registered with m_watched (watch)
+  const dem::System* m_watched = nullptr;
+  std::size_t m_watch_number = 0;
   std::vector<int> m_rotor_wall;
   std::vector<RotorRecord> m_rotors;
 };

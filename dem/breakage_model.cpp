@@ -164,18 +164,41 @@ std::size_t BreakageModel::breakages() const {
 
 std::size_t BreakageModel::active_records() const { return m_records.size() - m_free.size(); }
 
+void BreakageModel::Watch::flag(const System& system, std::size_t lo, std::size_t hi, std::vector<std::size_t>& flagged) const {
+  for (std::size_t i = lo; i < hi; ++i) {
+    const auto t = static_cast<std::size_t>(system.template_of(i));
+    // a template newer than the table is looked at; as after_step's test, so is a NaN force
+    if (t >= breakable.size() || (breakable[t] && (system.state_slot(i) >= 0 || !(system.compressive_force(i) < min_force[t]))))
+      flagged.push_back(i);
+  }
+}
+
 void BreakageModel::after_step(System& system) {
   m_due.clear();
   const std::vector<int>& body_of = m_library.body_of_template();
   const std::size_t n = system.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  // the step's threads flag the particles to look at (Watch); a new table when templates were added
+  if (!m_watch || m_watched != &system || m_watch->breakable.size() != system.template_count()) {
+    auto watch = std::make_shared<Watch>();
+    watch->breakable.assign(system.template_count(), 0);
+    watch->min_force.assign(system.template_count(), 0.0);
+    for (std::size_t t = 0; t < watch->min_force.size() && t < body_of.size(); ++t)
+      if (body_of[t] >= 0) {
+        watch->breakable[t] = 1;
+        watch->min_force[t] = m_laws[static_cast<std::size_t>(body_of[t])].min_force;
+      }
+    m_watch = std::move(watch);
+    m_watch_number = system.add_watch(m_watch);
+    m_watched = &system;
+  }
+  auto look_at = [&](std::size_t i) {
     const auto t = static_cast<std::size_t>(system.template_of(i));
-    if (t >= body_of.size() || body_of[t] < 0) continue;  // not breakable: skip everything
+    if (t >= body_of.size() || body_of[t] < 0) return;  // not breakable: skip everything
     const BodyLaw& law = m_laws[static_cast<std::size_t>(body_of[t])];
     const double cf = system.compressive_force(i);
     std::int64_t slot = system.state_slot(i);
     if (slot < 0) {
-      if (cf < law.min_force) continue;
+      if (cf < law.min_force) return;
       slot = new_record(system.id(i));
       system.set_state_slot(i, slot);
     }
@@ -189,6 +212,13 @@ void BreakageModel::after_step(System& system) {
       // from zeros detects the same peaks), so the record is released
       free_record(system, i);
     }
+  };
+  // in index order either way (the decisions draw from one stream in that order)
+  if (const std::vector<std::size_t>* flagged = system.watched(m_watch_number)) {
+    for (std::size_t i : *flagged) look_at(i);
+    for (std::size_t i = system.watched_size(); i < n; ++i) look_at(i);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) look_at(i);
   }
   for (const Due& d : m_due) decide(system, d.id, d.max_cf, d.partner);
   if (system.steps() % 10000 == 0) collect(system);

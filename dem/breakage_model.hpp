@@ -142,6 +142,16 @@ class BreakageModel {
     int partner;    // BreakageEvent::partner
   };
   std::vector<Due> m_due;  ///< this step's decisions
+  /// The particles after_step looks at, flagged by the step's threads: a breakable body with a record, or one
+  /// loaded to its law's minimum force.
+  struct Watch final : ParticleWatch {
+    std::vector<char> breakable;    // per template: a library body [-]
+    std::vector<double> min_force;  // per template: its law's minimum force [N]
+    void flag(const System& system, std::size_t lo, std::size_t hi, std::vector<std::size_t>& flagged) const override;
+  };
+  std::shared_ptr<Watch> m_watch;       ///< registered with m_watched (after_step)
+  const System* m_watched = nullptr;    ///< the system m_watch is registered with
+  std::size_t m_watch_number = 0;       ///< its number there (System::watched)
 };
 
 }  // namespace st::dem

@@ -290,6 +290,7 @@ std::uint64_t System::add_particle(int tmpl, const Vec3& x, const Vec3& v, const
 bool System::remove_particle(std::uint64_t id, bool replaced) {
   const auto it = m_index.find(id);
   if (it == m_index.end()) return false;
+  ++m_edits;
   const std::size_t i = it->second, last = m_id.size() - 1;
   m_inserted -= particle_energy(i);
   if (!replaced)
@@ -364,6 +365,7 @@ void System::set_template(std::size_t i, int tmpl) {
       from.shape.sphere_radius != to.shape.sphere_radius || from.material != to.material)
     throw std::invalid_argument("set_template: '" + to.name + "' differs from '" + from.name + "' in shape, mass or material");
   m_tmpl[i] = tmpl;
+  ++m_edits;
 }
 
 void System::set_load(std::size_t i, const Vec3& force, const Vec3& torque) {
@@ -378,13 +380,29 @@ void System::move_free_particle(std::size_t i, const Vec3& x, const Vec3& v) {
   m_x[i] = x;
   m_v[i] = v;
   m_pairs_valid = false;
+  ++m_edits;
 }
 
 void System::scale_motion(std::size_t i, double factor) {
   const double before = particle_energy(i);
+  ++m_edits;
   m_v[i] *= factor;
   m_l[i] *= factor;
   m_fracture += before - particle_energy(i);
+}
+
+std::size_t System::add_watch(const std::shared_ptr<const ParticleWatch>& watch) {
+  if (!watch) throw std::invalid_argument("add_watch: no watch");
+  m_watches.push_back(watch);
+  m_watch_hits.emplace_back();
+  return m_watches.size() - 1;
+}
+
+const std::vector<std::size_t>* System::watched(std::size_t k) const {
+  if (k >= m_watches.size() || m_watch_step != m_step || m_watch_edits != m_edits) return nullptr;
+  // a watch added after the step began was not among those it tested
+  if (std::find(m_live_number.begin(), m_live_number.end(), k) == m_live_number.end()) return nullptr;
+  return &m_watch_hits[k];
 }
 
 std::size_t System::index_of(std::uint64_t id) const {
@@ -396,6 +414,7 @@ std::size_t System::index_of(std::uint64_t id) const {
 void System::set_motion(std::size_t i, const Vec3& v, const Vec3& omega) {
   const ParticleTemplate& t = m_templates[static_cast<std::size_t>(m_tmpl[i])];
   const double before = particle_energy(i);
+  ++m_edits;
   const Mat3 r = m_q[i].toRotationMatrix();
   m_v[i] = v;
   m_l[i] = r * t.inertia.asDiagonal() * r.transpose() * omega;
@@ -556,6 +575,7 @@ void System::own_contact_links() {
 }
 
 void System::sort_particles() {
+  ++m_edits;
   own_contact_links();  // a copy's links are not permuted: they point into the map it was copied from
   const std::size_t n = m_id.size(), nw = m_walls.size();
   double rmax = 0.0;
@@ -835,6 +855,8 @@ void System::accumulate_contacts() {
   const bool parallel = m_threads_pay && (m_touched > m_parallel_min || kick > 0.0);
   m_share_bad.assign(m_cut.size() - 1, 0);
   m_share_cf_max.assign(m_cut.size() - 1, 0.0);
+  if (kick > 0.0)
+    for (auto& hits : m_live_hits) hits.resize(m_cut.size() - 1);
   for_shares(m_cut, m_team, parallel, [&](std::size_t t, std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       m_f[i] = m_templates[static_cast<std::size_t>(m_tmpl[i])].mass * m_gravity;
@@ -872,11 +894,18 @@ void System::accumulate_contacts() {
         cf_max = std::max(cf_max, m_cf[i]);
       }
       m_share_bad[t] = bad;
+      // the watches' tests of the share's particles, now final (ParticleWatch)
+      for (std::size_t w = 0; w < m_live.size(); ++w) {
+        std::vector<std::size_t>& hits = m_live_hits[w][t];
+        hits.clear();
+        m_live[w]->flag(*this, lo, hi, hits);
+      }
     } else {
       for (std::size_t i = lo; i < hi; ++i) cf_max = std::max(cf_max, m_cf[i]);
     }
     m_share_cf_max[t] = cf_max;
   });
+  if (kick > 0.0) m_watches_ran = true;
   m_cf_max = 0.0;
   for (double c : m_share_cf_max) m_cf_max = std::max(m_cf_max, c);
   // the blocks' ledgers in block order (serial: a few dozen numbers; of the walls' ledgers, one cache line
@@ -1500,6 +1529,17 @@ void System::step() {
   } ahead_scope{*this};
   m_kick_h = h;
   m_share_bad.clear();
+  // the watches alive now, held for the step (their tests run in the sums, beside the kick)
+  m_live.clear();
+  m_live_number.clear();
+  for (std::size_t k = 0; k < m_watches.size(); ++k)
+    if (auto w = m_watches[k].lock()) {
+      m_live.push_back(std::move(w));
+      m_live_number.push_back(k);
+    }
+  m_live_hits.resize(m_live.size());
+  m_watches_ran = false;
+  m_watch_step = ~std::uint64_t{0};
   compute_forces();
   for (Wall& w : m_walls) {  // the means over any interval (a sensor's reading, a smoothed turbine torque)
     w.impulse += h * w.force;
@@ -1512,6 +1552,17 @@ void System::step() {
   m_time += h;
   ++m_step;
   m_have_last = true;
+  if (m_watches_ran) {  // each watch's flags, the shares' in share order (ascending indices)
+    for (std::size_t w = 0; w < m_live.size(); ++w) {
+      std::vector<std::size_t>& all = m_watch_hits[m_live_number[w]];
+      all.clear();
+      for (const auto& share : m_live_hits[w]) all.insert(all.end(), share.begin(), share.end());
+    }
+    m_watch_step = m_step;
+    m_watch_edits = m_edits;
+    m_watched_size = n;
+  }
+  m_live.clear();  // (the system holds its watches weakly between steps)
   lap(&PhaseTimes::integration);
   check_guards(nonfinite);
   lap(&PhaseTimes::guards);
@@ -1697,6 +1748,7 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
 }
 
 void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
+  ++m_edits;
   const std::vector<std::uint64_t> ids = in.u64(g + "/id");
   const std::vector<std::int64_t> tm = in.i64(g + "/template");
   const std::size_t n = ids.size();

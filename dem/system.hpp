@@ -165,6 +165,20 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class System;
+
+/// A per-particle test that the step runs on its threads, share by share, where the closing half kick leaves
+/// each particle's state final: an observer that acts on a few particles after a step reads the flagged
+/// indices (System::watched) instead of passing over all of them on one thread. The flags must include
+/// every particle the observer would act on (a superset: it checks each again). Reads only, from any thread.
+class ParticleWatch {
+ public:
+  virtual ~ParticleWatch() = default;
+  /// Appends to `flagged`, ascending, the particles of [lo, hi) the observer must look at after this step
+  /// (one call per share: the test itself is inlined in the watch's loop) [-].
+  virtual void flag(const System& system, std::size_t lo, std::size_t hi, std::vector<std::size_t>& flagged) const = 0;
+};
+
 class System {
  public:
   System(MaterialTable materials, ContactModel model);
@@ -287,6 +301,19 @@ class System {
   static constexpr int kParticleContact = -1;
   static constexpr int kNoContact = -2;
   std::size_t index_of(std::uint64_t id) const;  ///< throws if unknown
+
+  // ---- watches (ParticleWatch): per-particle tests run by the step's threads ----
+  /// Registers a watch for the steps from the next one on. The system holds it weakly: it ends with its
+  /// owner's last shared pointer. Returns its number for watched() [-].
+  std::size_t add_watch(const std::shared_ptr<const ParticleWatch>& watch);
+  /// The indices (ascending) that watch `k` flagged at the end of the last step; null when they do not
+  /// describe the particles now: no step since the watch was added, or since that step a particle was
+  /// removed, given another template, moved or re-ordered (remove_particle, set_template, set_motion,
+  /// move_free_particle, scale_motion, load_state). Particles added since (indices from watched_size()) were
+  /// not tested.
+  const std::vector<std::size_t>* watched(std::size_t k) const;
+  /// The particle count the watches tested at the end of the last step [-].
+  std::size_t watched_size() const { return m_watched_size; }
 
   // ---- hooks of the breakage model (section 10.8): between steps only ----
   /// Gives particle i another template of the same mass and inertia (label-only breakage: the particle
@@ -461,6 +488,15 @@ class System {
   std::vector<std::size_t> m_share_count;                // per share: a count of this step's loop
   std::vector<double> m_share_cf_max;                    // per share: its largest compressive force (the sums) [N]
   double m_cf_max = 0.0;                                 // max_compressive_force [N]
+  std::vector<std::weak_ptr<const ParticleWatch>> m_watches;     // add_watch, by number
+  std::vector<std::shared_ptr<const ParticleWatch>> m_live;      // the watches alive this step, held by it
+  std::vector<std::size_t> m_live_number;                        // m_live[w]'s number in m_watches
+  std::vector<std::vector<std::vector<std::size_t>>> m_live_hits;  // [w][share]: the flagged indices
+  std::vector<std::vector<std::size_t>> m_watch_hits;            // [number]: watched(), the shares' in order
+  bool m_watches_ran = false;                                    // the step's sums tested the live watches
+  std::uint64_t m_edits = 0;                                     // edits of the particles between steps (watched)
+  std::uint64_t m_watch_edits = 0, m_watch_step = ~std::uint64_t{0};  // m_edits and m_step when the watches ran
+  std::size_t m_watched_size = 0;                                // watched_size()
   std::vector<std::size_t> m_share_bad;                  // per share: particles left non-finite by the closing kick
   double m_kick_h = 0.0;                                 // the step whose closing half kick the sums give (step) [s]; 0: none
   long long m_moved_ahead = -1;                          // particles beyond half the skin, counted by the step's drift; -1: not

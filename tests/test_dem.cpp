@@ -978,6 +978,66 @@ TEST(Threads, SerialAndThreadedRunsGiveTheSameTrajectories) {
   }
 }
 
+/// Flags the particles pressed above `force` or lower than `z`, the kind of test the observers run.
+struct PressedOrLow final : ParticleWatch {
+  double force = 0.0, z = 0.0;  // [N], [m]
+  bool pressed_or_low(const System& s, std::size_t i) const { return s.compressive_force(i) > force || s.position(i).z() < z; }
+  void flag(const System& s, std::size_t lo, std::size_t hi, std::vector<std::size_t>& flagged) const override {
+    for (std::size_t i = lo; i < hi; ++i)
+      if (pressed_or_low(s, i)) flagged.push_back(i);
+  }
+};
+
+TEST(Threads, AWatchFlagsOnTheThreadsWhatAPassOverTheParticlesWould) {
+  // after every step the watch's indices are those a serial pass over the particles finds, in ascending
+  // order, on one, two and three threads; none before a step, after an edit or once the watch has ended
+  for (int threads : {1, 2, 3}) {
+    System s = pile(18);
+    s.set_threads(threads);
+    s.set_parallel_threshold(0);
+    auto watch = std::make_shared<PressedOrLow>();
+    watch->force = 0.5;
+    watch->z = 0.06;
+    const std::size_t k = s.add_watch(watch);
+    EXPECT_EQ(s.watched(k), nullptr) << "no step yet";
+    std::size_t flagged = 0, steps_with_flags = 0;
+    for (int step = 0; step < 6000; ++step) {
+      s.step();
+      const std::vector<std::size_t>* got = s.watched(k);
+      ASSERT_NE(got, nullptr) << threads << " threads, step " << step;
+      std::vector<std::size_t> want;
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (watch->pressed_or_low(s, i)) want.push_back(i);
+      ASSERT_EQ(*got, want) << threads << " threads, step " << step;
+      EXPECT_EQ(s.watched_size(), s.size());
+      flagged += want.size();
+      steps_with_flags += !want.empty() && want.size() < s.size();
+    }
+    EXPECT_GT(steps_with_flags, 1000u) << "the watch told some particles from others";
+    EXPECT_GT(flagged, 0u);
+    // an edit of the particles makes the flags stale; an added particle is outside them
+    s.add_particle(0, Vec3(0.0, 0.0, 1.0));
+    EXPECT_NE(s.watched(k), nullptr) << "an addition keeps the flags of the particles before it";
+    EXPECT_EQ(s.watched_size() + 1, s.size());
+    s.remove_particle(s.id(0));
+    EXPECT_EQ(s.watched(k), nullptr) << "a removal makes them stale";
+    s.step();
+    EXPECT_NE(s.watched(k), nullptr);
+    s.move_free_particle(s.size() - 1, Vec3(0.0, 0.0, 0.9), Vec3::Zero());
+    EXPECT_EQ(s.watched(k), nullptr) << "so does a move";
+    // the system holds the watch weakly: once its owner lets go, it is neither tested nor reported
+    const std::size_t k2 = s.add_watch(std::make_shared<PressedOrLow>());
+    s.step();
+    EXPECT_NE(s.watched(k), nullptr);
+    EXPECT_EQ(s.watched(k2), nullptr) << "ended with its last owner";
+    watch.reset();
+    s.step();
+    EXPECT_EQ(s.watched(k), nullptr);
+  }
+  System s = pile(3);
+  EXPECT_THROW(s.add_watch(nullptr), std::invalid_argument);
+}
+
 TEST(SpatialOrder, SlabsAlongTheWidestHorizontalAxisTheVerticalLast) {
   // 300 points in a box 0.3 m along x, 1 m along y, 0.5 m high
   std::mt19937 rng(3);
