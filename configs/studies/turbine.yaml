@@ -40,7 +40,7 @@ discussion: >-
   The build time above was measured while the machine also compiled and tested code (the conveying study, run alone, took 542 s).
 flowsheet: bunker_filling.yaml
 node: bunker_inlet
-replicates: 3
+replicates: 6
 matrix: {particles: 900, levels: 0, retained_limit: 0.05}
 options:
   - {label: no turbine, doc: the drop onto the pile peak, set: ["bunker_inlet.device=free_drop", "bunker_inlet.drop_height=1.7 m"]}
