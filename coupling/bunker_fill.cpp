@@ -36,7 +36,7 @@ std::string v3(const Vec3& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v
 /// feed rate when their spot is free; the run stops once the pile has settled.
 class FillRun final : public dem::StepObserver {
  public:
-  FillRun(const FillScenario& s, std::uint32_t seed) : m_s(s), m_rng(seed) {
+  FillRun(const FillScenario& s, std::uint32_t seed) : m_s(s), m_layer(&belt_layer(s.belt_layer)), m_rng(seed) {
     for (std::size_t k = 0; k < s.groups.size(); ++k)
       for (int n = 0; n < s.groups[k].count; ++n) m_order.push_back(static_cast<int>(k));
     std::shuffle(m_order.begin(), m_order.end(), m_rng);
@@ -61,11 +61,14 @@ class FillRun final : public dem::StepObserver {
         return h > l ? l + u(probe) * (h - l) : 0.5 * (l + h);
       };
       const double px = within(lo.x(), hi.x(), 0.5 * m_s.width), py = within(lo.y(), hi.y(), 0.5 * m_s.depth);
-      const Vec3 x(px, py, lo.z() + u(probe) * (hi.z() - lo.z()));
+      // its height in the belt's layer: the slab's height stands for the layer's
+      const FillGroup& gr = m_s.groups[static_cast<std::size_t>(k)];
+      const double height = m_layer->height(gr.band_lo, gr.band_hi, u(probe));
+      const Vec3 x(px, py, lo.z() + height * (hi.z() - lo.z()));
       for (std::size_t i = sys.size(); i-- > 0;)  // the latest are nearest the slab
         if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius()) return;
       m_rng = probe;
-      sys.add_particle(k, x, m_s.velocity, dem::Quat::Identity(), Vec3::Zero(), k);
+      sys.add_particle(k, x, release_velocity(m_s, height), dem::Quat::Identity(), Vec3::Zero(), k);
       m_owed -= tp.mass;
       ++m_next;
       m_last_feed = sys.time();
@@ -78,6 +81,7 @@ class FillRun final : public dem::StepObserver {
 
  private:
   const FillScenario& m_s;
+  const BeltLayer* m_layer;
   std::mt19937 m_rng;
   std::vector<int> m_order;
   std::size_t m_next = 0;
@@ -248,6 +252,28 @@ const std::vector<DischargeOrder>& discharge_orders() {
 
 const DischargeOrder& discharge_order(const std::string& name) { return named(discharge_orders(), name, "discharge order"); }
 
+const std::vector<BeltLayer>& belt_layers() {
+  static const std::vector<BeltLayer> layers = {
+      {"mixed", "the stream fed mixed: every particle at a random height in the release slab, all at the belt's speed", [](double, double, double u) { return u; },
+       false},
+      {"stratified",
+       "the belt's layer sorted by size, the finest on the belt and the coarsest on top (the belt's vibrations, section 12.1), "
+       "each class at a random height in its band; each particle leaves the head pulley turning with it, at the belt's "
+       "speed times (R + y) / R for its height y (pulley_radius R, layer_depth), so the coarse land farther in the "
+       "conveying direction (Figure 2.6b)",
+       [](double lo, double hi, double u) { return lo + u * (hi - lo); }, true},
+  };
+  return layers;
+}
+
+const BeltLayer& belt_layer(const std::string& name) { return named(belt_layers(), name, "belt layer rule"); }
+
+Vec3 release_velocity(const FillScenario& s, double height) {
+  Vec3 v = s.velocity;
+  if (s.top_speedup > 0.0) v.x() *= 1.0 + height * s.top_speedup;
+  return v;
+}
+
 namespace {
 /// A quadrilateral's corners in YAML, ordered counter-clockwise seen from `inside` (the wall faces it).
 std::string quad_towards(std::array<Vec3, 4> c, const Vec3& inside) {
@@ -268,13 +294,13 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
     if (c.upper(i) <= o.finest + 1e-12) {
       if (lumped < 0) {
         lumped = static_cast<int>(s.groups.size());
-        s.groups.push_back(FillGroup{{}, fmt::format("{:g}_fill", o.finest * 1e3), o.finest, 0.0, 0});
+        s.groups.push_back(FillGroup{{}, fmt::format("{:g}_fill", o.finest * 1e3), o.finest, 0.0, 0, 0.0, 1.0});
       }
       s.groups[static_cast<std::size_t>(lumped)].classes.push_back(i);
       continue;
     }
     const double d = std::min(o.largest_diameter, class_diameter(o.class_diameter).diameter(c.lower(i), c.upper(i)));
-    s.groups.push_back(FillGroup{{i}, fmt::format("{:g}_fill", c.upper(i) * 1e3), d, 0.0, 0});
+    s.groups.push_back(FillGroup{{i}, fmt::format("{:g}_fill", c.upper(i) * 1e3), d, 0.0, 0, 0.0, 1.0});
   }
   if (s.groups.empty()) throw std::invalid_argument("bunker '" + x.node + "': the inflow carries no mass");
   std::string templates = "templates:\n";
@@ -301,6 +327,16 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
     charge += s.groups[k].count * s.groups[k].mass;
     d_max = std::max(d_max, s.groups[k].diameter);
   }
+  {  // the groups' bands in a belt layer sorted finest at the bottom (groups coarsest first), by volume
+    double below = 0.0;
+    for (std::size_t k = s.groups.size(); k-- > 0;) {
+      s.groups[k].band_lo = below / charge;
+      below += s.groups[k].count * s.groups[k].mass;
+      s.groups[k].band_hi = k == 0 ? 1.0 : below / charge;
+    }
+  }
+  s.belt_layer = belt_layer(o.belt_layer).name;
+  s.top_speedup = belt_layer(o.belt_layer).pulley ? o.layer_depth / o.pulley_radius : 0.0;
   // the hopper and its outlet (a keyed order on a flat floor needs no outlet: a closed box, as before)
   const bool simulated = !discharge_order(o.discharge).key, has_outlet = simulated || o.hopper_angle > 0.0;
   auto outlet_of = [&](double width) { return has_outlet ? std::min(0.9 * width, std::max(o.outlet_share * width, o.outlet_diameters * d_max)) : 0.0; };
@@ -343,7 +379,7 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   s.outlet = outlet_of(w);
   s.hopper_depth = has_outlet ? hopper_of(w) : 0.0;
   s.duration = o.fill_time + o.settle_time + 1.0 + (simulated ? o.discharge_time : 0.0);
-  const double max_speed = std::sqrt(2.0 * g * (z_pulley + d_max)) + s.belt_speed + 0.5 * d_t * omega + 1.0;
+  const double max_speed = std::sqrt(2.0 * g * (z_pulley + d_max)) + s.belt_speed * (1.0 + s.top_speedup) + 0.5 * d_t * omega + 1.0;
   const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(replicate);
 
   std::string y;
@@ -354,6 +390,12 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
                    w, o.slice > 0.0 ? fmt::format(", a slice {:.4g} m deep", s.depth) : std::string(), s.scale, x.cross_section, charge, o.fill_time, s.belt_speed, v3(s.release), v3(s.release_half));
   for (const auto& gr : s.groups) y += fmt::format(" {} x {} ({:.6g} kg)", gr.count, gr.tmpl, gr.mass);
   y += "\n";
+  if (s.belt_layer != "mixed") {  // (a mixed stream's file as before: its cache key unchanged)
+    y += fmt::format("# Belt layer {}: per group its band of the layer's depth from the belt", s.belt_layer);
+    for (const auto& gr : s.groups) y += fmt::format(" {} [{:.6g}, {:.6g}]", gr.tmpl, gr.band_lo, gr.band_hi);
+    y += fmt::format("; the layer's top leaves the head pulley {:.6g} times the belt's speed (layer {:.6g} m over a pulley of {:.6g} m at the plant)\n",
+                     1.0 + s.top_speedup, o.layer_depth, o.pulley_radius);
+  }
   y += fmt::format("name: {}_fill_r{}\ndescription: \"filling of a {:.3g} m model of bunker {}{}\"\n", x.node, replicate, w, x.node,
                    o.turbine ? fmt::format(" through a cross-flow turbine at {:.3g} rpm", s.turbine_rpm) : std::string());
   y += fmt::format("duration: {:.9g} s\ntime_step: {:.9g} s\nmax_speed: {:.9g} m/s\nseed: {}\nthreads: {}\n", s.duration, dt, max_speed, seed, o.threads);
@@ -649,6 +691,12 @@ const core::Schema& fill_source_schema() {
           .number("settle_speed", "speed", "m/s", 0.05, 1e-6, 10.0, "the pile has settled when no particle is faster")
           .number("stream_width", "fraction", "", 0.3, 0.01, 1.0, "the stream's width across the belt, a share of the model's extent across it "
                                                                   "(its width; a slice's depth)")
+          .choice("belt_layer", names_of(belt_layers()), "mixed",
+                  "the filling belt's layer: mixed (every class at random heights, all at the belt's speed), or stratified (coarse on top, "
+                  "thrown farther off the head pulley: the belt's segregation of section 12.1)")
+          .number("pulley_radius", "length", "m", 0.4, 0.01, 10.0, "stratified: the filling belt's head pulley at the plant")
+          .number("layer_depth", "length", "m", 0.12, 0.0, 10.0, "stratified: the depth of the material's layer on the filling belt at the plant "
+                                                                "(its top leaves the pulley (R + depth) / R times the belt's speed)")
           .flag("rotates", false, "spheres that turn (free rolling, no rolling resistance: a sensitivity study) instead of the capped "
                                   "rotation the parameters of Tables 6.2/6.3 were calibrated with")
           .flag("turbine", false, "fill through a cross-flow turbine (ten curved blades, hollow centre, chapter 12) above the heap")
@@ -702,6 +750,9 @@ FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpe
   o.settle_time = p.number("settle_time");
   o.settle_speed = p.number("settle_speed");
   o.stream_width = p.number("stream_width");
+  o.belt_layer = p.text("belt_layer");
+  o.pulley_radius = p.number("pulley_radius");
+  o.layer_depth = p.number("layer_depth");
   o.rotates = p.flag("rotates");
   o.turbine = p.flag("turbine");
   o.turbine_speed = p.number("turbine_speed");

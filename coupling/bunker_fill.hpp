@@ -51,6 +51,9 @@ struct FillOptions {
   double settle_time = 2.0;          ///< longest simulated time after the feed before the pile is taken as it is [s]
   double settle_speed = 0.05;        ///< the pile has settled when no particle is faster [m/s]
   double stream_width = 0.3;         ///< the stream's width across the belt, a share of the model's width [-]
+  std::string belt_layer = "mixed";  ///< registered rule for the classes' places in the belt's layer and their speeds off its head pulley
+  double pulley_radius = 0.4;        ///< the filling belt's head pulley at the plant (stratified layer) [m]
+  double layer_depth = 0.12;         ///< depth of the material's layer on the filling belt at the plant (stratified layer) [m]
   bool rotates = false;              ///< spheres turn freely (no rolling resistance) instead of the capped rotation of Tables 6.2/6.3
   bool turbine = false;              ///< fill through a cross-flow turbine
   double turbine_speed = 0.5235987755982988;  ///< the turbine's speed at the plant (5 rpm) [rad/s]
@@ -81,6 +84,23 @@ const std::vector<ClassDiameter>& class_diameters();
 /// The registered rule named `name`; throws std::invalid_argument naming the known ones.
 const ClassDiameter& class_diameter(const std::string& name);
 
+/// How the filling belt's layer holds the classes and how they leave its head pulley (section 12.1: the
+/// belt's vibrations bring the coarse to the top of the layer, and the top, farther from the pulley's axis,
+/// leaves faster and lands farther in the conveying direction).
+struct BeltLayer {
+  std::string name;
+  std::string doc;
+  /// A particle's height in the layer, a share of its depth (0: on the belt, 1: the top) [-], from a uniform
+  /// draw `u` in [0, 1) and the band [lo, hi] its group fills in a layer sorted finest at the bottom.
+  std::function<double(double lo, double hi, double u)> height;
+  /// Each particle leaves the head pulley turning with it, at the belt's speed times (R + y) / R for its
+  /// height y in the layer; false: every particle at the belt's speed.
+  bool pulley = false;
+};
+const std::vector<BeltLayer>& belt_layers();
+/// The registered rule named `name`; throws std::invalid_argument naming the known ones.
+const BeltLayer& belt_layer(const std::string& name);
+
 /// A discharge order: the key of a settled particle at `x` (the bin's floor at z = 0, the outlet on the z
 /// axis); higher keys leave first. An order without a key is simulated: the DEM opens the outlet's gate.
 struct DischargeOrder {
@@ -106,6 +126,8 @@ struct FillGroup {
   double diameter = 0.0;             ///< [m]
   double mass = 0.0;                 ///< of one sphere [kg]
   int count = 0;                     ///< spheres in one charge [-]
+  /// The band the group fills in a belt layer sorted finest at the bottom: shares of its depth from the belt [-]
+  double band_lo = 0.0, band_hi = 1.0;
 };
 
 /// A replicate's scenario and the scale it was made at.
@@ -119,13 +141,21 @@ struct FillScenario {
   double belt_speed = 0.0;           ///< the stream's speed in the model [m/s]
   double turbine_rpm = 0.0;          ///< the model turbine's speed [rpm]
   dem::Vec3 release = dem::Vec3::Zero(), release_half = dem::Vec3::Zero();  ///< the release slab [m]
-  dem::Vec3 velocity = dem::Vec3::Zero();  ///< release velocity [m/s]
+  dem::Vec3 velocity = dem::Vec3::Zero();  ///< release velocity at the belt's speed [m/s]
+  std::string belt_layer = "mixed";  ///< the belt layer's registered rule
+  /// A particle at the layer's top leaves the head pulley this share faster than the belt, depth over the
+  /// pulley's radius (0: the layer's rule turns no pulley) [-]
+  double top_speedup = 0.0;
   double duration = 0.0;             ///< longest simulated time (filling, settling and a simulated discharge) [s]
   double hopper_depth = 0.0;         ///< the hopper's depth below the bin's floor (0: flat floor) [m]
   double outlet = 0.0;               ///< the outlet's width (0: no outlet, a closed floor) [m]
   /// Particles above this height at the end are still in the turbine, not in the pile [m]
   double pile_top = 0.0;
 };
+
+/// The release velocity of a particle at `height` (a share of the belt layer's depth) [m/s]: the scenario's
+/// velocity with its belt component times 1 + height * top_speedup.
+dem::Vec3 release_velocity(const FillScenario& s, double height);
 
 FillScenario make_fill_scenario(const plant::SegregationSpec& spec, const FillOptions& o, int replicate, double time_step);
 

@@ -1,7 +1,8 @@
 // Segregation at bunker discharge: the profile's mobilities reproduce its discharge when a charge of its
 // PSD is emptied, a uniform profile is the well-mixed holdup, the CSV round trip and its located errors, the
 // bunker's dynamic run over a cycle (mass conserved, the discharge PSD drifting with a profile and constant
-// without), the DEM pile's binning by discharge order, and a small DEM filling through the source (cached).
+// without), the DEM pile's binning by discharge order, a small DEM filling through the source (cached), and
+// the filling belt's stratified layer (the coarse on top, thrown farther).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -403,4 +404,66 @@ TEST(Segregation, DemFillingThroughTheSourceIsCached) {
   e = steady_error("dem2.yaml", "{source: dem, particles: 60, replicates: 1, seed: 9}");
   EXPECT_NE(e.find("dem2.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("segregation"), std::string::npos) << e;
+}
+
+TEST(Segregation, AStratifiedBeltLayerPutsTheCoarseOnTopAndThrowsThemFarther) {
+  FillCase fc(400);
+  const plant::SegregationSpec& x = fc.x;
+  coupling::FillOptions& o = fc.o;
+  // the registered rules: mixed draws the whole slab at the belt's speed, stratified the group's band
+  EXPECT_DOUBLE_EQ(coupling::belt_layer("mixed").height(0.2, 0.4, 0.75), 0.75);
+  EXPECT_DOUBLE_EQ(coupling::belt_layer("stratified").height(0.2, 0.4, 0.75), 0.35);
+  EXPECT_FALSE(coupling::belt_layer("mixed").pulley);
+  EXPECT_THROW(coupling::belt_layer("sorted"), std::invalid_argument);
+  const coupling::FillScenario mixed = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  EXPECT_EQ(mixed.top_speedup, 0.0);
+  EXPECT_EQ(mixed.yaml.find("Belt layer"), std::string::npos);  // a mixed stream's scenario (its cache key) as before
+  EXPECT_TRUE(coupling::release_velocity(mixed, 1.0).isApprox(mixed.velocity));
+  o.belt_layer = "stratified";
+  o.pulley_radius = 0.5;
+  o.layer_depth = 0.15;
+  const coupling::FillScenario s = coupling::make_fill_scenario(x, o, 0, 1e-5);
+  EXPECT_NE(s.yaml.find("Belt layer stratified"), std::string::npos);
+  // the bands: the finest on the belt, the coarsest on top, each as deep as its share of the charge
+  ASSERT_EQ(s.groups.size(), 2u);
+  double charge = 0.0;
+  for (const auto& g : s.groups) charge += g.count * g.mass;
+  EXPECT_EQ(s.groups[1].band_lo, 0.0);
+  EXPECT_NEAR(s.groups[1].band_hi, s.groups[1].count * s.groups[1].mass / charge, 1e-12);
+  EXPECT_DOUBLE_EQ(s.groups[0].band_lo, s.groups[1].band_hi);
+  EXPECT_EQ(s.groups[0].band_hi, 1.0);
+  // the layer's top leaves the head pulley (R + h) / R times the belt's speed, its bottom at the belt's
+  EXPECT_NEAR(s.top_speedup, 0.3, 1e-12);
+  EXPECT_NEAR(coupling::release_velocity(s, 1.0).x(), 1.3 * s.belt_speed, 1e-12);
+  EXPECT_NEAR(coupling::release_velocity(s, 0.0).x(), s.belt_speed, 1e-12);
+  EXPECT_EQ(coupling::release_velocity(s, 1.0).z(), s.velocity.z());
+  // filled into a closed box: the coarse land farther in the conveying direction (+x) than the fines, by more
+  // than with the mixed stream
+  o.replicates = 1;
+  o.fill_time = 1.0;
+  o.settle_time = 1.0;
+  o.settle_speed = 0.1;
+  o.fill_aspect = 0.5;
+  o.discharge = "core_flow";
+  o.hopper_angle = 0.0;
+  auto lead = [&](const std::string& layer, std::uint32_t seed) {
+    coupling::FillOptions q = o;
+    q.belt_layer = layer;
+    q.seed = seed;
+    const coupling::FillResult r = coupling::build_fill_profile(x, q);
+    double m[2] = {0.0, 0.0}, mx[2] = {0.0, 0.0};
+    for (const auto& p : r.piles[0]) {
+      m[p.group] += p.mass;
+      mx[p.group] += p.mass * p.position.x();
+    }
+    return mx[0] / m[0] - mx[1] / m[1];  // [m]
+  };
+  // (measured: 1.5 and 2.9 cm more, about half a coarse sphere, for seeds 1 and 2)
+  double more = 0.0;
+  for (std::uint32_t seed : {1u, 2u}) {
+    const double a = lead("mixed", seed), b = lead("stratified", seed);
+    EXPECT_GT(b, a) << "seed " << seed;
+    more += 0.5 * (b - a);
+  }
+  EXPECT_GT(more, 0.01);
 }
