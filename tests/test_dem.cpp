@@ -738,17 +738,23 @@ TEST(Threads, ThePhaseTimerAccountsForTheStepsWallTime) {
   System sys = pile(18);
   sys.run(2000);
   EXPECT_EQ(sys.phase_times().total(), 0.0) << "off by default";
-  sys.set_timing(true);
-  const auto t0 = std::chrono::steady_clock::now();
-  sys.run(6000);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // every moment of a step is booked to one phase: the sum is the loop's wall time less the loop itself. A
+  // run of 0.1 s on a loaded machine can lose a time slice in the loop's own few instructions, so the
+  // share booked is the best of up to five runs (a phase left unbooked fails all five)
+  double wall = 0.0;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    sys.set_timing(true);  // (resets the times)
+    const auto t0 = std::chrono::steady_clock::now();
+    sys.run(6000);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (sys.phase_times().total() > 0.9 * wall) break;
+  }
   const System::PhaseTimes& p = sys.phase_times();
   for (double t : {p.pair_list, p.poses, p.pair_contacts, p.open_pairs, p.wall_contacts, p.open_walls, p.laws, p.sums, p.end_contacts,
                    p.integration, p.guards})
     EXPECT_GE(t, 0.0);
   EXPECT_GT(p.pair_contacts, 0.0);
   EXPECT_GT(p.integration, 0.0);
-  // every moment of a step is booked to one phase: the sum is the loop's wall time less the loop itself
   EXPECT_LE(p.total(), wall);
   EXPECT_GT(p.total(), 0.9 * wall);
   const std::string table = st::dem::phase_table(p);

@@ -14,6 +14,8 @@
 #         --set bunker.segregation.replicates=1 --set bunker.segregation.fill_time=24
 #         --set bunker.segregation.slice=3 --set bunker.segregation.stream_width=1
 # (with --set bunker.segregation.turbine=true as well, the same slice through the turbine: not flattened, README).
+# --set bunker.segregation.belt_layer=stratified feeds the belt's stream sorted by size (coarse on top, thrown
+# farther off the head pulley: the belt's own segregation of section 12.1) instead of mixed.
 name: Bunker cycle (filling and discharge, sinter A, 300 t/h)
 description: sinter plant -> bunker belt -> bunker (segregation from the DEM of its filling) -> blast furnace
 size_classes:
