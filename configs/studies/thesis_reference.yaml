@@ -64,24 +64,21 @@ turbine:
         not by this study (it builds breakage matrices): segregation is the bunker's `segregation: dem` (README,
         section on segregation: the DEM of the filling and of the discharge through the outlet), run by
         `sintertwin run configs/plant/bunker_cycle.yaml --hours 2.5` with and without `--set
-        bunker.segregation.turbine=true` (2 x 4000 spheres in a 0.35 m model, 462 s and 894 s on 2 cores shared
-        with other runs). The thesis's Figure 12.2 (the classes of 16 mm and finer from about 80 % to 10 % of the
-        discharge without the turbine) and Figure 12.5 (nearly constant with it) are not reproduced: by tenth of
-        the discharge they go 70, 68, 67, 64, 62, 61, 56, 60, 64, 70 % without and 72, 67, 63, 63, 65, 63, 57,
-        54, 62, 77 % with the turbine (the charge 65 %): the column over the outlet leaves first, the coarse in
-        the middle, the fine corners last, a swing of about 15 points that the turbine does not flatten. The
-        model is 7 coarse spheres wide and a quarter of its width deep, where the thesis's bunker was about 17
-        upscaled particles wide and 1.7 widths deep
-        (350 t, 8.5 m); a model of 20 000 spheres, 11 coarse ones wide, gives 59-68 % (README). A slice of the
-        bunker as wide as the thesis's in coarse spheres (15 000 spheres, `slice: 3`, 0.86 m, one replicate, 56
-        min) reproduces the direction without the turbine: fine inner and upper zones, coarse outer and bottom
-        ones, and a discharge of 58, 65, 71, 73, 75, 59, 62, 65, 58, 55 % (the fine core first, the coarse rim
-        last; a second seed 55, 63, 65, 73, 73, 64, 66, 63, 59, 60 %; with the thesis's 25/40/50 mm sizes 56,
-        64, 73, 72, 67, 64, 67, 65, 57, 57 %), not the range
-        (about 80 % to 10 %). Through the turbine (5 rpm at the plant, 8.3 rpm in the model, 62 min) the same
-        slice discharges 67, 65, 69, 67, 69, 74, 64, 63, 53, 52 %: flatter in the first half, coarser at the end,
-        not flattened, so Figure 12.5 is not reproduced; the model turbine throws the coarse particles to the
-        walls (the pile's upper outer third 43 % fines).
+        bunker.segregation.turbine=true`. Figures 12.2 and 12.5 are figures whose data are lost; their stated
+        ranges are compared (the classes of 16 mm and finer from about 80 % to 10 % of the discharge without the
+        turbine, almost constant till 100 t are left with it). With the stream fed mixed (the default) they are
+        not reproduced: the default model (2 x 4000 spheres, 0.35 m, 7 coarse spheres wide) discharges 70, 68,
+        67, 64, 62, 61, 56, 60, 64, 70 % by tenth; a slice as wide as the thesis's bunker in coarse spheres
+        (15 000 spheres, `slice: 3`, 0.86 m, about an hour) shows the direction, 58, 65, 71, 73, 75, 59, 62, 65,
+        58, 55 % (a second seed 55, 63, 65, 73, 73, 64, 66, 63, 59, 60 %), not the range, and through the turbine
+        67, 65, 69, 67, 69, 74, 64, 63, 53, 52 %, not flattened. Fed by a stratified belt (`belt_layer:
+        stratified`: the coarse on top of the belt's layer, thrown farther off the head pulley, the first cause
+        of section 12.1; one seed, 52 and 54 min on one thread each, side by side), the same slice discharges
+        60, 74, 78, 81, 74, 66, 59, 59, 48, 43 % without the turbine (the direction of Figure 12.2, from 81 % to
+        43 %, not to 10 %; the coarse rim on the conveying side, left last) and 69, 63, 67, 62, 71, 73, 69, 63,
+        58, 48 % through it (within 11 points over the first seven tenths against 22 without; coarser over the
+        last 30 %): Figure 12.5 in kind. The layer's depth and the pulley's radius are plausible values, not the
+        thesis's.
 
 shatter:
   source: "section 11.1"
