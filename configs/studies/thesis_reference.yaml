@@ -73,11 +73,12 @@ turbine:
         58, 55 % (a second seed 55, 63, 65, 73, 73, 64, 66, 63, 59, 60 %), not the range, and through the turbine
         67, 65, 69, 67, 69, 74, 64, 63, 53, 52 %, not flattened. Fed by a stratified belt (`belt_layer:
         stratified`: the coarse on top of the belt's layer, thrown farther off the head pulley, the first cause
-        of section 12.1; one seed, 52 and 54 min on one thread each, side by side), the same slice discharges
-        60, 74, 78, 81, 74, 66, 59, 59, 48, 43 % without the turbine (the direction of Figure 12.2, from 81 % to
-        43 %, not to 10 %; the coarse rim on the conveying side, left last) and 69, 63, 67, 62, 71, 73, 69, 63,
-        58, 48 % through it (within 11 points over the first seven tenths against 22 without; coarser over the
-        last 30 %): Figure 12.5 in kind. The layer's depth and the pulley's radius are plausible values, not the
+        of section 12.1; two seeds, 52-68 min on one thread each, side by side), the same slice discharges 60,
+        74, 78, 81, 74, 66, 59, 59, 48, 43 % without the turbine (seed 2: 60, 70, 80, 80, 75, 62, 60, 58, 49, 49
+        %; the direction of Figure 12.2, from 80 % to 43-49 %, not to 10 %; the coarse rim on the conveying
+        side, left last) and 69, 63, 67, 62, 71, 73, 69, 63, 58, 48 % through it (seed 2: 64, 69, 69, 66, 70,
+        68, 69, 65, 53, 50 %; within 11 and 6 points over the first seven tenths against 22 and 20 without;
+        coarser over the last 20-30 %): Figure 12.5 in kind. The layer's depth and the pulley's radius are plausible values, not the
         thesis's.
 
 shatter:
