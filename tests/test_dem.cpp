@@ -740,7 +740,7 @@ TEST(Threads, ThePhaseTimerAccountsForTheStepsWallTime) {
   EXPECT_EQ(sys.phase_times().total(), 0.0) << "off by default";
   // every moment of a step is booked to one phase: the sum is the loop's wall time less the loop itself. A
   // run of 0.1 s on a loaded machine can lose a time slice in the loop's own few instructions, so the
-  // share booked is the best of up to five runs (a phase left unbooked fails all five)
+  // first of up to five runs that books 90 % is checked (a phase left unbooked fails all five)
   double wall = 0.0;
   for (int attempt = 0; attempt < 5; ++attempt) {
     sys.set_timing(true);  // (resets the times)
