@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "core/atomic_file.hpp"
+#include "dem/contact_law.hpp"
 #include "dem/simulation.hpp"
 #include "dem/vtk_xml.hpp"
 
@@ -29,6 +30,9 @@ constexpr double g = 9.81;
 constexpr double kPacking = 0.6;           // solid fraction of the settled pile of spheres, for the model's size [-]
 constexpr double kHeapSlope = 0.6249;      // tan 32 deg: the cone angle of Table 6.4's sample (section 6.4)
 constexpr double kStepsPerContact = 16.0;  // automatic step: 1/16 of the shortest contact time
+// The overlap guard of the filling is the Hertz overlap of its worst blow with a margin (fill_overlap_guard),
+// within these bounds: the engine's own guard, and short of a sphere's centre reaching the wall.
+constexpr double kGuardMargin = 1.2, kGuardLeast = 0.5, kGuardMost = 0.95;
 
 std::string v3(const Vec3& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
 
@@ -182,16 +186,6 @@ std::vector<std::size_t> discharge_through_outlet(dem::Simulation& sim, const Fi
   return order;
 }
 
-double time_step_for(const plant::SegregationSpec& x, const FillOptions& o) {
-  if (o.time_step > 0.0) return o.time_step;
-  const FillScenario s = make_fill_scenario(x, o, 0, 1e-9);
-  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, x.node + " (segregation, time-step probe)"));
-  const dem::Simulation sim(sc);
-  const dem::TimeStepLimits lim = sim.system().time_step_limits(sc.max_speed);
-  if (!std::isfinite(lim.contact_time) || !(lim.contact_time > 0.0))
-    throw std::runtime_error("bunker '" + x.node + "': the filling's contact " + lim.stiffest + " has no positive contact time");
-  return std::min(1e-4, lim.contact_time / kStepsPerContact);
-}
 }  // namespace
 
 namespace {
@@ -274,6 +268,26 @@ Vec3 release_velocity(const FillScenario& s, double height) {
   return v;
 }
 
+double fill_blow_overlap(double mass, double radius, double small_radius, double e_pair, double e_wall, double speed) {
+  // the same force F through both contacts, each overlap (F / k)^(2/3) with k = 4/3 E* sqrt(R*); the blow's
+  // kinetic energy stored in both: 1/2 m v^2 = 2/5 F^(5/3) (k_pair^(-2/3) + k_wall^(-2/3))
+  const double k_wall = 4.0 / 3.0 * e_wall * std::sqrt(small_radius);
+  const double k_pair = 4.0 / 3.0 * e_pair * std::sqrt(small_radius * radius / (small_radius + radius));
+  const double f = std::pow(0.5 * mass * speed * speed / (0.4 * (std::pow(k_wall, -2.0 / 3.0) + std::pow(k_pair, -2.0 / 3.0))), 0.6);
+  return std::pow(f / k_wall, 2.0 / 3.0) / small_radius;
+}
+
+double fill_time_step(const plant::SegregationSpec& x, const FillOptions& o) {
+  if (o.time_step > 0.0) return o.time_step;
+  const FillScenario s = make_fill_scenario(x, o, 0, 1e-9);
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, x.node + " (segregation, time-step probe)"));
+  const dem::Simulation sim(sc);
+  const dem::TimeStepLimits lim = sim.system().time_step_limits(sc.max_speed);
+  if (!std::isfinite(lim.contact_time) || !(lim.contact_time > 0.0))
+    throw std::runtime_error("bunker '" + x.node + "': the filling's contact " + lim.stiffest + " has no positive contact time");
+  return std::min(1e-4, lim.contact_time / kStepsPerContact);
+}
+
 namespace {
 /// A quadrilateral's corners in YAML, ordered counter-clockwise seen from `inside` (the wall faces it).
 std::string quad_towards(std::array<Vec3, 4> c, const Vec3& inside) {
@@ -308,10 +322,17 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
     templates += fmt::format("  - {{name: {}, material: {}, shape: {{type: sphere, diameter: {:.9g} mm}}, rotates: {}}}\n", gr.tmpl,
                              o.bulk_material, gr.diameter * 1e3, o.rotates ? "true" : "false");
   const std::string head = fmt::format("parameters: {}\ncontact_model: {{elastic: hertz_mindlin, rolling: none}}\n", o.parameters);
+  double e_pair = 0.0, e_wall = 0.0;  // effective Young's moduli of two spheres and of a sphere on the wall [Pa]
   {  // the spheres' masses from the parameter file's density
-    const std::string probe = "name: probe\nduration: 1 s\ntime_step: 1e-5 s\n" + head + templates;
+    const std::string probe = "name: probe\nduration: 1e-6 s\ntime_step: 1e-9 s\n" + head + templates;
     const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(probe, x.node + " (segregation templates)"));
     for (std::size_t k = 0; k < s.groups.size(); ++k) s.groups[k].mass = sc.templates[k].mass;
+    const int bulk = sc.materials.find(o.bulk_material), wall = sc.materials.find(o.wall_material);
+    if (bulk >= 0 && wall >= 0) {  // (an unknown wall material is reported when the scenario is loaded)
+      const dem::Material &mb = sc.materials.material(bulk), &mw = sc.materials.material(wall);
+      e_pair = dem::effective_youngs(mb.youngs, mb.poisson, mb.youngs, mb.poisson);
+      e_wall = dem::effective_youngs(mb.youngs, mb.poisson, mw.youngs, mw.poisson);
+    }
   }
   // counts by number, the charge's mass and the model's width
   std::vector<double> share(s.groups.size(), 0.0);
@@ -381,6 +402,19 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   s.duration = o.fill_time + o.settle_time + 1.0 + (simulated ? o.discharge_time : 0.0);
   const double max_speed = std::sqrt(2.0 * g * (z_pulley + d_max)) + s.belt_speed * (1.0 + s.top_speedup) + 0.5 * d_t * omega + 1.0;
   const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(replicate);
+  {  // the worst blow: the heaviest sphere, thrown off the layer's top and fallen from the slab's bottom to the
+     // floor (or struck by the turbine's blade tips), drives the lightest one into the floor
+    const FillGroup *heavy = &s.groups[0], *light = &s.groups[0];
+    for (const auto& gr : s.groups) {
+      if (gr.mass > heavy->mass) heavy = &gr;
+      if (gr.mass < light->mass) light = &gr;
+    }
+    const Vec3 v0 = release_velocity(s, 1.0);
+    const double fall = s.release.z() - s.release_half.z() + s.hopper_depth;
+    s.blow_speed = std::sqrt(v0.squaredNorm() + 2.0 * g * std::max(0.0, fall)) + 0.5 * d_t * omega;
+    s.blow_overlap = e_pair > 0.0 && e_wall > 0.0 ? fill_blow_overlap(heavy->mass, 0.5 * heavy->diameter, 0.5 * light->diameter, e_pair, e_wall, s.blow_speed) : 0.0;
+    s.overlap_guard = std::clamp(kGuardMargin * s.blow_overlap, kGuardLeast, kGuardMost);
+  }
 
   std::string y;
   y += fmt::format("# The filling of bunker '{}' ({}), replicate {}, generated by sintertwin's dem segregation source.\n", x.node, x.flowsheet,
@@ -399,6 +433,9 @@ FillScenario make_fill_scenario(const plant::SegregationSpec& x, const FillOptio
   y += fmt::format("name: {}_fill_r{}\ndescription: \"filling of a {:.3g} m model of bunker {}{}\"\n", x.node, replicate, w, x.node,
                    o.turbine ? fmt::format(" through a cross-flow turbine at {:.3g} rpm", s.turbine_rpm) : std::string());
   y += fmt::format("duration: {:.9g} s\ntime_step: {:.9g} s\nmax_speed: {:.9g} m/s\nseed: {}\nthreads: {}\n", s.duration, dt, max_speed, seed, o.threads);
+  y += fmt::format("# the overlap guard {:.3g} of the contact radius: the worst blow, at {:.3g} m/s, presses the smallest sphere into the floor by {:.3g} of "
+                   "its radius (Hertz)\nmax_overlap_fraction: {:.9g}\n",
+                   s.overlap_guard, s.blow_speed, s.blow_overlap, s.overlap_guard);
   y += head + templates;
   y += "walls:\n";
   const double z_top = z_pulley + 2.0 * d_max;
@@ -549,7 +586,7 @@ Eigen::MatrixXd discharge_by_class(const Eigen::MatrixXd& by_group, const std::v
 FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   FillResult res;
-  res.time_step = time_step_for(x, o);
+  res.time_step = fill_time_step(x, o);
   Eigen::MatrixXd mean;
   for (int r = 0; r < o.replicates; ++r) {
     const FillScenario s = make_fill_scenario(x, o, r, res.time_step);
@@ -847,7 +884,7 @@ class DemSegregationSource final : public plant::SegregationSource {
   void resolve(const plant::SegregationSpec& x) {
     const std::string dir = cache_directory(*m_ctx, x.flowsheet);
     FillOptions o = m_o;  // the step chosen once: for the key and the build
-    o.time_step = time_step_for(x, m_o);
+    o.time_step = fill_time_step(x, m_o);
     const double dt = o.time_step;
     const std::string key = fill_key(x, m_o, dt);
     const std::string base = (fs::path(dir) / fmt::format("{}-segregation-{}", x.node, content_hash(key))).string();

@@ -151,13 +151,32 @@ struct FillScenario {
   double outlet = 0.0;               ///< the outlet's width (0: no outlet, a closed floor) [m]
   /// Particles above this height at the end are still in the turbine, not in the pile [m]
   double pile_top = 0.0;
+  /// The worst blow of the filling: the heaviest sphere thrown off the layer's top, fallen from the slab to
+  /// the floor (plus the turbine's blade tips) [m/s]
+  double blow_speed = 0.0;
+  /// The smallest sphere's overlap with the floor under that blow, a share of its radius (fill_blow_overlap;
+  /// 0: the materials are unknown) [-]
+  double blow_overlap = 0.0;
+  /// The run's overlap guard (max_overlap_fraction): 1.2 blow_overlap, within [0.5, 0.95] [-]
+  double overlap_guard = 0.5;
 };
+
+/// Hertz overlap of a small sphere (radius `small_radius` [m]) on the floor, struck by a sphere of `mass` [kg]
+/// and `radius` [m] at `speed` [m/s], a share of its radius [-]: elastic, the small sphere massless between
+/// its two contacts (effective Young's moduli `e_pair` of the two spheres, `e_wall` of the small one on the
+/// floor [Pa]). The spheres of Tables 6.2/6.3 are soft (G = 9 MPa) and not scaled up as the thesis's EDEM
+/// runs were: a 50 mm sphere at 6 m/s presses a 16 mm one into the floor by 0.85 of its radius.
+double fill_blow_overlap(double mass, double radius, double small_radius, double e_pair, double e_wall, double speed);
 
 /// The release velocity of a particle at `height` (a share of the belt layer's depth) [m/s]: the scenario's
 /// velocity with its belt component times 1 + height * top_speedup.
 dem::Vec3 release_velocity(const FillScenario& s, double height);
 
 FillScenario make_fill_scenario(const plant::SegregationSpec& spec, const FillOptions& o, int replicate, double time_step);
+
+/// The filling's time step [s]: `o.time_step`, or (0) 1/16 of the shortest contact time of its spheres and
+/// walls at the scenario's largest speed, at most 1e-4 s.
+double fill_time_step(const plant::SegregationSpec& spec, const FillOptions& o);
 
 /// The pile's indices in the order of a keyed discharge order (highest key first; ties by index).
 std::vector<std::size_t> key_order(const std::vector<PileParticle>& pile, const FillOptions& o);

@@ -667,11 +667,11 @@ void System::check_overlap(const ContactJob& job) const {
   const ContactPoint& cp = *job.cp;
   if (overlap_allowed(job)) return;
   throw SimulationError(fmt::format("step {}: overlap {:.3g} m of particle {} ({}) with {} exceeds {:.0f} % of its contact radius "
-                                    "{:.3g} m: time step too large or velocities too high",
+                                    "{:.3g} m at [{:.4g}, {:.4g}, {:.4g}] m, moving at {:.3g} m/s: time step too large or velocities too high",
                                     m_step, cp.overlap, m_id[job.i], m_templates[static_cast<std::size_t>(m_tmpl[job.i])].name,
                                     job.j >= 0 ? fmt::format("particle {}", m_id[static_cast<std::size_t>(job.j)])
                                                : "wall " + m_walls[static_cast<std::size_t>(job.w)].name,
-                                    100 * m_max_overlap, job.radius));
+                                    100 * m_max_overlap, job.radius, m_x[job.i].x(), m_x[job.i].y(), m_x[job.i].z(), m_v[job.i].norm()));
 }
 
 System::ContactJob System::open_contact(std::size_t i, long j, int w, const ContactPoint& cp, std::uint32_t sub, ContactLink* link) {

@@ -467,3 +467,63 @@ TEST(Segregation, AStratifiedBeltLayerPutsTheCoarseOnTopAndThrowsThemFarther) {
   }
   EXPECT_GT(more, 0.01);
 }
+
+TEST(Segregation, TheFillingsOverlapGuardAdmitsASmallSphereStruckAgainstTheFloor) {
+  // the wide slice of the README (15 000 spheres, 3 coarse spheres deep) with the thesis's sizes, 16 and 50 mm
+  FillCase fc(15000);
+  const plant::SegregationSpec& x = fc.x;
+  coupling::FillOptions& o = fc.o;
+  o.slice = 3.0;
+  o.stream_width = 1.0;
+  o.class_diameter = "upper_edge";
+  const double dt = coupling::fill_time_step(x, o);
+  const coupling::FillScenario s = coupling::make_fill_scenario(x, o, 0, dt);
+  ASSERT_EQ(s.groups.size(), 2u);
+  ASSERT_NEAR(s.groups[0].diameter, 0.05, 1e-12);
+  ASSERT_NEAR(s.groups[1].diameter, 0.016, 1e-12);
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, "fill"));
+  EXPECT_DOUBLE_EQ(sc.max_overlap_fraction, s.overlap_guard);
+  // the worst blow: the heaviest sphere falling from the slab's bottom onto the lightest, on the closed gate
+  const double floor = -s.hopper_depth, rf = 0.008, rc = 0.025, g = 9.81;
+  const double speed = std::sqrt(s.velocity.squaredNorm() + 2.0 * g * (s.release.z() - s.release_half.z() - floor));
+  EXPECT_NEAR(s.blow_speed, speed, 1e-12);
+  EXPECT_GT(speed, 5.0);
+  // Hertz, the small sphere massless between its two contacts: the same force F through both, each overlap
+  // (F / k)^(2/3) with k = 4/3 E* sqrt(R*), the blow's kinetic energy 2/5 F^(5/3) (k1^(-2/3) + k2^(-2/3))
+  const double G = 9e6, nu = 0.25, E = 2.0 * G * (1.0 + nu), Es = E / (2.0 * (1.0 - nu * nu));  // Table 6.2: sinter and steel alike
+  const double k_wall = 4.0 / 3.0 * Es * std::sqrt(rf), k_pair = 4.0 / 3.0 * Es * std::sqrt(rf * rc / (rf + rc));
+  const double F = std::pow(0.5 * s.groups[0].mass * speed * speed / (0.4 * (std::pow(k_wall, -2.0 / 3.0) + std::pow(k_pair, -2.0 / 3.0))), 0.6);
+  const double elastic = std::pow(F / k_wall, 2.0 / 3.0) / rf;
+  EXPECT_NEAR(s.blow_overlap, elastic, 1e-9);
+  // the blow in the filling's own scene: its materials, contact law, time step and guard
+  dem::Simulation sim(sc);
+  dem::System& sys = sim.system();
+  ASSERT_NEAR(sys.time_step(), dt, 1e-8 * dt);
+  sys.add_particle(1, dem::Vec3(0.0, 0.0, floor + rf), dem::Vec3::Zero());
+  sys.add_particle(0, dem::Vec3(0.0, 0.0, floor + 2.0 * rf + rc + 1e-4), dem::Vec3(0.0, 0.0, -speed));
+  double deepest = 0.0;
+  for (int n = 0; n < 400; ++n) {
+    ASSERT_NO_THROW(sys.step()) << "step " << n;
+    deepest = std::max(deepest, rf - (sys.position(0).z() - floor));
+  }
+  // (measured: 0.850 of the radius at 6.42 m/s, the elastic estimate 0.882: the contact's damping and the
+  // small sphere's own mass take a little off)
+  EXPECT_GT(deepest / rf, 0.5);  // the engine's default guard would have stopped the filling
+  EXPECT_LT(deepest / rf, elastic);
+  EXPECT_GT(deepest / rf, 0.9 * elastic);
+  EXPECT_LT(deepest / rf, sc.max_overlap_fraction);
+  std::printf("[ measured ] blow at %.2f m/s: the small sphere's deepest overlap with the floor %.3f of its radius (elastic Hertz %.3f, guard %.3f)\n",
+              speed, deepest / rf, elastic, sc.max_overlap_fraction);
+  // a stiff parameter set keeps the engine's guard
+  FillCase stiff(400);
+  stiff.o.parameters = write_temp("stiff.yaml",
+                                  "materials:\n"
+                                  "  - {name: sinter_A, density: 3717 kg/m3, shear_modulus: 9000 MPa, poisson: 0.25}\n"
+                                  "  - {name: steel, density: 7850 kg/m3, shear_modulus: 80000 MPa, poisson: 0.3}\n"
+                                  "interactions:\n"
+                                  "  - {pair: [sinter_A, sinter_A], restitution: 0.5, static_friction: 0.25}\n"
+                                  "  - {pair: [sinter_A, steel], restitution: 0.5, static_friction: 0.839}\n");
+  const coupling::FillScenario t = coupling::make_fill_scenario(stiff.x, stiff.o, 0, 1e-6);
+  EXPECT_GT(t.blow_overlap, 0.0);
+  EXPECT_EQ(t.overlap_guard, 0.5);
+}
