@@ -20,10 +20,12 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <regex>
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/interrupt.hpp"
 #include "app/mpi_farm.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
@@ -117,7 +119,24 @@ int cmd_run(const std::string& file, std::string out_dir, double hours, const st
             const coupling::DemContext& dem) {
   plant::Flowsheet fs = plant::Flowsheet::load(file, sets);
   const auto t0 = std::chrono::steady_clock::now();
-  const plant::SteadyState s = fs.solve_steady();  // DEM matrices missing from the cache are built first
+  std::optional<plant::SteadyState> steady;
+  {
+    // DEM matrices and bunker fillings missing from the cache are built first. Ctrl-C meanwhile checkpoints
+    // the running builds (beside the cache) and stops; the same command resumes them
+    const app::InterruptGuard guard;
+    try {
+      steady.emplace(fs.solve_steady());
+    } catch (const coupling::BuildInterrupted& e) {
+      std::cerr << "\n";
+      std::cout << e.what() << "\nContinue with the same command (the same flowsheet, --set and --cache).\n";
+      return 1;
+    }
+    if (app::InterruptGuard::requested()) {  // (between builds: nothing to checkpoint)
+      std::cerr << "\ninterrupted\n";
+      return 1;
+    }
+  }
+  const plant::SteadyState& s = *steady;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   plant::Forecast f = plant::make_forecast(fs, s);
   const auto i0 = std::chrono::steady_clock::now();
@@ -296,6 +315,9 @@ int run_program(int argc, char** argv, const std::shared_ptr<st::coupling::Repli
   run->add_flag("--quiet", quiet, "print nothing on success");
   const std::shared_ptr<coupling::DemContext> dem = app::register_dem(&quiet);
   run->add_option("--cache", dem->cache_dir, "DEM matrix cache directory (default: <flowsheet stem>.dem-cache beside the flowsheet)");
+  run->add_option("--checkpoint-interval", dem->checkpoint_interval,
+                  "wall seconds between the checkpoints of a running DEM build (0: only on Ctrl-C); an interrupted build resumes")
+      ->check(CLI::NonNegativeNumber);
 
   std::vector<std::string> validate_files;
   auto* validate = app.add_subcommand("validate", "check files without running: flowsheets, DEM scenarios, materials, impact-test "

@@ -17,6 +17,8 @@
 #include <unordered_map>
 
 #include "core/atomic_file.hpp"
+#include "core/hdf5.hpp"
+#include "coupling/replicate_checkpointer.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/simulation.hpp"
 #include "dem/vtk_xml.hpp"
@@ -80,6 +82,27 @@ class FillRun final : public dem::StepObserver {
   }
   bool fed_all() const { return m_next >= m_order.size(); }
   std::size_t fed() const { return m_next; }
+  /// The feed's state for a checkpoint (the order is the seed's: rebuilt by the constructor).
+  void save(core::Hdf5Writer& h5, const std::string& g) const {
+    h5.group(g);
+    std::ostringstream rng;
+    rng << m_rng;
+    h5.write_strings(g + "/rng", {rng.str()});
+    h5.write(g + "/counters", std::vector<std::uint64_t>{m_next, m_order.size()}, {2});
+    h5.write(g + "/sums", std::vector<double>{m_owed, m_last_feed}, {2}, "kg, s");
+  }
+  void load(const core::Hdf5Reader& in, const std::string& g) {
+    const std::vector<std::uint64_t> counters = in.u64(g + "/counters");
+    const std::vector<double> sums = in.doubles(g + "/sums");
+    if (counters.size() != 2 || sums.size() != 2 || counters[1] != m_order.size() || counters[0] > m_order.size())
+      throw std::runtime_error("a checkpoint of another filling (" + g + ")");
+    std::istringstream rng(in.strings(g + "/rng").at(0));
+    rng >> m_rng;
+    if (!rng) throw std::runtime_error("the feed's random stream cannot be read (" + g + "/rng)");
+    m_next = static_cast<std::size_t>(counters[0]);
+    m_owed = sums[0];
+    m_last_feed = sums[1];
+  }
   std::size_t to_feed() const { return m_order.size(); }
   double last_feed() const { return m_last_feed; }
 
@@ -129,10 +152,10 @@ class OutletRun final : public dem::StepObserver {
 /// Opens the gate of a settled fill (what the turbine still holds taken out, the turbine stopped) and runs
 /// until the bunker is empty or its outflow has stopped; returns the pile's indices in discharge order
 /// (a residual within `residual_limit` appended by the core-flow key), the residual share and the
-/// simulated discharge time.
+/// simulated discharge time. Stops early, returning nothing, once `halt` returns true.
 std::vector<std::size_t> discharge_through_outlet(dem::Simulation& sim, const FillScenario& s, const FillOptions& o, const std::vector<PileParticle>& pile,
                                                   const std::vector<std::uint64_t>& ids, const std::string& where, double& residual, double& took,
-                                                  const dem::DemProgress& progress) {
+                                                  const dem::DemProgress& progress, const std::function<bool()>& halt) {
   dem::System& sys = sim.system();
   std::unordered_map<std::uint64_t, std::size_t> index;
   for (std::size_t k = 0; k < ids.size(); ++k) index.emplace(ids[k], k);
@@ -156,8 +179,9 @@ std::vector<std::size_t> discharge_through_outlet(dem::Simulation& sim, const Fi
   sim.add_observer(run);
   sim.run(progress, [&](const dem::Simulation& m) {
     const double t = m.system().time();
-    return run.order().size() == pile.size() || t > run.last() + o.stall_time || t > t_open + o.discharge_time;
+    return run.order().size() == pile.size() || t > run.last() + o.stall_time || t > t_open + o.discharge_time || (halt && halt());
   });
+  if (halt && halt()) return {};  // interrupted: the discharge runs again from the settled pile
   took = sys.time() - t_open;
   std::vector<std::size_t> order = run.order();
   double total = 0.0, left = 0.0;
@@ -583,7 +607,229 @@ Eigen::MatrixXd discharge_by_class(const Eigen::MatrixXd& by_group, const std::v
   return d;
 }
 
-FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress) {
+namespace {
+/// What a finished replicate contributes; a resumed build reads it back from its books.
+struct FillReplicate {
+  Eigen::MatrixXd by_class;
+  std::vector<PileParticle> pile;
+  std::vector<std::size_t> order;
+  double simulated = 0.0, held = 0.0, residual = 0.0, discharged_in = 0.0;  ///< [s], [-], [-], [s]
+  std::uint64_t steps = 0;
+};
+
+void write_replicate_books(const std::string& path, const FillReplicate& f) {
+  core::Hdf5Writer h5(path);
+  const auto rows = static_cast<std::uint64_t>(f.by_class.rows()), cols = static_cast<std::uint64_t>(f.by_class.cols());
+  std::vector<double> m;
+  for (Eigen::Index b = 0; b < f.by_class.rows(); ++b)
+    for (Eigen::Index c = 0; c < f.by_class.cols(); ++c) m.push_back(f.by_class(b, c));
+  h5.write("/by_class", m, {rows, cols}, "mass fraction per bin and class");
+  h5.write("/by_class_shape", std::vector<std::uint64_t>{rows, cols}, {2});
+  std::vector<double> x, mass;
+  std::vector<std::int64_t> group;
+  for (const PileParticle& q : f.pile) {
+    x.insert(x.end(), {q.position.x(), q.position.y(), q.position.z()});
+    group.push_back(q.group);
+    mass.push_back(q.mass);
+  }
+  h5.group("/pile");
+  h5.write("/pile/position", x, {f.pile.size(), 3}, "m");
+  h5.write("/pile/group", group, {f.pile.size()});
+  h5.write("/pile/mass", mass, {f.pile.size()}, "kg");
+  h5.write("/order", std::vector<std::uint64_t>(f.order.begin(), f.order.end()), {f.order.size()});
+  h5.write("/run", std::vector<double>{f.simulated, f.held, f.residual, f.discharged_in}, {4}, "simulated s, held, residual, discharge s");
+  h5.write("/steps", std::vector<std::uint64_t>{f.steps}, {1});
+  h5.commit();
+}
+
+FillReplicate read_replicate_books(const std::string& path, std::size_t groups) {
+  const core::Hdf5Reader in(path);
+  FillReplicate f;
+  const std::vector<double> m = in.doubles("/by_class"), x = in.doubles("/pile/position"), mass = in.doubles("/pile/mass"), run = in.doubles("/run");
+  const std::vector<std::int64_t> group = in.i64("/pile/group");
+  const std::vector<std::uint64_t> order = in.u64("/order"), steps = in.u64("/steps");
+  const std::vector<std::uint64_t> dims = in.u64("/by_class_shape");
+  const std::size_t n = mass.size();
+  if (dims.size() != 2 || m.size() != dims[0] * dims[1] || x.size() != 3 * n || group.size() != n || order.size() != n || run.size() != 4 ||
+      steps.size() != 1)
+    throw std::runtime_error("the books do not fit together");
+  f.by_class.resize(static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(dims[1]));
+  for (std::size_t b = 0; b < dims[0]; ++b)
+    for (std::size_t c = 0; c < dims[1]; ++c) f.by_class(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(c)) = m[b * dims[1] + c];
+  for (std::size_t k = 0; k < n; ++k) {
+    if (group[k] < 0 || static_cast<std::size_t>(group[k]) >= groups || order[k] >= n) throw std::runtime_error("a pile of another filling");
+    f.pile.push_back(PileParticle{Vec3(x[3 * k], x[3 * k + 1], x[3 * k + 2]), static_cast<int>(group[k]), mass[k]});
+  }
+  f.order.assign(order.begin(), order.end());
+  f.simulated = run[0];
+  f.held = run[1];
+  f.residual = run[2];
+  f.discharged_in = run[3];
+  f.steps = steps[0];
+  return f;
+}
+}  // namespace
+
+namespace {
+/// One replicate: the filling and settling (checkpointed into `part` every `checkpoints.interval` and when
+/// interrupted, once more when settled), then the discharge; a checkpoint found in `part` is resumed,
+/// bit for bit the uninterrupted run. Throws BuildInterrupted once interrupted.
+FillReplicate run_fill_replicate(const plant::SegregationSpec& x, const FillOptions& o, const FillScenario& s, int r,
+                                 std::chrono::steady_clock::time_point start, const std::function<void(const BuildProgress&)>& progress,
+                                 const ReplicateCheckpoints& checkpoints, const std::string& part) {
+  const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, fmt::format("{} (segregation, replicate {})", x.node, r)));
+  dem::Simulation sim(sc);
+  FillRun run(s, sc.seed * 2654435761u + 11u);
+  sim.add_observer(run);
+  FillReplicate rep;
+  double settled_at = -1.0;
+  // a checkpoint of this replicate from an interrupted build: filling (resumed) or settled (discharged)
+  bool resumed = false, settled = false;
+  if (!part.empty() && fs::is_regular_file(part)) {
+    try {
+      sim.restart(part);
+      const core::Hdf5Reader in(part);
+      run.load(in, "/fill");
+      settled = in.strings("/fill/phase").at(0) == "settled";
+      settled_at = in.doubles("/fill/settled_at").at(0);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(
+          fmt::format("{}: the checkpoint of replicate {} cannot be resumed ({}); delete it to start the replicate afresh", part, r, e.what()));
+    }
+    resumed = true;
+  }
+  bool filling = !settled;
+  auto checkpoint = [&](const char* phase) {
+    core::Hdf5Writer h5(part);
+    sim.save(h5);
+    run.save(h5, "/fill");
+    h5.write_strings("/fill/phase", {phase});
+    h5.write("/fill/settled_at", std::vector<double>{settled_at}, {1}, "s (negative: the settling time ran out)");
+    h5.commit();
+  };
+  ReplicateCheckpointer keeper(checkpoints.interval, checkpoints.interrupt, [&] {
+    if (!part.empty() && filling) checkpoint("filling");  // (the discharge runs again from the settled pile)
+  });
+  sim.add_observer(keeper);
+  auto interrupted = [&] {
+    return BuildInterrupted(fmt::format("bunker '{}': interrupted; {} of replicate {} was checkpointed ({}) and the finished replicates' "
+                                        "books kept ({}.r*.done.h5); the same command resumes{}",
+                                        x.node, filling ? "the filling" : "the settled pile", r, part.empty() ? std::string("no checkpoint: no cache") : part,
+                                        checkpoints.stem, filling ? "" : " (the discharge runs again)"));
+  };
+  const auto run_start = std::chrono::steady_clock::now();
+  double particle_steps = 0.0;
+  auto report = [&](std::size_t particles) {
+    if (!progress) return;
+    BuildProgress p;
+    p.node = x.node + " (segregation)";
+    p.replicate = r;
+    p.replicates = o.replicates;
+    p.replicates_done = r;
+    p.replicates_running = 1;
+    // over all replicates: the ETA follows the feed (settling adds about a third to each replicate)
+    p.fed = static_cast<std::size_t>(r) * run.to_feed() + run.fed();
+    p.to_feed = static_cast<std::size_t>(o.replicates) * run.to_feed();
+    p.in_scene = particles;
+    p.collected = p.fed;
+    p.simulated = sim.system().time();
+    p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+    p.particle_steps_per_second = wall > 0.0 ? particle_steps / wall : 0.0;
+    progress(p);
+  };
+  auto done = [&](const dem::Simulation& m) {
+    const dem::System& sys = m.system();
+    particle_steps += static_cast<double>(sys.size());
+    if (!run.fed_all() || sys.steps() % 100 != 0 || sys.time() < run.last_feed() + 0.2) return false;
+    if (largest_speed(sys, s.pile_top) < o.settle_speed) {
+      settled_at = sys.time();
+      return true;
+    }
+    return sys.time() > run.last_feed() + o.settle_time;
+  };
+  if (!settled) {
+    try {
+      // (a checkpoint taken at the filling's last step, by an interrupt, ends it here as the run would have)
+      if (!(resumed && done(sim)))
+        sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); },
+                [&](const dem::Simulation& m) { return keeper.interrupted() || done(m); });
+    } catch (const dem::SimulationError& e) {
+      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) stopped: {}", x.node, r, e.what()));
+    }
+    if (keeper.interrupted()) throw interrupted();
+    filling = false;
+    if (!part.empty() && run.fed_all()) checkpoint("settled");
+  }
+  const dem::System& sys = sim.system();
+  if (!run.fed_all())
+    throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) fed {} of {} particles in {:.3g} s: the stream "
+                                         "backs up at its release (a blocked turbine or a full model)",
+                                         x.node, r, run.fed(), run.to_feed(), sys.time()));
+  std::vector<PileParticle> pile;
+  std::vector<std::uint64_t> pile_ids;
+  double out = 0.0, in = 0.0, held = 0.0;
+  Vec3 first_out = Vec3::Zero();
+  for (std::size_t i = 0; i < sys.size(); ++i) {
+    const Vec3& p = sys.position(i);
+    const double m = sys.particle_template(sys.template_of(i)).mass;
+    const bool inside =
+        std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.depth + 1e-6 && p.z() >= -s.hopper_depth - 1e-3;
+    if (!inside && !(out > 0.0)) first_out = p;
+    if (!inside) out += m;
+    else if (p.z() >= s.pile_top) held += m;  // still in the turbine: not part of the pile
+    else in += m;
+    if (inside && p.z() < s.pile_top) {
+      pile.push_back(PileParticle{p, sys.template_of(i), m});
+      pile_ids.push_back(sys.id(i));
+    }
+  }
+  const double fed_mass = in + out + held;
+  if (out > 1e-3 * fed_mass)
+    throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge left the model bunker (replicate {}; one at {} m, the model {:.4g} m "
+                                         "wide, its floor at z = 0)",
+                                         x.node, 100.0 * out / fed_mass, r, v3(first_out), s.width));
+  if (held > o.retained_limit * fed_mass)
+    throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge is still held in the turbine at the end (replicate {}; "
+                                         "retained_limit {:.3g} %): a blockage",
+                                         x.node, 100.0 * held / fed_mass, r, 100.0 * o.retained_limit));
+  rep.held = held / fed_mass;
+  // what still moves at the end: a turbine keeps dropping what its blades hold, so up to 5 % of the charge
+  // may still be on its way down (taken where it is)
+  double moving = 0.0;
+  for (std::size_t i = 0; i < sys.size(); ++i)
+    if (sys.position(i).z() < s.pile_top && sys.velocity(i).norm() > o.settle_speed) moving += sys.particle_template(sys.template_of(i)).mass;
+  if (settled_at < 0.0 && moving > 0.05 * fed_mass)
+    throw std::runtime_error(fmt::format("bunker '{}': the pile had not settled {:.3g} s after the feed (a particle at {:.3g} m/s, replicate {}): "
+                                         "{:.3g} % of the pile still moving; raise settle_time",
+                                         x.node, o.settle_time, largest_speed(sys, s.pile_top), r, 100.0 * moving / fed_mass));
+  std::vector<std::size_t> order;
+  if (discharge_order(o.discharge).key) {
+    order = key_order(pile, o);
+  } else {
+    double residual = 0.0, took = 0.0;
+    try {
+      order = discharge_through_outlet(sim, s, o, pile, pile_ids, fmt::format("bunker '{}' (replicate {})", x.node, r), residual, took,
+                                       [&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); },
+                                       [&] { return keeper.interrupted(); });
+    } catch (const dem::SimulationError& e) {
+      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the discharge (replicate {}) stopped: {}", x.node, r, e.what()));
+    }
+    if (keeper.interrupted()) throw interrupted();
+    rep.residual = residual;
+    rep.discharged_in = took;
+  }
+  rep.by_class = discharge_by_class(discharge_by_group(pile, s.groups.size(), order, o.bins), s.groups, x.inflow_psd);
+  rep.pile = std::move(pile);
+  rep.order = std::move(order);
+  rep.simulated = sys.time();
+  rep.steps = sys.steps();
+  return rep;
+}
+}  // namespace
+
+FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress,
+                              const ReplicateCheckpoints& checkpoints) {
   const auto start = std::chrono::steady_clock::now();
   FillResult res;
   res.time_step = fill_time_step(x, o);
@@ -591,115 +837,43 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
   for (int r = 0; r < o.replicates; ++r) {
     const FillScenario s = make_fill_scenario(x, o, r, res.time_step);
     if (r == 0) res.scenario = s;
-    const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, fmt::format("{} (segregation, replicate {})", x.node, r)));
-    dem::Simulation sim(sc);
-    FillRun run(s, sc.seed * 2654435761u + 11u);
-    sim.add_observer(run);
-    double settled_at = -1.0;
-    const auto run_start = std::chrono::steady_clock::now();
-    double particle_steps = 0.0;
-    auto report = [&](std::size_t particles) {
-      if (!progress) return;
-      BuildProgress p;
-      p.node = x.node + " (segregation)";
-      p.replicate = r;
-      p.replicates = o.replicates;
-      p.replicates_done = r;
-      p.replicates_running = 1;
-      // over all replicates: the ETA follows the feed (settling adds about a third to each replicate)
-      p.fed = static_cast<std::size_t>(r) * run.to_feed() + run.fed();
-      p.to_feed = static_cast<std::size_t>(o.replicates) * run.to_feed();
-      p.in_scene = particles;
-      p.collected = p.fed;
-      p.simulated = sim.system().time();
-      p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
-      p.particle_steps_per_second = wall > 0.0 ? particle_steps / wall : 0.0;
-      progress(p);
-    };
-    try {
-      sim.run([&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); },
-              [&](const dem::Simulation& m) {
-                const dem::System& sys = m.system();
-                particle_steps += static_cast<double>(sys.size());
-                if (!run.fed_all() || sys.steps() % 100 != 0 || sys.time() < run.last_feed() + 0.2) return false;
-                if (largest_speed(sys, s.pile_top) < o.settle_speed) {
-                  settled_at = sys.time();
-                  return true;
-                }
-                return sys.time() > run.last_feed() + o.settle_time;
-              });
-    } catch (const dem::SimulationError& e) {
-      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) stopped: {}", x.node, r, e.what()));
-    }
-    const dem::System& sys = sim.system();
-    if (!run.fed_all())
-      throw std::runtime_error(fmt::format("bunker '{}': the DEM of the filling (replicate {}) fed {} of {} particles in {:.3g} s: the stream "
-                                           "backs up at its release (a blocked turbine or a full model)",
-                                           x.node, r, run.fed(), run.to_feed(), sys.time()));
-    std::vector<PileParticle> pile;
-    std::vector<std::uint64_t> pile_ids;
-    double out = 0.0, in = 0.0, held = 0.0;
-    Vec3 first_out = Vec3::Zero();
-    for (std::size_t i = 0; i < sys.size(); ++i) {
-      const Vec3& p = sys.position(i);
-      const double m = sys.particle_template(sys.template_of(i)).mass;
-      const bool inside =
-          std::abs(p.x()) <= 0.5 * s.width + 1e-6 && std::abs(p.y()) <= 0.5 * s.depth + 1e-6 && p.z() >= -s.hopper_depth - 1e-3;
-      if (!inside && !(out > 0.0)) first_out = p;
-      if (!inside) out += m;
-      else if (p.z() >= s.pile_top) held += m;  // still in the turbine: not part of the pile
-      else in += m;
-      if (inside && p.z() < s.pile_top) {
-        pile.push_back(PileParticle{p, sys.template_of(i), m});
-        pile_ids.push_back(sys.id(i));
-      }
-    }
-    const double fed_mass = in + out + held;
-    if (out > 1e-3 * fed_mass)
-      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge left the model bunker (replicate {}; one at {} m, the model {:.4g} m "
-                                           "wide, its floor at z = 0)",
-                                           x.node, 100.0 * out / fed_mass, r, v3(first_out), s.width));
-    if (held > o.retained_limit * fed_mass)
-      throw std::runtime_error(fmt::format("bunker '{}': {:.3g} % of the charge is still held in the turbine at the end (replicate {}; "
-                                           "retained_limit {:.3g} %): a blockage",
-                                           x.node, 100.0 * held / fed_mass, r, 100.0 * o.retained_limit));
-    res.held = std::max(res.held, held / fed_mass);
-    // what still moves at the end: a turbine keeps dropping what its blades hold, so up to 5 % of the charge
-    // may still be on its way down (taken where it is)
-    double moving = 0.0;
-    for (std::size_t i = 0; i < sys.size(); ++i)
-      if (sys.position(i).z() < s.pile_top && sys.velocity(i).norm() > o.settle_speed) moving += sys.particle_template(sys.template_of(i)).mass;
-    if (settled_at < 0.0 && moving > 0.05 * fed_mass)
-      throw std::runtime_error(fmt::format("bunker '{}': the pile had not settled {:.3g} s after the feed (a particle at {:.3g} m/s, replicate {}): "
-                                           "{:.3g} % of the pile still moving; raise settle_time",
-                                           x.node, o.settle_time, largest_speed(sys, s.pile_top), r, 100.0 * moving / fed_mass));
-    std::vector<std::size_t> order;
-    if (discharge_order(o.discharge).key) {
-      order = key_order(pile, o);
-    } else {
-      double residual = 0.0, took = 0.0;
+    const std::string part = checkpoints.stem.empty() ? std::string() : fmt::format("{}.r{}.part.h5", checkpoints.stem, r);
+    const std::string books = checkpoints.stem.empty() ? std::string() : fmt::format("{}.r{}.done.h5", checkpoints.stem, r);
+    FillReplicate rep;
+    if (!books.empty() && fs::is_regular_file(books)) {  // finished before the build stopped
       try {
-        order = discharge_through_outlet(sim, s, o, pile, pile_ids, fmt::format("bunker '{}' (replicate {})", x.node, r), residual, took,
-                                         [&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); });
-      } catch (const dem::SimulationError& e) {
-        throw std::runtime_error(fmt::format("bunker '{}': the DEM of the discharge (replicate {}) stopped: {}", x.node, r, e.what()));
+        rep = read_replicate_books(books, s.groups.size());
+      } catch (const std::exception& e) {
+        throw std::runtime_error(fmt::format("{}: the books of finished replicate {} cannot be read ({}); delete the file to run it again", books, r, e.what()));
       }
-      res.residual = std::max(res.residual, residual);
-      res.discharged_in = std::max(res.discharged_in, took);
+    } else {
+      rep = run_fill_replicate(x, o, s, r, start, progress, checkpoints, part);
+      if (!books.empty()) {
+        write_replicate_books(books, rep);
+        std::error_code ec;
+        fs::remove(part, ec);
+      }
     }
-    const Eigen::MatrixXd by_class = discharge_by_class(discharge_by_group(pile, s.groups.size(), order, o.bins), s.groups, x.inflow_psd);
-    res.replicates.push_back(by_class);
-    mean = r == 0 ? by_class : Eigen::MatrixXd(mean + by_class);
-    res.piles.push_back(std::move(pile));
-    res.orders.push_back(std::move(order));
-    res.simulated = std::max(res.simulated, sys.time());
-    res.steps += sys.steps();
+    res.replicates.push_back(rep.by_class);
+    mean = r == 0 ? rep.by_class : Eigen::MatrixXd(mean + rep.by_class);
+    res.piles.push_back(std::move(rep.pile));
+    res.orders.push_back(std::move(rep.order));
+    res.simulated = std::max(res.simulated, rep.simulated);
+    res.steps += rep.steps;
+    res.held = std::max(res.held, rep.held);
+    res.residual = std::max(res.residual, rep.residual);
+    res.discharged_in = std::max(res.discharged_in, rep.discharged_in);
   }
   mean /= static_cast<double>(o.replicates);
   for (Eigen::Index b = 0; b < mean.rows(); ++b) mean.row(b) /= mean.row(b).sum();
   res.profile = plant::SegregationProfile(mean);
   res.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!checkpoints.stem.empty())
+    for (int r = 0; r < o.replicates; ++r) {  // the replicates' checkpoints and books have served
+      std::error_code ec;
+      fs::remove(fmt::format("{}.r{}.part.h5", checkpoints.stem, r), ec);
+      fs::remove(fmt::format("{}.r{}.done.h5", checkpoints.stem, r), ec);
+    }
   return res;
 }
 
@@ -838,6 +1012,8 @@ class DemSegregationSource final : public plant::SegregationSource {
       resolve(x);
     } catch (const core::ConfigError&) {
       throw;
+    } catch (const BuildInterrupted&) {
+      throw;
     } catch (const std::exception& e) {
       m_where.fail("a DEM of the bunker's filling that runs (segregation: dem)", e.what());
     }
@@ -901,7 +1077,12 @@ class DemSegregationSource final : public plant::SegregationSource {
       return;
     }
     if (m_ctx->read_only) m_where.fail("a cached segregation profile (building is off)", "none for this bunker and inflow in " + dir);
-    m_result = build_fill_profile(x, o, m_ctx->progress);
+    fs::create_directories(dir);
+    ReplicateCheckpoints checkpoints;  // beside the profile: an interrupted build resumes
+    checkpoints.stem = base;
+    checkpoints.interval = m_ctx->checkpoint_interval;
+    checkpoints.interrupt = m_ctx->interrupt;
+    m_result = build_fill_profile(x, o, m_ctx->progress, checkpoints);
     m_result.cache_file = file;
     fs::create_directories(dir);
     std::vector<std::pair<std::string, std::function<void(std::ostream&)>>> files;

@@ -215,8 +215,13 @@ struct FillResult {
 };
 
 /// Runs the replicates' fillings (no cache) and bins them; throws std::runtime_error naming the node when a
-/// run fails (a guard, particles escaping the box).
-FillResult build_fill_profile(const plant::SegregationSpec& spec, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress = {});
+/// run fails (a guard, particles escaping the box). With `checkpoints.stem` set, a running replicate's
+/// filling checkpoints into `<stem>.r<R>.part.h5` (every `checkpoints.interval`, when interrupted, and once
+/// settled) and a finished one keeps its books in `<stem>.r<R>.done.h5`; a build that finds them resumes,
+/// bit for bit the uninterrupted one (an interrupted discharge runs again from the settled pile), and
+/// removes them when it is done. Throws BuildInterrupted once `checkpoints.interrupt` returns true.
+FillResult build_fill_profile(const plant::SegregationSpec& spec, const FillOptions& o, const std::function<void(const BuildProgress&)>& progress = {},
+                              const ReplicateCheckpoints& checkpoints = {});
 
 /// Reads the source's keys.
 FillOptions read_fill_options(const core::Params& p, const plant::SegregationSpec& spec);

@@ -1,4 +1,5 @@
 #include "coupling/dem_source.hpp"
+#include "coupling/replicate_checkpointer.hpp"
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -377,35 +378,6 @@ class TransferRun final : public dem::StepObserver {
   std::vector<RotorRecord> m_rotors;
 };
 
-/// Writes a replicate's checkpoint every `interval` wall seconds (0: never on a timer) and, once
-/// `interrupt` returns true, one last time; the run's stop rule then stops it (interrupted()).
-class ReplicateCheckpointer final : public dem::StepObserver {
- public:
-  ReplicateCheckpointer(double interval, std::function<bool()> interrupt, std::function<void()> write)
-      : m_interval(interval), m_interrupt(std::move(interrupt)), m_write(std::move(write)), m_last(std::chrono::steady_clock::now()) {}
-  void after_step(dem::Simulation&) override {
-    if (m_interrupted) return;
-    if (m_interrupt && m_interrupt()) {
-      m_write();
-      m_interrupted = true;
-      return;
-    }
-    if (!(m_interval > 0.0) || ++m_steps % 64 != 0) return;  // (the clock read every 64 steps)
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - m_last).count() < m_interval) return;
-    m_write();
-    m_last = std::chrono::steady_clock::now();
-  }
-  bool interrupted() const { return m_interrupted; }
-
- private:
-  double m_interval;
-  std::function<bool()> m_interrupt;
-  std::function<void()> m_write;
-  std::chrono::steady_clock::time_point m_last;
-  std::uint64_t m_steps = 0;
-  bool m_interrupted = false;
-};
 
 /// An empty spectrum of a scenario's judged impacts: its walls by name, other particles, other; E_cs from
 /// 0.1 to 1000 J/kg in 16 log bins (4 per decade; the thesis's sinter breaks from about 1 J/kg up).

@@ -12,6 +12,7 @@
 #include <iterator>
 
 #include "core/config.hpp"
+#include "core/hdf5.hpp"
 #include "coupling/bunker_fill.hpp"
 #include "dem/simulation.hpp"
 #include "plant/dynamic.hpp"
@@ -526,4 +527,78 @@ TEST(Segregation, TheFillingsOverlapGuardAdmitsASmallSphereStruckAgainstTheFloor
   const coupling::FillScenario t = coupling::make_fill_scenario(stiff.x, stiff.o, 0, 1e-6);
   EXPECT_GT(t.blow_overlap, 0.0);
   EXPECT_EQ(t.overlap_guard, 0.5);
+}
+
+TEST(Segregation, AnInterruptedFillingResumesBitForBit) {
+  FillCase fc(150);
+  const plant::SegregationSpec& x = fc.x;
+  coupling::FillOptions& o = fc.o;
+  o.fill_time = 0.6;
+  o.settle_time = 1.0;
+  o.settle_speed = 0.1;
+  o.fill_aspect = 1.0;
+  o.bins = 4;
+  // replicate 0 alone: its steps, and those of its discharge through the outlet
+  o.replicates = 1;
+  const coupling::FillResult one = coupling::build_fill_profile(x, o);
+  const auto dt = one.time_step;
+  const auto discharge = static_cast<long>(std::llround(one.discharged_in / dt));
+  ASSERT_GT(discharge, 200);
+  ASSERT_GT(static_cast<long>(one.steps), discharge + 2000);
+  o.replicates = 2;
+  const coupling::FillResult ref = coupling::build_fill_profile(x, o);
+  // the same build, interrupted three times: in replicate 0's filling, in its discharge, in replicate 1's filling
+  const fs::path dir = fs::temp_directory_path() / "sintertwin_seg_tests" / "resume";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  coupling::ReplicateCheckpoints cp;
+  cp.stem = (dir / "bunker").string();
+  cp.interval = 0.0;
+  auto phase = [&](int r) { return core::Hdf5Reader(fmt::format("{}.r{}.part.h5", cp.stem, r)).strings("/fill/phase").at(0); };
+  auto interrupted_after = [&](long polls) {
+    long n = 0;
+    cp.interrupt = [&n, polls] { return ++n > polls; };
+    try {
+      coupling::build_fill_profile(x, o, {}, cp);
+    } catch (const coupling::BuildInterrupted& e) {
+      EXPECT_NE(std::string(e.what()).find(cp.stem), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(interrupted_after(1000));
+  EXPECT_EQ(phase(0), "filling");
+  ASSERT_TRUE(interrupted_after(static_cast<long>(one.steps) - 1000 - discharge / 2));
+  EXPECT_EQ(phase(0), "settled");
+  ASSERT_TRUE(interrupted_after(discharge + 1000));  // the discharge again from the settled pile, then into replicate 1
+  EXPECT_TRUE(fs::is_regular_file(cp.stem + ".r0.done.h5"));
+  EXPECT_FALSE(fs::exists(cp.stem + ".r0.part.h5"));
+  EXPECT_EQ(phase(1), "filling");
+  cp.interrupt = {};
+  const coupling::FillResult resumed = coupling::build_fill_profile(x, o, {}, cp);
+  // bit for bit the uninterrupted build, and nothing left behind
+  EXPECT_TRUE(resumed.profile.discharge() == ref.profile.discharge());
+  ASSERT_EQ(resumed.replicates.size(), 2u);
+  for (std::size_t r = 0; r < 2; ++r) {
+    EXPECT_TRUE(resumed.replicates[r] == ref.replicates[r]) << "replicate " << r;
+    EXPECT_EQ(resumed.orders[r], ref.orders[r]) << "replicate " << r;
+    ASSERT_EQ(resumed.piles[r].size(), ref.piles[r].size());
+    for (std::size_t k = 0; k < ref.piles[r].size(); ++k) ASSERT_EQ(resumed.piles[r][k].position, ref.piles[r][k].position) << r << " " << k;
+  }
+  EXPECT_EQ(resumed.steps, ref.steps);
+  EXPECT_EQ(resumed.discharged_in, ref.discharged_in);
+  EXPECT_TRUE(fs::is_empty(dir));
+  // a checkpoint of another filling is refused, naming the file
+  o.replicates = 1;
+  ASSERT_TRUE(interrupted_after(500));
+  coupling::FillOptions other = o;
+  other.particles = 100;
+  cp.interrupt = {};
+  try {
+    coupling::build_fill_profile(x, other, {}, cp);
+    ADD_FAILURE() << "a checkpoint of another filling resumed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("r0.part.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("delete it"), std::string::npos) << e.what();
+  }
 }
