@@ -24,11 +24,11 @@ std::shared_ptr<coupling::DemContext> register_dem(bool* quiet) {
     if (now - *last < std::chrono::milliseconds(500)) return;
     *last = now;
     const double done = p.to_feed > 0 ? static_cast<double>(p.collected) / static_cast<double>(p.to_feed) : 0.0;
-    const double eta = done > 0.0 ? p.wall * (1.0 - done) / done : 0.0;
-    std::cerr << fmt::format("\r  {}: replicates {} done, {} running of {}, {}/{} particles fed, {} through, {} in the scene, {} breakages, "
+    const double eta = p.eta >= 0.0 ? p.eta : done > 0.0 ? p.wall * (1.0 - done) / done : 0.0;
+    std::cerr << fmt::format("\r  {}: replicates {} done, {} running of {}{}, {}/{} particles fed, {} through, {} in the scene, {} breakages, "
                              "{:.2f} s simulated, {:.3g} particle-steps/s, ETA {:.0f} s   ",
-                             p.node, p.replicates_done, p.replicates_running, p.replicates, p.fed, p.to_feed, p.collected, p.in_scene, p.breakages,
-                             p.simulated, p.particle_steps_per_second, eta)
+                             p.node, p.replicates_done, p.replicates_running, p.replicates, p.phase.empty() ? "" : " (" + p.phase + ")", p.fed,
+                             p.to_feed, p.collected, p.in_scene, p.breakages, p.simulated, p.particle_steps_per_second, eta)
               << std::flush;
   };
   ctx->interrupt = [] { return InterruptGuard::requested(); };  // (false unless a command installed the guard)

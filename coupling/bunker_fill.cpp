@@ -32,7 +32,7 @@ constexpr double g = 9.81;
 constexpr double kPacking = 0.6;           // solid fraction of the settled pile of spheres, for the model's size [-]
 constexpr double kHeapSlope = 0.6249;      // tan 32 deg: the cone angle of Table 6.4's sample (section 6.4)
 constexpr double kStepsPerContact = 16.0;  // automatic step: 1/16 of the shortest contact time
-// The overlap guard of the filling is the Hertz overlap of its worst blow with a margin (fill_overlap_guard),
+// The overlap guard of the filling is the Hertz overlap of its worst blow with a margin (fill_blow_overlap),
 // within these bounds: the engine's own guard, and short of a sphere's centre reaching the wall.
 constexpr double kGuardMargin = 1.2, kGuardLeast = 0.5, kGuardMost = 0.95;
 
@@ -673,10 +673,11 @@ FillReplicate read_replicate_books(const std::string& path, std::size_t groups) 
 namespace {
 /// One replicate: the filling and settling (checkpointed into `part` every `checkpoints.interval` and when
 /// interrupted, once more when settled), then the discharge; a checkpoint found in `part` is resumed,
-/// bit for bit the uninterrupted run. Throws BuildInterrupted once interrupted.
+/// bit for bit the uninterrupted run. Throws BuildInterrupted once interrupted. `discharge_guess`: the
+/// discharge time for the ETA (a replicate's before; 0: none yet) [s].
 FillReplicate run_fill_replicate(const plant::SegregationSpec& x, const FillOptions& o, const FillScenario& s, int r,
                                  std::chrono::steady_clock::time_point start, const std::function<void(const BuildProgress&)>& progress,
-                                 const ReplicateCheckpoints& checkpoints, const std::string& part) {
+                                 const ReplicateCheckpoints& checkpoints, const std::string& part, double discharge_guess) {
   const dem::Scenario sc = dem::Scenario::from_node(core::load_yaml_string(s.yaml, fmt::format("{} (segregation, replicate {})", x.node, r)));
   dem::Simulation sim(sc);
   FillRun run(s, sc.seed * 2654435761u + 11u);
@@ -719,6 +720,7 @@ FillReplicate run_fill_replicate(const plant::SegregationSpec& x, const FillOpti
   };
   const auto run_start = std::chrono::steady_clock::now();
   double particle_steps = 0.0;
+  double t_open = -1.0, n_pile = 0.0;  // the discharge's start [s] and the pile's particles [-], once discharging
   auto report = [&](std::size_t particles) {
     if (!progress) return;
     BuildProgress p;
@@ -727,15 +729,36 @@ FillReplicate run_fill_replicate(const plant::SegregationSpec& x, const FillOpti
     p.replicates = o.replicates;
     p.replicates_done = r;
     p.replicates_running = 1;
-    // over all replicates: the ETA follows the feed (settling adds about a third to each replicate)
     p.fed = static_cast<std::size_t>(r) * run.to_feed() + run.fed();
     p.to_feed = static_cast<std::size_t>(o.replicates) * run.to_feed();
     p.in_scene = particles;
     p.collected = p.fed;
-    p.simulated = sim.system().time();
+    const double t = sim.system().time();
+    p.simulated = t;
     p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     p.particle_steps_per_second = wall > 0.0 ? particle_steps / wall : 0.0;
+    // the ETA by the particle-steps left at this run's rate: the feed's (the scene grows linearly), half
+    // the settling's bound, the discharge's (the outflow so far; before it, as long as the last replicate's
+    // or 0.15 fill times, a guess), and the replicates still to run
+    const double n = static_cast<double>(run.to_feed()), dt = sim.system().time_step();
+    const bool outlet = !discharge_order(o.discharge).key;
+    const double dis = discharge_guess > 0.0 ? discharge_guess : 0.15 * o.fill_time;
+    const double settle_work = 0.5 * o.settle_time / dt * n, discharge_work = outlet ? 0.5 * dis / dt * n : 0.0;
+    double left = 0.0;
+    if (t_open >= 0.0) {
+      p.phase = "discharging";
+      const double out = std::max(1.0, n_pile - static_cast<double>(particles)), rate = out / std::max(t - t_open, dt);  // [1/s]
+      left = 0.5 * static_cast<double>(particles) * static_cast<double>(particles) / rate / dt;
+    } else if (!run.fed_all()) {
+      p.phase = "filling";
+      left = std::max(0.0, o.fill_time - t) / dt * 0.5 * (static_cast<double>(particles) + n) + settle_work + discharge_work;
+    } else {
+      p.phase = "settling";
+      left = std::max(0.0, run.last_feed() + 0.5 * o.settle_time - t) / dt * n + discharge_work;
+    }
+    left += static_cast<double>(o.replicates - r - 1) * (0.5 * o.fill_time / dt * n + settle_work + discharge_work);
+    p.eta = p.particle_steps_per_second > 0.0 ? left / p.particle_steps_per_second : -1.0;
     progress(p);
   };
   auto done = [&](const dem::Simulation& m) {
@@ -808,10 +831,15 @@ FillReplicate run_fill_replicate(const plant::SegregationSpec& x, const FillOpti
     order = key_order(pile, o);
   } else {
     double residual = 0.0, took = 0.0;
+    t_open = sys.time();
+    n_pile = static_cast<double>(pile.size());
     try {
       order = discharge_through_outlet(sim, s, o, pile, pile_ids, fmt::format("bunker '{}' (replicate {})", x.node, r), residual, took,
                                        [&](double, double, std::uint64_t, std::size_t particles, std::size_t) { report(particles); },
-                                       [&] { return keeper.interrupted(); });
+                                       [&] {
+                                         particle_steps += static_cast<double>(sim.system().size());
+                                         return keeper.interrupted();
+                                       });
     } catch (const dem::SimulationError& e) {
       throw std::runtime_error(fmt::format("bunker '{}': the DEM of the discharge (replicate {}) stopped: {}", x.node, r, e.what()));
     }
@@ -847,7 +875,7 @@ FillResult build_fill_profile(const plant::SegregationSpec& x, const FillOptions
         throw std::runtime_error(fmt::format("{}: the books of finished replicate {} cannot be read ({}); delete the file to run it again", books, r, e.what()));
       }
     } else {
-      rep = run_fill_replicate(x, o, s, r, start, progress, checkpoints, part);
+      rep = run_fill_replicate(x, o, s, r, start, progress, checkpoints, part, res.discharged_in);
       if (!books.empty()) {
         write_replicate_books(books, rep);
         std::error_code ec;

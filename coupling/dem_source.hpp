@@ -40,6 +40,8 @@ struct BuildProgress {
   double simulated = 0.0;              ///< simulated time of the furthest running replicate [s]
   double wall = 0.0;                   ///< wall time of the node so far [s]
   double particle_steps_per_second = 0.0;
+  std::string phase;                   ///< what the running replicate does now (empty: feeding and collecting)
+  double eta = -1.0;                   ///< the builder's own estimate of the wall time left [s]; negative: none (the printer's, by the feed)
 };
 
 /// A feed class's fines fraction and its interval (the stop rule's measure).
