@@ -78,8 +78,11 @@ turbine:
         %; the direction of Figure 12.2, from 80 % to 43-49 %, not to 10 %; the coarse rim on the conveying
         side, left last) and 69, 63, 67, 62, 71, 73, 69, 63, 58, 48 % through it (seed 2: 64, 69, 69, 66, 70,
         68, 69, 65, 53, 50 %; within 11 and 6 points over the first seven tenths against 22 and 20 without;
-        coarser over the last 20-30 %): Figure 12.5 in kind. The layer's depth and the pulley's radius are plausible values, not the
-        thesis's.
+        coarser over the last 20-30 %): Figure 12.5 in kind. The layer's depth and the pulley's radius are plausible
+        values, not the thesis's; the drift comes from the pulley's throw (a layer sorted but thrown at the belt's
+        speed, `layer_depth: 0 m`, drifts 74 -> 54-57 %, as the mixed stream), and doubling the layer (0.24 m) gives
+        82 -> 40 % against 81 -> 43 %: no plausible belt closes the gap to 10 %, which lies in the model's depth (a
+        quarter of its width against the thesis's 1.7) and plan.
 
 shatter:
   source: "section 11.1"
