@@ -82,7 +82,8 @@ turbine:
         values, not the thesis's; the drift comes from the pulley's throw (a layer sorted but thrown at the belt's
         speed, `layer_depth: 0 m`, drifts 74 -> 54-57 %, as the mixed stream), and doubling the layer (0.24 m) gives
         82 -> 40 % against 81 -> 43 %: no plausible belt closes the gap to 10 %, which lies in the model's depth (a
-        quarter of its width against the thesis's 1.7) and plan.
+        quarter of its width against the thesis's 1.7); a square model fed so (20 000 spheres, 0.57 m) drifts less,
+        73 -> 58 %, then 66 %.
 
 shatter:
   source: "section 11.1"
