@@ -1,6 +1,7 @@
 #include "dem/contact_law.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <limits>
@@ -10,15 +11,20 @@ namespace st::dem {
 
 namespace {
 
+/// G* of the tangential stiffness: the thesis's eq. 2.55 or Mindlin's.
+double tangential_shear(const PairParameters& p, bool mindlin) { return mindlin ? p.shear_mindlin : p.shear_modulus; }
+
 class Hooke final : public ElasticLaw {
  public:
+  explicit Hooke(bool mindlin) : m_mindlin(mindlin) {}
   Stiffness stiffness(const ContactGeometry& g, const PairParameters& p) const override {
     Stiffness s;
     const double sr = std::sqrt(g.radius);
+    const double gs = tangential_shear(p, m_mindlin);
     s.k_n = 4.0 / 3.0 * p.youngs_modulus * sr;
-    s.k_t = 8.0 * p.shear_modulus * sr;
+    s.k_t = 8.0 * gs * sr;
     s.s_n = 2.0 * p.youngs_modulus * sr;
-    s.s_t = 8.0 * p.shear_modulus * sr;
+    s.s_t = 8.0 * gs * sr;
     s.normal_force = s.k_n * g.overlap;
     s.energy = 0.5 * s.k_n * g.overlap * g.overlap;
     return s;
@@ -27,17 +33,22 @@ class Hooke final : public ElasticLaw {
   double contact_time(double r, double m, const PairParameters& p, double) const override {
     return M_PI * std::sqrt(m / (4.0 / 3.0 * p.youngs_modulus * std::sqrt(r)));
   }
+
+ private:
+  bool m_mindlin;
 };
 
 class HertzMindlin final : public ElasticLaw {
  public:
+  explicit HertzMindlin(bool mindlin) : m_mindlin(mindlin) {}
   Stiffness stiffness(const ContactGeometry& g, const PairParameters& p) const override {
     Stiffness s;
     const double srd = std::sqrt(g.radius * g.overlap);
+    const double gs = tangential_shear(p, m_mindlin);
     s.k_n = 4.0 / 3.0 * p.youngs_modulus * srd;
-    s.k_t = 8.0 * p.shear_modulus * srd;
+    s.k_t = 8.0 * gs * srd;
     s.s_n = 2.0 * p.youngs_modulus * srd;
-    s.s_t = 8.0 * p.shear_modulus * srd;
+    s.s_t = 8.0 * gs * srd;
     s.normal_force = s.k_n * g.overlap;
     s.energy = 0.4 * s.normal_force * g.overlap;  // integral of K d^1.5 = 2/5 K d^2.5
     s.exponent = 1.5;
@@ -45,10 +56,14 @@ class HertzMindlin final : public ElasticLaw {
   }
   const char* name() const override { return "hertz_mindlin"; }
   double contact_time(double r, double m, const PairParameters& p, double v) const override {
-    // Hertz: t = 2.868 (m^2 / (K^2 v))^(1/5) with K = 4/3 E* sqrt(R*)
+    // Hertz, F = K d^1.5 with K = 4/3 E* sqrt(R*): d_max = (5 m v^2 / (4 K))^(2/5) and
+    // t = 2 d_max / v * int_0^1 dx / sqrt(1 - x^2.5) = 2.9432 d_max / v = 3.2180 (m^2 / (K^2 v))^(1/5)
     const double k = 4.0 / 3.0 * p.youngs_modulus * std::sqrt(r);
-    return 2.868 * std::pow(m * m / (k * k * std::max(v, 1e-6)), 0.2);
+    return 3.2180 * std::pow(m * m / (k * k * std::max(v, 1e-6)), 0.2);
   }
+
+ private:
+  bool m_mindlin;
 };
 
 /// Viscous damping from restitution; `exact`: zeta from the tabulated inverse, `thesis`: eq. 2.59-2.61.
@@ -76,31 +91,61 @@ class RestitutionDamping final : public DampingLaw {
   bool m_exact;
 };
 
+/// The tangential spring-dashpot with a Coulomb slider (Cundall and Strack; LAMMPS' and LIGGGHTS' history
+/// models). Per step:
+///   1. the spring turns with the contact (projected on today's tangent plane) and follows a changed stiffness
+///      passively: when k_t grows (loading) the spring keeps its force, when it falls it keeps its stretch
+///      (LAMMPS' mindlin_rescale), so it never holds more energy than the bodies gave it;
+///   2. the trial force is spring plus dashpot, -k_t xi - gamma_t v_t, with xi advanced by v_t dt;
+///   3. above the limit L = mu_s N: if the spring alone exceeds L the contact slides, the spring is cut back
+///      to carry L and the dashpot is out (the slider carries the force: friction opposes the slider's slip,
+///      and in gross sliding the contact's slip); if only the dashpot takes it beyond L, the dashpot's share is
+///      reduced until the total is L (the spring keeps its stretch; the dashpot only dissipates).
+/// The dissipated work is the work the force takes from the bodies less the spring's change of energy, both
+/// from the stored state: zero or more in every step, O(k_t (v_t dt)^2) while the spring sticks undamped.
 class CoulombSpring final : public TangentialLaw {
  public:
+  explicit CoulombSpring(bool limit_on_elastic) : m_limit_on_elastic(limit_on_elastic) {}
+  double friction_normal_force(double elastic, double applied) const override {
+    return m_limit_on_elastic ? std::max(elastic, 0.0) : applied;
+  }
   TangentialResult force(const ContactGeometry& g, const PairParameters& p, const Stiffness& s, const Damping& d,
-                         double dt, ContactHistory& h) const override {
+                         double limit_force, double dt, ContactHistory& h) const override {
     TangentialResult r;
     const Vec3 vt = g.velocity - g.velocity.dot(g.normal) * g.normal;
-    Vec3& dt_vec = h.tangential_displacement;
-    const double u_old = 0.5 * s.k_t * dt_vec.squaredNorm();  // the spring's energy before this step
-    // keep the spring in the tangent plane of the current normal (it turns with the contact)
-    dt_vec -= dt_vec.dot(g.normal) * g.normal;
-    dt_vec += vt * dt;
-    Vec3 f = -s.k_t * dt_vec - d.gamma_t * vt;
-    const double limit = p.static_friction * s.normal_force;
-    const double fm = f.norm();
-    if (fm > limit) {
-      // sliding: the force at the Coulomb limit; the spring keeps what that force needs beside the damper
-      f *= limit / fm;
-      dt_vec = s.k_t > 0.0 ? Vec3(-(f + d.gamma_t * vt) / s.k_t) : Vec3::Zero();
+    Vec3& xi = h.tangential_displacement;
+    const double k = s.k_t;
+    const double u_old = 0.5 * h.tangential_stiffness * xi.squaredNorm();  // the energy the spring holds
+    xi -= xi.dot(g.normal) * g.normal;
+    if (k > h.tangential_stiffness && h.tangential_stiffness > 0.0) xi *= h.tangential_stiffness / k;
+    h.tangential_stiffness = k;
+    if (!(k > 0.0)) xi.setZero();
+    xi += vt * dt;
+    const Vec3 spring = -k * xi;
+    const Vec3 damper = -d.gamma_t * vt;
+    Vec3 f = spring + damper;
+    const double limit = p.static_friction * limit_force;
+    if (f.squaredNorm() > limit * limit) {
+      const double ss = spring.squaredNorm();
+      if (ss >= limit * limit) {
+        // sliding: the slider carries the limit, the spring what the slider transmits
+        f = ss > 0.0 ? Vec3(spring * (limit / std::sqrt(ss))) : Vec3::Zero();
+        xi = k > 0.0 ? Vec3(-f / k) : Vec3::Zero();
+      } else {
+        // the dashpot's share lambda in [0, 1) with |spring + lambda damper| = limit
+        const double a = damper.squaredNorm(), b = spring.dot(damper), c = ss - limit * limit;
+        const double lambda = a > 0.0 ? std::clamp((-b + std::sqrt(std::max(b * b - a * c, 0.0))) / a, 0.0, 1.0) : 0.0;
+        f = spring + lambda * damper;
+      }
     }
     r.force = f;
-    r.elastic = 0.5 * s.k_t * dt_vec.squaredNorm();
-    // work-energy of the spring-damper-slider element: what the bodies lose and the spring does not store
+    r.elastic = 0.5 * k * xi.squaredNorm();
     r.dissipated = -f.dot(vt) * dt - (r.elastic - u_old);
     return r;
   }
+
+ private:
+  bool m_limit_on_elastic;
 };
 
 class ConstantDirectionalTorque final : public RollingLaw {
@@ -256,13 +301,16 @@ double damping_for_restitution(bool hertz, double e) {
   return zeta;
 }
 
-PairParameters PairParameters::from_targets(double youngs, double shear, double e, double mu_s, double mu_r) {
-  if (!(youngs > 0.0) || !(shear > 0.0)) throw std::invalid_argument("pair parameters: moduli must be positive");
+PairParameters PairParameters::from_targets(double youngs, double shear, double e, double mu_s, double mu_r, double shear_mindlin) {
+  if (!(youngs > 0.0) || !(shear > 0.0) || shear_mindlin < 0.0 || !std::isfinite(youngs) || !std::isfinite(shear) ||
+      !std::isfinite(shear_mindlin))
+    throw std::invalid_argument("pair parameters: moduli must be positive and finite (two rigid materials cannot touch)");
   if (!(e > 0.0 && e <= 1.0)) throw std::invalid_argument("pair parameters: restitution in (0, 1]");
   if (mu_s < 0.0 || mu_r < 0.0) throw std::invalid_argument("pair parameters: friction coefficients >= 0");
   PairParameters p;
   p.youngs_modulus = youngs;
   p.shear_modulus = shear;
+  p.shear_mindlin = shear_mindlin > 0.0 ? shear_mindlin : shear;
   p.restitution = e;
   p.static_friction = mu_s;
   p.rolling_friction = mu_r;
@@ -275,7 +323,12 @@ PairParameters PairParameters::from_targets(double youngs, double shear, double 
 double youngs_from_shear(double g, double nu) { return 2.0 * g * (1.0 + nu); }
 
 double effective_youngs(double e_i, double nu_i, double e_j, double nu_j) {
-  const double inv = (1.0 - nu_i * nu_i) / e_i + (std::isinf(e_j) ? 0.0 : (1.0 - nu_j * nu_j) / e_j);
+  const double inv = (std::isinf(e_i) ? 0.0 : (1.0 - nu_i * nu_i) / e_i) + (std::isinf(e_j) ? 0.0 : (1.0 - nu_j * nu_j) / e_j);
+  return 1.0 / inv;
+}
+
+double effective_shear_mindlin(double g_i, double nu_i, double g_j, double nu_j) {
+  const double inv = (std::isinf(g_i) ? 0.0 : (2.0 - nu_i) / g_i) + (std::isinf(g_j) ? 0.0 : (2.0 - nu_j) / g_j);
   return 1.0 / inv;
 }
 
@@ -286,11 +339,20 @@ double rayleigh_time_step(double r, double rho, double g, double nu) {
 const ElasticRegistry& elastic_laws() {
   static const ElasticRegistry r = [] {
     ElasticRegistry reg("elastic contact law");
-    reg.add("hooke", core::Schema("hooke", "k_n = 4/3 E* sqrt(R*), k_t = 8 G* sqrt(R*): force linear in overlap (eq. 2.63)"),
-            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<Hooke>(); });
+    auto shear = [](core::Schema s) {
+      return s.choice("tangential_stiffness", {"thesis", "mindlin"}, "thesis",
+                      "G* of k_t: thesis, E* / (2 (1 + nu)) (eq. 2.55, k_t/k_n = 2/(1 + nu)); mindlin, "
+                      "1/G* = (2 - nu_i)/G_i + (2 - nu_j)/G_j (k_t/k_n = 2 (1 - nu)/(2 - nu) for like materials)");
+    };
+    reg.add("hooke", shear(core::Schema("hooke", "k_n = 4/3 E* sqrt(R*), k_t = 8 G* sqrt(R*): force linear in overlap (eq. 2.63)")),
+            [](const core::Params& p, const core::ConfigNode&) {
+              return std::make_unique<Hooke>(p.text("tangential_stiffness") == "mindlin");
+            });
     reg.add("hertz_mindlin",
-            core::Schema("hertz_mindlin", "k_n = 4/3 E* sqrt(R* d), k_t = 8 G* sqrt(R* d): force ~ d^1.5 (eq. 2.58)"),
-            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<HertzMindlin>(); });
+            shear(core::Schema("hertz_mindlin", "k_n = 4/3 E* sqrt(R* d), k_t = 8 G* sqrt(R* d): force ~ d^1.5 (eq. 2.58)")),
+            [](const core::Params& p, const core::ConfigNode&) {
+              return std::make_unique<HertzMindlin>(p.text("tangential_stiffness") == "mindlin");
+            });
     return reg;
   }();
   return r;
@@ -314,8 +376,14 @@ const DampingRegistry& damping_laws() {
 const TangentialRegistry& tangential_laws() {
   static const TangentialRegistry r = [] {
     TangentialRegistry reg("tangential contact law");
-    reg.add("coulomb_spring", core::Schema("coulomb_spring", "tangential spring with history, |F_t| <= mu_s F_n (eq. 2.57)"),
-            [](const core::Params&, const core::ConfigNode&) { return std::make_unique<CoulombSpring>(); });
+    reg.add("coulomb_spring",
+            core::Schema("coulomb_spring", "tangential spring-dashpot with history and a Coulomb slider, |F_t| <= mu_s F_n")
+                .choice("limit", {"applied", "elastic"}, "applied",
+                        "F_n of the sliding and rolling limits: applied, the normal force on the bodies (elastic plus "
+                        "dashpot, never pulling; LAMMPS, LIGGGHTS); elastic, its elastic part (the thesis's eq. 2.57)"),
+            [](const core::Params& p, const core::ConfigNode&) {
+              return std::make_unique<CoulombSpring>(p.text("limit") == "elastic");
+            });
     return reg;
   }();
   return r;
@@ -339,12 +407,13 @@ const RollingRegistry& rolling_laws() {
   return r;
 }
 
-ContactModel make_contact_model(const std::string& elastic, const std::string& calibration, const std::string& rolling) {
+ContactModel make_contact_model(const std::string& elastic, const std::string& calibration, const std::string& rolling,
+                                const std::string& friction_limit, const std::string& tangential_stiffness) {
   auto node = [](const std::string& text) { return core::load_yaml_string(text, "<contact model>"); };
   ContactModel m;
-  m.elastic = elastic_laws().create(node(elastic), {});
+  m.elastic = elastic_laws().create(node("{model: " + elastic + ", tangential_stiffness: " + tangential_stiffness + "}"), {});
   m.damping = damping_laws().create(node("{model: restitution, calibration: " + calibration + "}"), {});
-  m.tangential = tangential_laws().create(node("coulomb_spring"), {});
+  m.tangential = tangential_laws().create(node("{model: coulomb_spring, limit: " + friction_limit + "}"), {});
   m.rolling = rolling_laws().create(node(rolling), {});
   return m;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <cmath>
 #include <unordered_map>
 #include <stdexcept>
@@ -31,7 +32,7 @@ void LatticeFactory::place(System& sys, std::mt19937& rng, const PlacingProgress
     if (progress && k % kProgressEvery == 0) progress(k, m_o.count);
     const long ix = k % m_o.per_row, iy = (k / m_o.per_row) % m_o.per_layer, iz = k / (m_o.per_row * m_o.per_layer);
     const Vec3 x = m_o.origin + m_o.spacing * Vec3(static_cast<double>(ix), static_cast<double>(iy), static_cast<double>(iz));
-    sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity());
+    sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity(), m_o.angular_velocity);
   }
 }
 
@@ -83,7 +84,7 @@ void BoxFillFactory::place(System& sys, std::mt19937& rng, const PlacingProgress
               }
           }
       if (free) {
-        sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity());
+        sys.add_particle(m_o.tmpl, x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity(), m_o.angular_velocity);
         grid[c].push_back(sys.size() - 1);
         placed = true;
       }
@@ -130,9 +131,20 @@ void MassFlowFactory::feed(System& sys, std::mt19937& rng, double dt, double& ow
       if ((sys.position(i) - x).norm() < r + sys.particle_template(sys.template_of(i)).shape.bounding_radius())
         return;  // the inlet is occupied: try again next step (the stream is not advanced)
     rng = probe;
-    sys.add_particle(m_o.templates[k], x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity());
+    sys.add_particle(m_o.templates[k], x, m_o.velocity, m_o.random_orientation ? random_orientation(rng) : Quat::Identity(),
+                     m_o.angular_velocity);
     owed -= t.mass;
   }
+}
+
+void BodiesFactory::place(System& sys, std::mt19937&, const PlacingProgress&) const {
+  for (const Body& b : m_bodies) sys.add_particle(b.tmpl, b.position, b.velocity, b.orientation, b.angular_velocity);
+}
+
+Factory::Size BodiesFactory::size() const {
+  std::map<int, long> count;
+  for (const Body& b : m_bodies) ++count[b.tmpl];
+  return {{count.begin(), count.end()}, {}};
 }
 
 const FactoryRegistry& factory_types() {
@@ -157,6 +169,7 @@ const FactoryRegistry& factory_types() {
                 .integer("per_row", 1, 1, 1000000, "particles along x")
                 .integer("per_layer", 1, 1, 1000000, "rows along y")
                 .number_list("velocity", "speed", "m/s", false, -inf, inf, "initial velocity")
+                .number_list("angular_velocity", "rotational_speed", "rad/s", false, -inf, inf, "initial angular velocity")
                 .flag("random_orientation", true, "seeded random orientations (section 10.4)"),
             [tmpl](const core::Params& p, const core::ConfigNode&, const Scenario& s) {
               LatticeFactory::Options o;
@@ -167,6 +180,7 @@ const FactoryRegistry& factory_types() {
               o.per_row = p.integer("per_row");
               o.per_layer = p.integer("per_layer");
               o.velocity = vec3(p, "velocity");
+              o.angular_velocity = vec3(p, "angular_velocity");
               o.random_orientation = p.flag("random_orientation");
               return std::make_unique<LatticeFactory>(o);
             });
@@ -177,6 +191,7 @@ const FactoryRegistry& factory_types() {
                 .number_list("min", "length", "m", true, -inf, inf, "lower corner")
                 .number_list("max", "length", "m", true, -inf, inf, "upper corner")
                 .number_list("velocity", "speed", "m/s", false, -inf, inf, "initial velocity")
+                .number_list("angular_velocity", "rotational_speed", "rad/s", false, -inf, inf, "initial angular velocity")
                 .flag("random_orientation", true, "seeded random orientations"),
             [tmpl](const core::Params& p, const core::ConfigNode& n, const Scenario& s) {
               BoxFillFactory::Options o;
@@ -185,9 +200,47 @@ const FactoryRegistry& factory_types() {
               o.lo = vec3(p, "min");
               o.hi = vec3(p, "max");
               o.velocity = vec3(p, "velocity");
+              o.angular_velocity = vec3(p, "angular_velocity");
               o.random_orientation = p.flag("random_orientation");
               if (!((o.hi - o.lo).minCoeff() > 0.0)) n.fail("max above min in x, y and z");
               return std::make_unique<BoxFillFactory>(o, n);
+            });
+    reg.add("bodies",
+            core::Schema("bodies", "bodies listed one by one, each with its own pose and motion (impact benchmarks)")
+                .node("list", true,
+                      "list of {template, position [m], velocity [m/s], angular_velocity [rad/s], orientation [w, x, y, z]}"),
+            [tmpl](const core::Params& p, const core::ConfigNode&, const Scenario& s) {
+              static const core::Schema body = core::Schema("body", "one listed body")
+                                                   .text("template", std::nullopt, "particle template name")
+                                                   .number_list("position", "length", "m", true, -inf, inf, "centre of mass")
+                                                   .number_list("velocity", "speed", "m/s", false, -inf, inf, "initial velocity")
+                                                   .number_list("angular_velocity", "rotational_speed", "rad/s", false, -inf, inf,
+                                                                "initial angular velocity")
+                                                   .number_list("orientation", "dimensionless", "", false, -inf, inf,
+                                                                "unit quaternion [w, x, y, z] of the body-to-world rotation (normalised)");
+              const core::ConfigNode list = p.node("list");
+              list.require_list("a list of bodies");
+              std::vector<BodiesFactory::Body> bodies;
+              for (const auto& e : list.elements()) {
+                const core::Params q = core::read_params(e, body);
+                BodiesFactory::Body b;
+                b.tmpl = tmpl(q, s);
+                b.position = vec3(q, "position");
+                b.velocity = vec3(q, "velocity");
+                b.angular_velocity = vec3(q, "angular_velocity");
+                if (q.given("orientation")) {
+                  const auto& v = q.number_list("orientation");
+                  if (v.size() != 4) q.node("orientation").fail("four values [w, x, y, z]", fmt::format("{} values", v.size()));
+                  const Quat r(v[0], v[1], v[2], v[3]);
+                  if (!(r.norm() > 1e-12)) q.node("orientation").fail("a quaternion of non-zero length", "[0, 0, 0, 0]");
+                  b.orientation = r.normalized();
+                }
+                if (!(b.position.allFinite() && b.velocity.allFinite() && b.angular_velocity.allFinite()))
+                  e.fail("finite position, velocity and angular velocity");
+                bodies.push_back(b);
+              }
+              if (bodies.empty()) list.fail("at least one body", "an empty list");
+              return std::make_unique<BodiesFactory>(std::move(bodies));
             });
     reg.add("mass_flow",
             core::Schema("mass_flow", "feeds particles continuously at a mass flow with a PSD (a belt's load)")
@@ -196,6 +249,7 @@ const FactoryRegistry& factory_types() {
                 .number_list("min", "length", "m", true, -inf, inf, "inlet box, lower corner")
                 .number_list("max", "length", "m", true, -inf, inf, "inlet box, upper corner")
                 .number_list("velocity", "speed", "m/s", false, -inf, inf, "velocity of inserted particles")
+                .number_list("angular_velocity", "rotational_speed", "rad/s", false, -inf, inf, "angular velocity of inserted particles")
                 .flag("random_orientation", true, "seeded random orientations"),
             [](const core::Params& p, const core::ConfigNode&, const Scenario& s) {
               MassFlowFactory::Options o;
@@ -215,6 +269,7 @@ const FactoryRegistry& factory_types() {
               o.lo = vec3(p, "min");
               o.hi = vec3(p, "max");
               o.velocity = vec3(p, "velocity");
+              o.angular_velocity = vec3(p, "angular_velocity");
               o.random_orientation = p.flag("random_orientation");
               return std::make_unique<MassFlowFactory>(o);
             });

@@ -55,6 +55,7 @@ class LatticeFactory final : public Factory {
     long per_row = 1;                  ///< particles along x [-]
     long per_layer = 1;                ///< rows along y [-]
     Vec3 velocity = Vec3::Zero();      ///< initial velocity [m/s]
+    Vec3 angular_velocity = Vec3::Zero();  ///< initial angular velocity [1/s]
     bool random_orientation = true;    ///< seeded random orientations (section 10.4)
   };
   explicit LatticeFactory(Options o);
@@ -74,6 +75,7 @@ class BoxFillFactory final : public Factory {
     Vec3 lo = Vec3::Zero();            ///< lower corner [m]
     Vec3 hi = Vec3::Zero();            ///< upper corner [m]
     Vec3 velocity = Vec3::Zero();      ///< initial velocity [m/s]
+    Vec3 angular_velocity = Vec3::Zero();  ///< initial angular velocity [1/s]
     bool random_orientation = true;    ///< seeded random orientations
   };
   /// `where`: the YAML node a "no room" error is located at (none: std::runtime_error).
@@ -99,6 +101,7 @@ class MassFlowFactory final : public Factory {
     Vec3 lo = Vec3::Zero();            ///< inlet box, lower corner [m]
     Vec3 hi = Vec3::Zero();            ///< inlet box, upper corner [m]
     Vec3 velocity = Vec3::Zero();      ///< velocity of inserted particles [m/s]
+    Vec3 angular_velocity = Vec3::Zero();  ///< angular velocity of inserted particles [1/s]
     bool random_orientation = true;    ///< seeded random orientations
   };
   /// std::invalid_argument for mismatched lists, negative fractions or no positive one.
@@ -112,6 +115,24 @@ class MassFlowFactory final : public Factory {
 
  private:
   Options m_o;
+};
+
+/// Bodies listed one by one, each with its own pose and motion (impact benchmarks, set-ups from a script).
+class BodiesFactory final : public Factory {
+ public:
+  struct Body {
+    int tmpl = 0;                          ///< template index [-]
+    Vec3 position = Vec3::Zero();          ///< centre of mass [m]
+    Quat orientation = Quat::Identity();   ///< body to world
+    Vec3 velocity = Vec3::Zero();          ///< [m/s]
+    Vec3 angular_velocity = Vec3::Zero();  ///< [1/s]
+  };
+  explicit BodiesFactory(std::vector<Body> bodies) : m_bodies(std::move(bodies)) {}
+  void place(System& sys, std::mt19937& rng, const PlacingProgress& progress) const override;
+  Size size() const override;
+
+ private:
+  std::vector<Body> m_bodies;
 };
 
 struct Scenario;

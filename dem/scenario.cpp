@@ -36,8 +36,9 @@ const core::Schema& material_schema() {
   static const core::Schema s = core::Schema("material", "a bulk or wall material (Table 10.1)")
                                     .text("name", std::nullopt, "material name")
                                     .number("density", "density", "kg/m3", std::nullopt, 1.0, 1e5, "particle density")
-                                    .number("shear_modulus", "pressure", "MPa", std::nullopt, 1e-6, 1e7, "shear modulus G")
-                                    .number("poisson", "dimensionless", "", 0.25, -0.99, 0.5, "Poisson's ratio (0.5: incompressible, the belt and liner of Table 11.3)");
+                                    .number("shear_modulus", "pressure", "MPa", 0.0, 0.0, 1e7, "shear modulus G (required unless rigid)")
+                                    .number("poisson", "dimensionless", "", 0.25, -0.99, 0.5, "Poisson's ratio (0.5: incompressible, the belt and liner of Table 11.3)")
+                                    .flag("rigid", false, "a rigid wall material (E = G = infinity: E* and G* are the particle's alone; walls only)");
   return s;
 }
 const core::Schema& interaction_schema() {
@@ -61,9 +62,9 @@ const core::Schema& template_schema() {
 }
 const core::Schema& contact_schema() {
   static const core::Schema s = core::Schema("contact_model", "the composed contact model")
-                                    .node("elastic", false, "hooke (default) or hertz_mindlin")
+                                    .node("elastic", false, "hooke (default) or hertz_mindlin {tangential_stiffness: thesis|mindlin}")
                                     .node("damping", false, "restitution {calibration: exact|thesis}")
-                                    .node("tangential", false, "coulomb_spring")
+                                    .node("tangential", false, "coulomb_spring {limit: applied|elastic}")
                                     .node("rolling", false, "cdt (default, eq. 2.62), epsd (elastic-plastic spring) or none");
   return s;
 }
@@ -203,7 +204,15 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     for (const auto& m : mats.elements()) {
       const core::Params q = core::read_params(m, material_schema());
       if (s.materials.find(q.text("name")) >= 0) q.node("name").fail("a new material name", "'" + q.text("name") + "' again");
-      s.materials.add(q.text("name"), q.number("density"), q.number("shear_modulus"), q.number("poisson"));
+      double shear = q.number("shear_modulus");
+      if (q.flag("rigid")) {
+        if (q.given("shear_modulus")) q.node("shear_modulus").fail("no shear modulus for a rigid material", fmt::format("{:g} MPa", shear / 1e6));
+        shear = std::numeric_limits<double>::infinity();
+      } else if (!(shear > 0.0)) {
+        if (q.given("shear_modulus")) q.node("shear_modulus").fail("a shear modulus above 0", fmt::format("{:g} MPa", shear / 1e6));
+        m.fail("a 'shear_modulus' (or 'rigid: true' for a wall material)", "neither");
+      }
+      s.materials.add(q.text("name"), q.number("density"), shear, q.number("poisson"));
     }
   }
   auto material = [&](const core::ConfigNode& n) {
@@ -223,8 +232,10 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
       const core::ConfigNode pair = q.node("pair");
       pair.require_list("[material, material]");
       if (pair.size() != 2) pair.fail("two material names", fmt::format("{}", pair.size()));
-      s.materials.set_pair(material(pair.at(0)), material(pair.at(1)), q.number("restitution"), q.number("static_friction"),
-                           q.number("rolling_friction"));
+      const int a = material(pair.at(0)), b = material(pair.at(1));
+      if (s.materials.material(a).rigid() && s.materials.material(b).rigid())
+        pair.fail("a pair with at most one rigid material (two rigid bodies cannot touch)", "two rigid materials");
+      s.materials.set_pair(a, b, q.number("restitution"), q.number("static_friction"), q.number("rolling_friction"));
     }
   }
   // templates
@@ -234,6 +245,7 @@ Scenario Scenario::from_node(const core::ConfigNode& root) {
     const core::Params q = core::read_params(t, template_schema());
     if (s.template_index(q.text("name")) >= 0) q.node("name").fail("a new template name", "'" + q.text("name") + "' again");
     const int mat = material(q.node("material"));
+    if (s.materials.material(mat).rigid()) q.node("material").fail("a material that is not rigid (rigid ones are for walls)", "'" + q.text("material") + "'");
     const Shape shape = shape_types().create(q.node("shape"), {}, s.file)->shape();
     double density = q.number("density");
     if (q.number("mass") > 0.0) density = ParticleTemplate::density_for_mass(shape, q.number("mass"));

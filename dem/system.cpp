@@ -67,6 +67,7 @@ double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock:
 
 int MaterialTable::add(const std::string& name, double density, double shear, double nu) {
   if (find(name) >= 0) throw std::invalid_argument("material '" + name + "' defined twice");
+  // (a rigid material: G = E = infinity)
   if (!(shear > 0.0) || !(nu > -1.0 && nu <= 0.5)) throw std::invalid_argument("material '" + name + "': G > 0 and -1 < nu <= 0.5");
   Material m;
   m.name = name;
@@ -86,10 +87,14 @@ int MaterialTable::find(const std::string& name) const {
 
 void MaterialTable::set_pair(int a, int b, double e, double mu_s, double mu_r) {
   const Material &ma = material(a), &mb = material(b);
+  if (ma.rigid() && mb.rigid())
+    throw std::invalid_argument("materials '" + ma.name + "' and '" + mb.name + "' are both rigid: they cannot touch");
   const double es = effective_youngs(ma.youngs, ma.poisson, mb.youngs, mb.poisson);
-  // eq. 2.55 with the mean Poisson's ratio of the pair
-  const double gs = es / (2.0 * (1.0 + 0.5 * (ma.poisson + mb.poisson)));
-  const PairParameters p = PairParameters::from_targets(es, gs, e, mu_s, mu_r);
+  // eq. 2.55 with the mean Poisson's ratio of the pair (a rigid wall's nu does not enter E*: the particle's)
+  const double nu = ma.rigid() ? mb.poisson : mb.rigid() ? ma.poisson : 0.5 * (ma.poisson + mb.poisson);
+  const double gs = es / (2.0 * (1.0 + nu));
+  const double gm = effective_shear_mindlin(ma.shear, ma.poisson, mb.shear, mb.poisson);
+  const PairParameters p = PairParameters::from_targets(es, gs, e, mu_s, mu_r, gm);
   m_pairs[{std::min(a, b), std::max(a, b)}] = p;
 }
 
@@ -758,11 +763,12 @@ void System::evaluate_contact(ContactJob& job) const {
   const double fn = std::max(0.0, s.normal_force - d.gamma_n * vn);  // a contact never pulls
   const double h = m_dt;
   job.dissipated_normal = (s.normal_force - fn) * vn * h;
-  const TangentialResult tr = m_model.tangential->force(g, p, s, d, h, c.history);
+  const double limit_force = m_model.tangential->friction_normal_force(s.normal_force, fn);
+  const TangentialResult tr = m_model.tangential->force(g, p, s, d, limit_force, h, c.history);
   job.dissipated_tangential = tr.dissipated;
   job.force = fn * g.normal + tr.force;
   RollingGeometry rg;
-  rg.normal_force = s.normal_force;
+  rg.normal_force = limit_force;
   rg.k_n = s.k_n;
   rg.normal = g.normal;
   rg.lever = ri;
@@ -910,9 +916,10 @@ void System::accumulate_contacts() {
   for (double c : m_share_cf_max) m_cf_max = std::max(m_cf_max, c);
   // the blocks' ledgers in block order (serial: a few dozen numbers; of the walls' ledgers, one cache line
   // each, only those in use are read)
+  double dissipated = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
     BlockLedger& ledger = m_block_ledger[b];
-    m_dissipated += ledger.dissipated;
+    dissipated += ledger.dissipated;
     m_wall_work += ledger.wall_work;
     const std::uint64_t used = ledger.walls;
     ledger = BlockLedger{};
@@ -928,6 +935,13 @@ void System::accumulate_contacts() {
       wl.used = false;
     }
   }
+  // guard: every part of the contact laws is passive, so a step's dissipation is never negative beyond
+  // round-off; a law that creates energy stops the run
+  if (dissipated < -(1e-12 + 1e-9 * std::abs(m_dissipated)))
+    throw SimulationError(fmt::format("step {}: the contacts' dissipation is negative ({:.3g} J of {:.3g} J dissipated so far): "
+                                      "a contact law created energy",
+                                      m_step, dissipated, m_dissipated));
+  m_dissipated += dissipated;
 }
 
 void System::lap_split(double PhaseTimes::*a, double PhaseTimes::*b, double fraction_a) {
@@ -1721,11 +1735,12 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
     const Vec3& t = c.history.tangential_displacement;
     hist.insert(hist.end(), {t.x(), t.y(), t.z(), c.history.max_overlap, c.elastic});
     const Vec3& r = c.history.rolling_torque;
-    roll.insert(roll.end(), {r.x(), r.y(), r.z()});
+    roll.insert(roll.end(), {r.x(), r.y(), r.z(), c.history.tangential_stiffness});
   }
   out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
   out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
-  out.write(g + "/contact_rolling_torque", roll, {roll.size() / 3, 3}, "rolling spring torque on the first body N m");
+  out.write(g + "/contact_spring", roll, {roll.size() / 4, 4},
+            "rolling spring torque on the first body N m (3), tangential stiffness of the last step N/m");
   std::vector<double> walls;
   for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});
   out.write(g + "/wall_pose", walls, {m_walls.size(), 4});
@@ -1806,14 +1821,15 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   const std::vector<std::uint64_t> keys = in.u64(g + "/contact_keys");
   const std::vector<double> hist = in.doubles(g + "/contact_history");
   if (hist.size() != 5 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact histories do not match the contact keys");
-  if (!in.exists(g + "/contact_rolling_torque")) throw std::runtime_error("checkpoint: no rolling spring torques (written by an older version)");
-  const std::vector<double> roll = in.doubles(g + "/contact_rolling_torque");
-  if (roll.size() != keys.size()) throw std::runtime_error("checkpoint: the rolling spring torques do not match the contact keys");
+  if (!in.exists(g + "/contact_spring")) throw std::runtime_error("checkpoint: no contact springs (written by an older version)");
+  const std::vector<double> roll = in.doubles(g + "/contact_spring");
+  if (roll.size() != 4 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact springs do not match the contact keys");
   m_contacts.clear();
   m_pair_contact_owner = nullptr;
   for (std::size_t k = 0; 3 * k + 2 < keys.size(); ++k) {
     Contact c;
-    c.history.rolling_torque = Vec3(roll[3 * k], roll[3 * k + 1], roll[3 * k + 2]);
+    c.history.rolling_torque = Vec3(roll[4 * k], roll[4 * k + 1], roll[4 * k + 2]);
+    c.history.tangential_stiffness = roll[4 * k + 3];
     c.history.tangential_displacement = Vec3(hist[5 * k], hist[5 * k + 1], hist[5 * k + 2]);
     c.history.max_overlap = hist[5 * k + 3];
     c.elastic = hist[5 * k + 4];

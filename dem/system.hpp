@@ -38,7 +38,8 @@ struct Material {
   double density = 0.0;   ///< [kg/m3] (walls: unused)
   double youngs = 0.0;    ///< E [Pa]; infinite for a rigid wall
   double poisson = 0.25;  ///< nu [-]
-  double shear = 0.0;     ///< G [Pa]
+  double shear = 0.0;     ///< G [Pa]; infinite for a rigid wall
+  bool rigid() const { return std::isinf(shear); }
 };
 
 /// Materials and the interaction parameters of every pair (Table 10.2).

@@ -13,3 +13,6 @@ set_target_properties(impact_breakage shatter_test PROPERTIES RUNTIME_OUTPUT_DIR
 add_executable(contact_convergence contact_convergence/contact_convergence.cpp)
 target_link_libraries(contact_convergence PRIVATE dem)
 set_target_properties(contact_convergence PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/examples)
+add_executable(impact_benchmarks impact_benchmarks/impact_benchmarks.cpp)
+target_link_libraries(impact_benchmarks PRIVATE dem)
+set_target_properties(impact_benchmarks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/examples)

@@ -1,4 +1,4 @@
-add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp test_intervals.cpp test_two_way.cpp test_matrix_grid.cpp test_wall_solids.cpp test_rolling.cpp test_study.cpp test_segregation.cpp)
+add_executable(sintertwin_tests test_units.cpp test_config.cpp test_pbm.cpp test_flowsheet.cpp test_attribution.cpp test_dynamic.cpp test_calibration.cpp test_dem.cpp test_dem_builders.cpp test_dem_interrupt.cpp test_geometry_prep.cpp test_breakage.cpp test_coupling.cpp test_intervals.cpp test_two_way.cpp test_matrix_grid.cpp test_wall_solids.cpp test_rolling.cpp test_study.cpp test_segregation.cpp test_contact_benchmarks.cpp)
 target_link_libraries(sintertwin_tests PRIVATE plant calibration dem coupling study GTest::gtest GTest::gtest_main)
 # the interruption tests run the program itself (killed, interrupted) and resume it in process
 add_dependencies(sintertwin_tests sintertwin)

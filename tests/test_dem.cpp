@@ -1086,7 +1086,8 @@ TEST(Threads, ASpatialSortKeepsTheContactsAndTheRunRepeatableOnAnyThreads) {
   plain.set_sort_interval(0);
   bool reordered = false;
   std::size_t most = 0;
-  for (int k = 0; k < 150; ++k) {
+  // 30 000 steps: the bodies, dropped from 3 to 12 cm, land and pile up on the belt from about step 20 000
+  for (int k = 0; k < 300; ++k) {
     plain.run(100);
     one.run(100);
     two.run(100);
@@ -1108,8 +1109,8 @@ TEST(Threads, ASpatialSortKeepsTheContactsAndTheRunRepeatableOnAnyThreads) {
   EXPECT_EQ(one.energies().dissipated, two.energies().dissipated);
   // a checkpoint 50 steps after a sort, read into a fresh system, continues across the next sorts
   System full = sorted(1);
-  full.run(15000 + 2 * 97 * 3);
-  one.run(50 + 97 * 155 - 15000);  // to step 97 x 155 + 50
+  full.run(30000 + 2 * 97 * 3);
+  one.run(50 + 97 * 310 - 30000);  // to step 97 x 310 + 50
   System again = sorted(1);
   restore_through_file(one, again, "st_dem_sorted_checkpoint.h5");
   again.run(full.steps() - again.steps());

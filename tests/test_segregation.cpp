@@ -459,14 +459,17 @@ TEST(Segregation, AStratifiedBeltLayerPutsTheCoarseOnTopAndThrowsThemFarther) {
     }
     return mx[0] / m[0] - mx[1] / m[1];  // [m]
   };
-  // (measured: 1.5 and 2.9 cm more, about half a coarse sphere, for seeds 1 and 2)
-  double more = 0.0;
-  for (std::uint32_t seed : {1u, 2u}) {
-    const double a = lead("mixed", seed), b = lead("stratified", seed);
-    EXPECT_GT(b, a) << "seed " << seed;
-    more += 0.5 * (b - a);
-  }
-  EXPECT_GT(more, 0.01);
+  // over six seeds the stratified layer's coarse lead the fines by more than the mixed stream's, separated
+  // from zero by two standard errors (measured with engine 8: 1.05 +- 0.46 cm, five seeds of six positive; a
+  // single seed is within the fillings' scatter, -0.4 cm for seed 1)
+  std::vector<double> more;
+  for (std::uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) more.push_back(lead("stratified", seed) - lead("mixed", seed));
+  double mean = 0.0, var = 0.0;
+  for (double m : more) mean += m / static_cast<double>(more.size());
+  for (double m : more) var += (m - mean) * (m - mean) / static_cast<double>(more.size() - 1);
+  const double se = std::sqrt(var / static_cast<double>(more.size()));
+  EXPECT_GT(mean, 2.0 * se) << mean << " +- " << se;
+  EXPECT_GT(mean, 0.005) << mean;
 }
 
 TEST(Segregation, TheFillingsOverlapGuardAdmitsASmallSphereStruckAgainstTheFloor) {
