@@ -101,8 +101,11 @@ class RestitutionDamping final : public DampingLaw {
 ///      to carry L and the dashpot is out (the slider carries the force: friction opposes the slider's slip,
 ///      and in gross sliding the contact's slip); if only the dashpot takes it beyond L, the dashpot's share is
 ///      reduced until the total is L (the spring keeps its stretch; the dashpot only dissipates).
-/// The dissipated work is the work the force takes from the bodies less the spring's change of energy, both
-/// from the stored state: zero or more in every step, O(k_t (v_t dt)^2) while the spring sticks undamped.
+/// The dissipated energy is that of the non-conservative parts, each by its own exact rule for a step whose
+/// relative displacement grows evenly: the slider's force times its slip, the dashpot's force times the
+/// step's displacement (v_t is the mid-step velocity) and what a changed stiffness takes from the spring.
+/// The spring's own energy is stored (ContactHistory), exchanged with the bodies as the normal spring's is,
+/// so the ledger carries no O(dt) bias from the explicit update; every part is zero or more.
 class CoulombSpring final : public TangentialLaw {
  public:
   explicit CoulombSpring(bool limit_on_elastic) : m_limit_on_elastic(limit_on_elastic) {}
@@ -120,27 +123,37 @@ class CoulombSpring final : public TangentialLaw {
     if (k > h.tangential_stiffness && h.tangential_stiffness > 0.0) xi *= h.tangential_stiffness / k;
     h.tangential_stiffness = k;
     if (!(k > 0.0)) xi.setZero();
+    r.dissipated = u_old - 0.5 * k * xi.squaredNorm();  // (the passive follow-up above: zero or more)
     xi += vt * dt;
     const Vec3 spring = -k * xi;
     const Vec3 damper = -d.gamma_t * vt;
     Vec3 f = spring + damper;
+    double share = 1.0;  // of the dashpot
     const double limit = p.static_friction * limit_force;
     if (f.squaredNorm() > limit * limit) {
       const double ss = spring.squaredNorm();
       if (ss >= limit * limit) {
-        // sliding: the slider carries the limit, the spring what the slider transmits
-        f = ss > 0.0 ? Vec3(spring * (limit / std::sqrt(ss))) : Vec3::Zero();
-        xi = k > 0.0 ? Vec3(-f / k) : Vec3::Zero();
+        // sliding: the slider carries the limit, the spring what the slider transmits; the slider slips by
+        // what the spring gives up
+        const double sn = std::sqrt(ss);
+        f = sn > 0.0 ? Vec3(spring * (limit / sn)) : Vec3::Zero();
+        share = 0.0;
+        if (k > 0.0) {
+          r.dissipated += limit * (sn - limit) / k;
+          xi = -f / k;
+        } else {
+          xi.setZero();
+        }
       } else {
-        // the dashpot's share lambda in [0, 1) with |spring + lambda damper| = limit
+        // the dashpot's share in [0, 1) with |spring + share damper| = limit
         const double a = damper.squaredNorm(), b = spring.dot(damper), c = ss - limit * limit;
-        const double lambda = a > 0.0 ? std::clamp((-b + std::sqrt(std::max(b * b - a * c, 0.0))) / a, 0.0, 1.0) : 0.0;
-        f = spring + lambda * damper;
+        share = a > 0.0 ? std::clamp((-b + std::sqrt(std::max(b * b - a * c, 0.0))) / a, 0.0, 1.0) : 0.0;
+        f = spring + share * damper;
       }
     }
+    r.dissipated += share * d.gamma_t * vt.squaredNorm() * dt;
     r.force = f;
     r.elastic = 0.5 * k * xi.squaredNorm();
-    r.dissipated = -f.dot(vt) * dt - (r.elastic - u_old);
     return r;
   }
 
@@ -184,7 +197,7 @@ class ElasticPlasticRolling final : public RollingLaw {
     if (after > 0.0) m *= before / after;
     const Vec3 wr = g.omega - g.omega.dot(g.normal) * g.normal;  // the rolling part of the relative spin
     m -= k_r * dt * wr;
-    // dissipated: the energy the spring gives up where it slips at the limit, and the dashpot's work; the
+    // dissipated: the limit torque times the slip angle where it slips, and the dashpot's work; the
     // elastic part is exchanged with the bodies (booking -M.w dt - dU instead would count the explicit
     // update's O(dt^2) per step as dissipation, a drift of the ledger of O(dt) over an oscillation)
     const double limit = arm * g.normal_force;
@@ -194,7 +207,7 @@ class ElasticPlasticRolling final : public RollingLaw {
     r.elastic = 0.5 * m.squaredNorm() / k_r;
     r.torque = m;
     if (slips) {
-      r.dissipated = 0.5 * mm * mm / k_r - r.elastic;
+      r.dissipated = limit * (mm - limit) / k_r;  // the limit torque times the slip angle
     } else if (m_viscous > 0.0 && g.inertia > 0.0) {
       const double c = m_viscous * 2.0 * std::sqrt(g.inertia * k_r);
       r.torque -= c * wr;

@@ -786,7 +786,8 @@ void System::evaluate_contact(ContactJob& job) const {
   const RollingResult rr = m_model.rolling->torque(rg, p, h, c.history);
   job.roll = rr.torque;
   job.dissipated_rolling = rr.dissipated;
-  c.elastic = s.energy + tr.elastic + rr.elastic;
+  c.spring = tr.elastic + rr.elastic;
+  c.elastic = s.energy + c.spring;
   job.fn = fn;
   job.vj = vj;
   job.wj = wj;
@@ -1254,7 +1255,8 @@ void System::compute_forces() {
   for (std::size_t k = 0; k < np; ++k) {
     if (m_pair_ended[k]) {
       m_pair_ended[k] = 0;
-      m_contacts.erase(pair_key(m_pairs[k].first, m_pairs[k].second));
+      const auto it = m_contacts.find(pair_key(m_pairs[k].first, m_pairs[k].second));
+      if (it != m_contacts.end()) end_contact(it);
     }
     if (!m_pair_hit[k]) continue;
     m_hit_pairs.push_back(k);
@@ -1319,11 +1321,19 @@ void System::compute_forces() {
       // remembered from the last evaluation (so not erased since) and not touched in this one, through the
       // link or as a mesh wall's feature 0 of the same key
       if (!link.c || link.stamp + 1 != m_stamp || link.c->stamp == m_stamp) continue;
-      m_contacts.erase(Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), 0});
+      const auto it = m_contacts.find(Key{m_id[i], wall_bit | static_cast<std::uint64_t>(w), 0});
+      if (it != m_contacts.end()) end_contact(it);
       link = ContactLink{};
     }
   if (m_touched != m_contacts.size())
-    for (auto it = m_contacts.begin(); it != m_contacts.end();) it = it->second.stamp == m_stamp ? std::next(it) : m_contacts.erase(it);
+    for (auto it = m_contacts.begin(); it != m_contacts.end();) {
+      if (it->second.stamp == m_stamp) {
+        ++it;
+      } else {
+        m_dissipated += it->second.spring;
+        it = m_contacts.erase(it);
+      }
+    }
   lap(&PhaseTimes::end_contacts);
 }
 
@@ -1735,12 +1745,12 @@ void System::save_state(core::Hdf5Writer& out, const std::string& g) const {
     const Vec3& t = c.history.tangential_displacement;
     hist.insert(hist.end(), {t.x(), t.y(), t.z(), c.history.max_overlap, c.elastic});
     const Vec3& r = c.history.rolling_torque;
-    roll.insert(roll.end(), {r.x(), r.y(), r.z(), c.history.tangential_stiffness});
+    roll.insert(roll.end(), {r.x(), r.y(), r.z(), c.history.tangential_stiffness, c.spring});
   }
   out.write(g + "/contact_keys", keys, {keys.size() / 3, 3});
   out.write(g + "/contact_history", hist, {hist.size() / 5, 5}, "tangential displacement m (3), max overlap m, elastic J");
-  out.write(g + "/contact_spring", roll, {roll.size() / 4, 4},
-            "rolling spring torque on the first body N m (3), tangential stiffness of the last step N/m");
+  out.write(g + "/contact_spring", roll, {roll.size() / 5, 5},
+            "rolling spring torque on the first body N m (3), tangential stiffness of the last step N/m, spring energy J");
   std::vector<double> walls;
   for (const Wall& w : m_walls) walls.insert(walls.end(), {w.plane_offset, w.motion.axis_point.x(), w.motion.axis_point.y(), w.motion.axis_point.z()});
   out.write(g + "/wall_pose", walls, {m_walls.size(), 4});
@@ -1823,13 +1833,14 @@ void System::load_state(const core::Hdf5Reader& in, const std::string& g) {
   if (hist.size() != 5 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact histories do not match the contact keys");
   if (!in.exists(g + "/contact_spring")) throw std::runtime_error("checkpoint: no contact springs (written by an older version)");
   const std::vector<double> roll = in.doubles(g + "/contact_spring");
-  if (roll.size() != 4 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact springs do not match the contact keys");
+  if (roll.size() != 5 * (keys.size() / 3)) throw std::runtime_error("checkpoint: the contact springs do not match the contact keys");
   m_contacts.clear();
   m_pair_contact_owner = nullptr;
   for (std::size_t k = 0; 3 * k + 2 < keys.size(); ++k) {
     Contact c;
-    c.history.rolling_torque = Vec3(roll[4 * k], roll[4 * k + 1], roll[4 * k + 2]);
-    c.history.tangential_stiffness = roll[4 * k + 3];
+    c.history.rolling_torque = Vec3(roll[5 * k], roll[5 * k + 1], roll[5 * k + 2]);
+    c.history.tangential_stiffness = roll[5 * k + 3];
+    c.spring = roll[5 * k + 4];
     c.history.tangential_displacement = Vec3(hist[5 * k], hist[5 * k + 1], hist[5 * k + 2]);
     c.history.max_overlap = hist[5 * k + 3];
     c.elastic = hist[5 * k + 4];

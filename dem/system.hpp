@@ -385,12 +385,18 @@ class System {
   struct Contact {
     ContactHistory history;
     double elastic = 0.0;
+    double spring = 0.0;  ///< the part of `elastic` in the tangential and rolling springs: lost when the contact ends [J]
     std::uint64_t stamp = 0;  ///< the force evaluation that last touched it (m_stamp then)
   };
   static constexpr std::uint64_t wall_bit = 1ull << 63;
 
   void compute_forces();
   void rebuild_pairs();
+  /// Erases a contact that ended, booking its springs' energy as dissipated (the normal spring has none left).
+  void end_contact(std::unordered_map<Key, Contact, KeyHash>::iterator it) {
+    m_dissipated += it->second.spring;
+    m_contacts.erase(it);
+  }
   /// The ids of particles a and b (indices), lower first: a pair's identity across index changes.
   Key pair_key(std::size_t a, std::size_t b) const { return Key{std::min(m_id[a], m_id[b]), std::max(m_id[a], m_id[b]), 0}; }
   /// One touching contact of this step: particle i with particle j (j >= 0) or wall w, its point, its

@@ -4,12 +4,15 @@
 // alumina on a rigid plane as Chung and Ooi plot them (rebound angle, spin, Psi2 against Psi1) for the thesis's
 // tangential stiffness (eq. 2.55) and Mindlin's. docs/contact_benchmarks.md holds its output.
 //
-//     ./build/examples/impact_benchmarks > out.md
+//     ./build/examples/impact_benchmarks curves.csv > out.md
+//     python3 scripts/plot_contact_benchmarks.py curves.csv docs/img
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "dem/binary_impact.hpp"
+#include "dem/shapes.hpp"
 
 using namespace st::dem;
 
@@ -77,35 +80,120 @@ void damped_sliding(const char* limit) {
               r.min_dissipated);
 }
 
-void oblique(const char* law, const char* stiffness) {
+/// One oblique impact of alumina on the rigid plane at `deg` from the normal (3.9 m/s); its row of the curves.
+struct ObliqueRow {
+  double deg, rebound_deg, spin, spin_sliding, psi1, psi2, ledger;
+};
+
+ObliqueRow oblique_impact(const char* law, const char* stiffness, double deg) {
   const double e = 0.98, mu = 0.092, nu = 0.23, rad = 0.0025;
   const double chi = 2.0 * (1.0 - nu) / (2.0 - nu);  // Mindlin's k_t/k_n, which the Psi scale uses
+  BinaryImpact b = alumina(law, e, mu);
+  b.tangential_stiffness = stiffness;
+  const double th = deg * kPi / 180.0, vn = 3.9 * std::cos(th), vt = 3.9 * std::sin(th);
+  b.velocity = Vec3(vt, 0.0, -vn);
+  const BinaryImpactResult r = run_binary_impact(b);
+  // the contact point's rebound tangential speed (a spin omega_y > 0 moves it back)
+  const double vc = r.velocity.x() - rad * r.angular_velocity.y();
+  const double lost = r.kinetic_before - r.kinetic_after;
+  return {deg, std::atan2(r.velocity.x(), r.velocity.z()) * 180.0 / kPi, r.angular_velocity.y(), 2.5 * mu * (1.0 + e) * vn / rad,
+          chi * vt / (mu * vn), chi * vc / (mu * vn), lost > 1e-12 * r.kinetic_before ? r.dissipated / lost : 1.0};
+}
+
+void oblique(const char* law, const char* stiffness, std::FILE* csv) {
+  const double e = 0.98, nu = 0.23;
+  const double chi = 2.0 * (1.0 - nu) / (2.0 - nu);
   std::printf("## Oblique impacts on a plane (tests 4 and 5), %s, tangential stiffness `%s`\n\n", law, stiffness);
-  std::printf("Alumina, e 0.98, mu 0.092. Psi1 = chi V_t / (mu V_n), Psi2 = chi V_c,r / (mu V_n) with chi = 2 (1 - nu) / (2 - nu) = %.4f; "
+  std::printf("Alumina, e 0.98, mu 0.092, 3.9 m/s. Psi1 = chi V_t / (mu V_n), Psi2 = chi V_c,r / (mu V_n) with chi = 2 (1 - nu) / (2 - nu) = %.4f; "
               "gross sliding: Psi2 = Psi1 - 3.5 chi (1 + e) = Psi1 - %.3f.\n\n", chi, 3.5 * chi * (1.0 + e));
   std::printf("| incidence [deg] | rebound angle [deg] | spin [rad/s] | spin, sliding solution | Psi1 | Psi2 | ledger / energy lost |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (double deg : {2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0}) {
-    BinaryImpact b = alumina(law, e, mu);
-    b.tangential_stiffness = stiffness;
-    const double th = deg * kPi / 180.0, vn = 3.9 * std::cos(th), vt = 3.9 * std::sin(th);
-    b.velocity = Vec3(vt, 0.0, -vn);
-    const BinaryImpactResult r = run_binary_impact(b);
-    const double vc = r.velocity.x() - rad * r.angular_velocity.y();  // contact point's rebound tangential speed (omega_y > 0 moves it back)
-    const double lost = r.kinetic_before - r.kinetic_after;
-    std::printf("| %.0f | %.2f | %.1f | %.1f | %.3f | %.3f | %.4f |\n", deg, std::atan2(r.velocity.x(), r.velocity.z()) * 180.0 / kPi,
-                r.angular_velocity.y(), 2.5 * mu * (1.0 + e) * vn / rad, chi * vt / (mu * vn), chi * vc / (mu * vn),
-                lost > 1e-12 * r.kinetic_before ? r.dissipated / lost : 1.0);
+  // the curves at every half degree; the table at the benchmark's angles; the reversal's features
+  double onset = -1.0, end = -1.0, deepest = 0.0, at = 0.0, worst_ledger = 0.0, last_psi2 = 0.0;
+  for (int k = 2; k <= 178; ++k) {
+    const double deg = 0.5 * k;
+    const ObliqueRow r = oblique_impact(law, stiffness, deg);
+    if (csv) std::fprintf(csv, "%s,%s,%.1f,%.5f,%.4f,%.4f,%.5f,%.5f,%.6f\n", law, stiffness, r.deg, r.rebound_deg, r.spin, r.spin_sliding, r.psi1,
+                          r.psi2, r.ledger);
+    if (r.psi2 < 0.0 && last_psi2 >= 0.0 && onset < 0.0) onset = r.psi1;
+    if (r.psi2 >= 0.0 && last_psi2 < 0.0 && onset >= 0.0) end = r.psi1;
+    if (r.psi2 < deepest) deepest = r.psi2, at = r.psi1;
+    last_psi2 = r.psi2;
+    worst_ledger = std::max(worst_ledger, std::abs(r.ledger - 1.0));
+    for (double shown : {2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0})
+      if (deg == shown)
+        std::printf("| %.0f | %.2f | %.1f | %.1f | %.3f | %.3f | %.4f |\n", r.deg, r.rebound_deg, r.spin, r.spin_sliding, r.psi1, r.psi2, r.ledger);
   }
-  std::printf("\n");
+  std::printf("\nReversal of the contact point (Psi2 < 0) for Psi1 from %.2f to %.2f, deepest Psi2 %.3f at Psi1 %.2f; "
+              "the ledger within %.2f %% of the energy lost at every angle.\n\n", onset, end, deepest, at, 100.0 * worst_ledger);
+}
+
+/// Polyhedral cases: a UV sphere (the thesis's 40 mm body, sinter C, Hooke, frictionless, e = 1) on the plane in
+/// three orientations against the sphere's closed form, and two of them head on, pole to pole.
+void polyhedra() {
+  std::printf("## Polyhedral spheres (sinter C, Hooke, e 1, mu 0, 1 m/s)\n\n");
+  std::printf("| case | mesh | steps per contact | contact time / sphere's | largest force / sphere's | rebound | deflection [deg] | "
+              "spin / (v/R) | energy error |\n|---|---|---|---|---|---|---|---|---|\n");
+  auto base = [](int n) {
+    BinaryImpact b;
+    b.elastic = "hooke";
+    b.youngs = 2.0 * 10e6 * 1.25;
+    b.poisson = 0.25;
+    b.density = 1455.0;
+    b.shape = uv_sphere_shape(0.04, n, n);
+    b.velocity = Vec3(0, 0, -1.0);
+    return b;
+  };
+  const double v_over_r = 1.0 / 0.02;
+  for (int n : {18, 36}) {
+    const Quat poses[] = {Quat::Identity(), Quat(Eigen::AngleAxisd(0.5 * kPi, Vec3::UnitX())),
+                          Quat(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()))};
+    const char* names[] = {"on a plane, pole down", "on a plane, equator down", "on a plane, tilted 0.3 rad"};
+    for (int k = 0; k < 3; ++k) {
+      BinaryImpact b = base(n);
+      b.orientation = poses[k];
+      const BinaryImpactResult r = run_binary_impact(b);
+      std::printf("| %s | %d x %d | 200 | %.4f | %.4f | %.4f | %.2f | %.4f | %.1e |\n", names[k], n, n, r.contact_time / r.analytic_contact_time,
+                  r.max_force / r.analytic_force, r.velocity.norm(), std::atan2(std::hypot(r.velocity.x(), r.velocity.y()), r.velocity.z()) * 180.0 / kPi,
+                  r.angular_velocity.norm() / v_over_r, r.energy_error);
+    }
+    for (double spc : {50.0, 400.0}) {
+      BinaryImpact b = base(n);
+      b.plane = false;
+      b.velocity = Vec3(0, 0, -0.5);
+      b.velocity2 = Vec3(0, 0, 0.5);
+      b.steps_per_contact = spc;
+      const BinaryImpactResult r = run_binary_impact(b);
+      const Vec3 dv = r.velocity - r.velocity2;
+      std::printf("| head on, pole to pole | %d x %d | %.0f | %.4f | %.4f | %.4f | %.2f | %.4f | %.1e |\n", n, n, spc,
+                  r.contact_time / r.analytic_contact_time, r.max_force / r.analytic_force, dv.z(),
+                  std::atan2(std::hypot(dv.x(), dv.y()), dv.z()) * 180.0 / kPi, r.angular_velocity.norm() / (0.5 * v_over_r),
+                  1.0 - r.kinetic_after / r.kinetic_before);
+    }
+  }
+  std::printf("\nOn the plane the energy error is the largest |total - start| / start over the impact; head on it is the "
+              "kinetic energy lost (e = 1). Spin head on against v/R of each body's 0.5 m/s.\n\n");
 }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  // argument: a CSV file for the oblique curves (scripts/plot_contact_benchmarks.py draws them)
+  std::FILE* csv = argc > 1 ? std::fopen(argv[1], "w") : nullptr;
+  if (argc > 1 && !csv) {
+    std::fprintf(stderr, "impact_benchmarks: cannot write %s\n", argv[1]);
+    return 1;
+  }
+  if (csv) std::fprintf(csv, "law,tangential_stiffness,incidence_deg,rebound_deg,spin_rad_s,spin_sliding_rad_s,psi1,psi2,ledger_over_loss\n");
   normal_impacts();
   damped_sliding("applied");
   damped_sliding("elastic");
-  for (const char* stiffness : {"thesis", "mindlin"}) oblique("hertz_mindlin", stiffness);
+  for (const char* law : {"hertz_mindlin", "hooke"})
+    for (const char* stiffness : {"thesis", "mindlin"}) oblique(law, stiffness, csv);
+  polyhedra();
+  if (csv && std::fclose(csv) != 0) {
+    std::fprintf(stderr, "impact_benchmarks: writing %s failed\n", argv[1]);
+    return 1;
+  }
   return 0;
 }
