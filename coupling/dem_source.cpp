@@ -31,6 +31,7 @@ namespace st::coupling {
 
 const char* const kDemEngineVersion =
     "sintertwin-dem 8 (Coulomb limit on the applied normal force, passive tangential spring, Hertz contact time 3.218, "
+    "polyhedron pairs: the axis without a preferred side and every vertex in the depth's smooth maximum, "
     "smooth maximum polyhedron depth, coplanar mesh triangles once, hill-climbing GJK/EPA support, "
     "particle pairs in the body frames (distinct face planes, the contact's vertices by a walk over the cap), "
     "mesh walls in the body frame (the vertices below a triangle by a walk over the cap), "

@@ -172,6 +172,9 @@ void build_plane_climb(ConvexPolyhedron::Planes& pl, const TriMesh& mesh, const 
       pl.adj_start.clear();
       pl.adj.clear();
       pl.of_vertex.clear();
+      pl.vertex_start.clear();
+      pl.vertex_planes.clear();
+      pl.plane_triangle.clear();
       return;
     }
     pl.ux[k] = pl.nx[k] / pl.offset[k];
@@ -187,6 +190,17 @@ void build_plane_climb(ConvexPolyhedron::Planes& pl, const TriMesh& mesh, const 
       sides[{std::min(a, b), std::max(a, b)}].push_back(plane_of[t]);
       if (pl.of_vertex[static_cast<std::size_t>(a)] < 0) pl.of_vertex[static_cast<std::size_t>(a)] = plane_of[t];
     }
+  pl.plane_triangle.assign(n, -1);
+  for (std::size_t t = mesh.triangles.size(); t-- > 0;) pl.plane_triangle[static_cast<std::size_t>(plane_of[t])] = static_cast<int>(t);
+  std::vector<std::set<int>> through(mesh.vertices.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int a : mesh.triangles[t]) through[static_cast<std::size_t>(a)].insert(plane_of[t]);
+  pl.vertex_start.assign(1, 0);
+  pl.vertex_planes.clear();
+  for (const auto& list : through) {
+    pl.vertex_planes.insert(pl.vertex_planes.end(), list.begin(), list.end());
+    pl.vertex_start.push_back(static_cast<int>(pl.vertex_planes.size()));
+  }
   std::vector<std::set<int>> nb(n);
   for (const auto& [edge, planes] : sides)
     for (int a : planes)

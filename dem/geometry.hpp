@@ -87,6 +87,8 @@ class ConvexPolyhedron {
     std::vector<double> ux, uy, uz;
     std::vector<int> adj_start, adj;  ///< planes sharing an edge (CSR): of k, adj[adj_start[k] .. adj_start[k + 1]) [-]
     std::vector<int> of_vertex;       ///< a plane through each vertex [-]
+    std::vector<int> vertex_start, vertex_planes;  ///< every plane through each vertex (CSR), ascending [-]
+    std::vector<int> plane_triangle;  ///< a mesh triangle of each plane [-]
     std::size_t size() const { return offset.size(); }
     /// A plane k with offset[k] - n_k . p <= 0 (p, body frame, is on or outside it), found by a hill climb
     /// of u . p over the dual's edges from plane `start`; -1 when the climb ends at a maximum without one

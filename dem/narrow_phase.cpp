@@ -590,6 +590,104 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f, int& hi
   return least;
 }
 
+/// The contact's axis without a preferred side. EPA's normal is that of the Minkowski difference's nearest
+/// face: at a vertex-vertex or parallel edge-edge contact many faces of both bodies are as near (a UV
+/// sphere's pole fan), and EPA's pick leans to one facet of one body (two UV spheres pole to pole deflected
+/// by 5 degrees each and spun). The candidates are the face planes of both bodies through their vertices
+/// within the overlap of their deepest (each a face normal of the Minkowski difference, so its overlap
+/// h_j(u) + h_i(-u) is at least EPA's depth D), and EPA's own axis; their smooth minimum, the Gini mean
+/// G = (sum o^-34 / sum o^-32)^(-1/2) of the overlaps o_k (o itself at a tie, the least as the others
+/// grow), is the depth, and its translational gradient m = sum w_k u_k (w_k = dG/do_k, sum w_k o_k = G) the
+/// force's direction and scale: the force stays the exact gradient of the law's energy for translations,
+/// and symmetric features give a symmetric axis. It applies where one body has two or more faces within 1.5
+/// times the depth (a vertex's fan, an edge's two sides); a face on a face or a vertex on a face keeps EPA's
+/// axis (smoothing the two faces of a tilted face-face contact tripled an elastic stack's energy drift). `up` and `depth` in:
+/// EPA's; out: the smoothed axis and depth, `scale` = |m| (<= 1). False (nothing changed) without the
+/// bodies' planes.
+bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const FaceFrame& fj, std::size_t low_i, std::size_t high_j,
+                   Vec3& up, double& depth, double& scale) {
+  if (!bi.shape || !bj.shape) return false;
+  const ConvexPolyhedron::Planes &pi = bi.shape->planes(), &pj = bj.shape->planes();
+  if (pi.vertex_start.size() != bi.v.size() + 1 || pj.vertex_start.size() != bj.v.size() + 1 ||
+      pi.plane_triangle.size() != pi.size() || pj.plane_triangle.size() != pj.size() || fi.n.size() != fi.m.triangles.size() ||
+      fj.n.size() != fj.m.triangles.size() || fi.n.empty() || fj.n.empty())
+    return false;
+  thread_local std::vector<int> cap, seen_i, seen_j;
+  thread_local std::vector<std::pair<Vec3, double>> axes;  // (u from j to i, overlap along u)
+  axes.clear();
+  const Vec3 pi_low = bi.point(low_i), pj_high = bj.point(high_j);
+  // one body's planes through its vertices within `depth` of its deepest, as candidate axes
+  auto gather = [&](const Body& own, const FaceFrame& f, const ConvexPolyhedron::Planes& pl, std::size_t extreme, bool lower,
+                    std::vector<int>& seen) {
+    // lower (j): its top towards i, heights along up; upper (i): along -up (in own's frame)
+    const Vec3 d_world = lower ? up : Vec3(-up);
+    const Vec3 d_body = own.r ? Vec3(own.r->transpose() * d_world) : d_world;
+    const double top = d_body.dot(own.v[extreme]);
+    own.shape->cap(own.v, d_body, top - depth * (1.0 + 1e-9) - 1e-15, static_cast<int>(extreme), cap);
+    seen.clear();
+    for (int k : cap)
+      for (int e = pl.vertex_start[static_cast<std::size_t>(k)]; e < pl.vertex_start[static_cast<std::size_t>(k) + 1]; ++e)
+        seen.push_back(pl.vertex_planes[static_cast<std::size_t>(e)]);
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    for (int q : seen) {
+      // the plane's triangle in the face frame: its normal (outward of `own`) and a vertex give own's reach
+      const auto t = static_cast<std::size_t>(pl.plane_triangle[static_cast<std::size_t>(q)]);
+      const Vec3 n_world = f.r * f.n[t];
+      const double own_reach = n_world.dot(f.r * f.v[static_cast<std::size_t>(f.m.triangles[t][0])] + f.x);
+      // u from j to i: j's outward normal, or minus i's
+      const Vec3 u = lower ? n_world : Vec3(-n_world);
+      if (u.dot(up) <= 0.5) continue;  // a side or back face: never near the least overlap
+      // the other body's reach by a climb from its support along up; an axis whose overlap exceeds 1.5 times
+      // the depth is left out (its weight would be below (1/1.5)^32 = 2e-6 of the least's)
+      const Body& other = lower ? bi : bj;
+      const Vec3 toward = lower ? Vec3(-u) : u;  // the other body's side facing `own`
+      const Body probe = other;  // (keeps the other's `last`)
+      probe.last = static_cast<int>(lower ? low_i : high_j);
+      const double other_reach = toward.dot(other.point(support_index(probe, toward)));
+      if (own_reach + other_reach > 1.5 * depth) continue;
+      axes.emplace_back(u, own_reach + other_reach);
+    }
+  };
+  gather(bi, fi, pi, low_i, false, seen_i);
+  const std::size_t from_i = axes.size();
+  gather(bj, fj, pj, high_j, true, seen_j);
+  // a tie needs two faces of one body within reach (a vertex's fan, an edge's two sides): a face on a face
+  // or a vertex on a face keeps EPA's axis (its face is the nearest alone)
+  if (from_i < 2 && axes.size() - from_i < 2) return false;
+  // EPA's axis unless it is one of the faces' (it would count that face twice): an edge-edge axis, with
+  // its overlap from the supports along it (EPA's depth is converged to a tolerance only). Its symmetric
+  // siblings are not searched: two cube corners meeting with their triads turned, whose least overlap is an
+  // edge-edge axis, keep EPA's pick.
+  bool face_axis = false;
+  for (const auto& [u, o] : axes) face_axis = face_axis || u.dot(up) > 1.0 - 1e-8;
+  if (!face_axis) axes.emplace_back(up, up.dot(pj_high - pi_low));
+  if (axes.empty()) return false;
+  // Gini mean G = (A / B)^(-1/2), A = sum o^-34, B = sum o^-32, scaled by EPA's depth against overflow
+  double a = 0.0, b = 0.0;
+  for (const auto& [u, o] : axes) {
+    if (!(o > 0.0)) return false;
+    const double x = depth / o, x32 = std::pow(x, 32.0);
+    b += x32;
+    a += x32 * x * x;
+  }
+  const double g = depth * std::sqrt(b / a);
+  // w_k = dG/do_k = (17 x_k^35 / A - 16 x_k^33 / B) G / (o_k ... ): from G^-2 = A/B (in units of depth)
+  Vec3 m = Vec3::Zero();
+  for (const auto& [u, o] : axes) {
+    const double x = depth / o, x32 = std::pow(x, 32.0);
+    // d(A/B)/do = (-34 x^34 / o A + 32 x^32 / o B) (A/B) ... written for G: dG/do = G (17 x^34 / A - 16 x^32 / B) / o
+    const double w = g * (17.0 * x32 * x * x / a - 16.0 * x32 / b) / o;
+    m += w * u;
+  }
+  const double len = m.norm();
+  if (!(len > 0.5)) return false;  // (the candidates disagree wildly: keep EPA's)
+  up = m / len;
+  depth = g;
+  scale = len;
+  return true;
+}
+
 /// `body_i` and `body_j` are the point sets GJK and EPA read (a particle's in its body frame with its
 /// pose), `fi` and `fj` the faces the patch's depths read.
 bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j, const FaceFrame& fj, ContactPoint& c, PairWarmStart* warm);
@@ -726,13 +824,22 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // (the exact torque), at a face-face contact a smooth average of the tied corners instead of EPA's
   // jumping pick. All terms start from zero, so force and point move continuously, and a tilted face
   // puts the point towards its deeper side (a restoring torque).
-  const Vec3 up = c.normal;  // from j to i
+  Vec3 up = c.normal;  // from j to i
   double top_j = -std::numeric_limits<double>::infinity(), bottom_i = std::numeric_limits<double>::infinity();
   // the slab's bounds: the supports along the normal (a climb on a particle, a scan on a bare set)
   // climbs from EPA's last support points, which were taken along these very directions (its nearest
   // face's normal): the extremes are then a step or two away
   const Body ti = bi, tj = bj;  // copies keep `last`
-  const std::size_t low_i = support_index(ti, -up), high_j = support_index(tj, up);
+  std::size_t low_i = support_index(ti, -up), high_j = support_index(tj, up);
+  // the axis without a preferred side (smoothed_axis); the supports again along it
+  double axis_scale = 1.0;
+  if (smoothed_axis(ti, fi, tj, fj, low_i, high_j, up, depth, axis_scale)) {
+    c.normal = up;
+    c.overlap = depth;
+    c.stiffness_scale = axis_scale;
+    low_i = support_index(ti, -up);
+    high_j = support_index(tj, up);
+  }
   if (warm) {
     // next step's climbs start from the supports along the normal, where most of its queries point
     warm->support_i = static_cast<int>(low_i);
@@ -781,28 +888,29 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // which also keeps the point's blend below a convex combination (unclamped it threw the point
   // metres away: 8e11 rad/s on a fragment, measured)
   depth = std::max(depth, d_max);
-  // the smooth maximum over D (first) and the other vertices' depths (the deepest vertex is carried by D)
+  // the smooth maximum over D (first) and every vertex's depth: a vertex tied with D shares its term with
+  // it, so the terms of a symmetric tie (a face on a face, two parallel edges) are symmetric. (Leaving the
+  // deepest vertex to D alone, as before, counted a tie's vertices twice beside the others' and put the
+  // point of two parallel edges a quarter of their length off centre, which spun the bodies.)
   thread_local std::vector<double> d, w;  // the contact kernel: no allocation per contact and step
   d.assign(1, depth);
-  for (std::size_t k = 0; k < hits.size(); ++k)
-    if (k != deepest) d.push_back(hits[k].second);
+  for (std::size_t k = 0; k < hits.size(); ++k) d.push_back(hits[k].second);
   const double ds = SmoothMaxDepth::of(d, w);
   constexpr double sharp = 32.0;
   double lambda = 0.0, wc = 0.0;
   Vec3 point = Vec3::Zero(), centroid = Vec3::Zero();
-  for (std::size_t k = 0, m = 1; k < hits.size(); ++k) {
+  for (std::size_t k = 0; k < hits.size(); ++k) {
     const double ws = std::pow(hits[k].second / d_max, sharp);
     wc += ws;
     centroid += ws * hits[k].first;
-    if (k == deepest) continue;
-    lambda += w[m];
-    point += w[m] * hits[k].first;
-    ++m;
+    lambda += w[k + 1];
+    point += w[k + 1] * hits[k].first;
   }
   centroid /= wc;
   const double beta = std::pow(d_max / depth, sharp);
-  lambda += w[0];
-  point += w[0] * (beta * centroid + (1.0 - beta) * c.point);
+  // the depth's own term: its gradient is the axis times axis_scale (smoothed_axis)
+  lambda += w[0] * axis_scale;
+  point += w[0] * axis_scale * (beta * centroid + (1.0 - beta) * c.point);
   c.overlap = ds;
   c.point = point / lambda;
   c.stiffness_scale = lambda;

@@ -16,6 +16,7 @@
 #include "core/hdf5.hpp"
 #include "dem/binary_impact.hpp"
 #include "dem/scenario.hpp"
+#include "dem/shapes.hpp"
 
 namespace {
 
@@ -385,6 +386,94 @@ output: {interval: 0, vtk: false}
   fails("density: 7800, rigid: true", "density: 7800, rigid: true, shear_modulus: 80000", "no shear modulus");
   fails("shear_modulus: 154471.5, ", "", "shear_modulus");
   fails("angular_velocity: [0, -3000, 0]", "angular_velocity: [0, -3000]", "three values");
+}
+
+}  // namespace
+
+// ---- polyhedra: a UV sphere on the plane in several poses, two of them head on, contact features ----
+
+namespace {
+
+/// The thesis's 40 mm body of sinter C (Hooke, e = 1, frictionless) as an n x n UV sphere, at 1 m/s.
+BinaryImpact uv_impact(int n) {
+  BinaryImpact b;
+  b.elastic = "hooke";
+  b.youngs = 2.0 * 10e6 * 1.25;
+  b.poisson = 0.25;
+  b.density = 1455.0;
+  b.shape = uv_sphere_shape(0.04, n, n);
+  b.velocity = Vec3(0, 0, -1.0);
+  return b;
+}
+
+class PolyhedralImpact : public ::testing::TestWithParam<int> {};
+
+TEST_P(PolyhedralImpact, AUvSphereOnAPlaneIsTheSphereItApproximates) {
+  const Quat poses[] = {Quat::Identity(), Quat(Eigen::AngleAxisd(0.5 * kPi, Vec3::UnitX())), Quat(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()))};
+  for (int k = 0; k < 3; ++k) {
+    BinaryImpact b = uv_impact(GetParam());
+    b.orientation = poses[k];
+    const BinaryImpactResult r = run_binary_impact(b);
+    const double tol = k < 2 ? 1e-3 : 0.02;  // a face down is the law itself; a tilted body meets the plane off its centre
+    EXPECT_NEAR(r.contact_time / r.analytic_contact_time, 1.0, tol) << k;
+    EXPECT_NEAR(r.max_force / r.analytic_force, 1.0, tol) << k;
+    EXPECT_LT(r.energy_error, 1e-4) << k;
+    EXPECT_NEAR(std::hypot(r.velocity.x(), r.velocity.y()), 0.0, 1e-9) << k;  // frictionless: straight up
+  }
+}
+
+TEST_P(PolyhedralImpact, TwoHeadOnInASymmetricPoseReboundAlongTheirLineOfCentres) {
+  // 36 x 36: pole on pole (a vertex's fan on a vertex's fan); 18 x 18: their principal frames put an edge on
+  // top, so two parallel edges meet. Before the axis without a preferred side: 10-11 degrees, 0.42-0.47 v/R,
+  // rebound 0.936-0.949, and the 18 x 18 pair lost 0.24 % of its energy at every step
+  double loss[2];
+  for (int k = 0; k < 2; ++k) {
+    BinaryImpact b = uv_impact(GetParam());
+    b.plane = false;
+    b.velocity = Vec3(0, 0, -0.5);
+    b.velocity2 = Vec3(0, 0, 0.5);
+    b.steps_per_contact = k == 0 ? 50 : 400;
+    const BinaryImpactResult r = run_binary_impact(b);
+    const Vec3 dv = r.velocity - r.velocity2;
+    EXPECT_LT(std::atan2(std::hypot(dv.x(), dv.y()), dv.z()) * 180.0 / kPi, 0.5) << k;
+    EXPECT_LT(r.angular_velocity.norm(), 0.01 * 0.5 / 0.02) << k;
+    EXPECT_GE(dv.z(), 0.99) << k;
+    loss[k] = std::abs(1.0 - r.kinetic_after / r.kinetic_before);
+    EXPECT_LT(loss[k], 5e-4) << k;
+  }
+  EXPECT_LT(loss[1], loss[0]);  // falls with the step
+}
+
+INSTANTIATE_TEST_SUITE_P(Benchmarks, PolyhedralImpact, ::testing::Values(18, 36));
+
+TEST(PolyhedralImpact, VertexFaceFaceFaceAndEdgeEdgeConserveEnergyToAnErrorThatFallsWithTheStep) {
+  const Quat corner = Quat::FromTwoVectors(Vec3(1, 1, 1).normalized(), Vec3(0, 0, -1));
+  const Quat edge(Eigen::AngleAxisd(kPi / 4, Vec3::UnitY()));
+  struct Case {
+    const char* name;
+    Shape a, b;
+    Quat qa, qb;
+  } cases[] = {{"vertex-face", box_shape(0.03, 0.03, 0.03), box_shape(0.03, 0.03, 0.03), corner, Quat::Identity()},
+               {"face-face", box_shape(0.03, 0.03, 0.03), box_shape(0.04, 0.04, 0.02), Quat::Identity(), Quat::Identity()},
+               {"edge-edge", box_shape(0.03, 0.03, 0.03), box_shape(0.03, 0.03, 0.03), edge, Quat(Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ())) * edge}};
+  for (const Case& c : cases) {
+    double err[2];
+    for (int k = 0; k < 2; ++k) {
+      BinaryImpact b = uv_impact(18);
+      b.shape = c.a;
+      b.shape2 = c.b;
+      b.orientation = c.qa;
+      b.orientation2 = c.qb;
+      b.plane = false;
+      b.velocity = Vec3(0, 0, -0.5);
+      b.velocity2 = Vec3(0, 0, 0.5);
+      b.steps_per_contact = k == 0 ? 50 : 100;
+      const BinaryImpactResult r = run_binary_impact(b);
+      err[k] = std::abs(1.0 - r.kinetic_after / r.kinetic_before);
+    }
+    EXPECT_LT(err[0], 5e-4) << c.name;
+    EXPECT_LT(err[1], 0.5 * err[0]) << c.name;  // measured: a factor 8 per halving
+  }
 }
 
 }  // namespace

@@ -1584,7 +1584,10 @@ TEST(NarrowPhase, PolyhedronContactForceIsTheGradientOfItsDepth) {
     ++checked;
   }
   EXPECT_GT(checked, 250);
-  EXPECT_LT(worst_force, 1e-3);  // translation: exact (measured 1e-4, the difference step)
+  // translation: exact where each vertex's depth is to the face the normal crosses; a vertex whose depth runs to a
+  // side face (depth_along's band) pulls a little across the normal (measured 2.1e-3 since the deepest vertex has a
+  // term of its own, which puts a symmetric tie's point at its centre; 1e-4 when D carried it alone)
+  EXPECT_LT(worst_force, 3e-3);
   // rotation: exact except where corners tie within a few per cent of the depth (the smoothed
   // face-face case, where EPA's point is blended with the tied corners; measured 7 of 300
   // configurations, the worst 0.22 with the p-norm depth and 0.40 with the smooth maximum depth)

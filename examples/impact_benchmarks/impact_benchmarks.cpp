@@ -165,14 +165,14 @@ void polyhedra() {
       b.steps_per_contact = spc;
       const BinaryImpactResult r = run_binary_impact(b);
       const Vec3 dv = r.velocity - r.velocity2;
-      std::printf("| head on, pole to pole | %d x %d | %.0f | %.4f | %.4f | %.4f | %.2f | %.4f | %.1e |\n", n, n, spc,
+      std::printf("| head on, same pose | %d x %d | %.0f | %.4f | %.4f | %.4f | %.2f | %.4f | %.1e |\n", n, n, spc,
                   r.contact_time / r.analytic_contact_time, r.max_force / r.analytic_force, dv.z(),
                   std::atan2(std::hypot(dv.x(), dv.y()), dv.z()) * 180.0 / kPi, r.angular_velocity.norm() / (0.5 * v_over_r),
                   1.0 - r.kinetic_after / r.kinetic_before);
     }
   }
   std::printf("\nOn the plane the energy error is the largest |total - start| / start over the impact; head on it is the "
-              "kinetic energy lost (e = 1). Spin head on against v/R of each body's 0.5 m/s.\n\n");
+              "kinetic energy lost (e = 1; negative: gained). Spin head on against v/R of each body's 0.5 m/s.\n\n");
 }
 
 }  // namespace
