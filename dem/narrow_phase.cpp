@@ -612,11 +612,16 @@ bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const Fa
       pi.plane_triangle.size() != pi.size() || pj.plane_triangle.size() != pj.size() || fi.n.size() != fi.m.triangles.size() ||
       fj.n.size() != fj.m.triangles.size() || fi.n.empty() || fj.n.empty())
     return false;
-  thread_local std::vector<int> cap, seen_i, seen_j;
+  thread_local std::vector<int> seen_i, seen_j;
   thread_local std::vector<std::pair<Vec3, double>> axes;  // (u from j to i, overlap along u)
   axes.clear();
   const Vec3 pi_low = bi.point(low_i), pj_high = bj.point(high_j);
   // one body's planes through its vertices within `depth` of its deepest, as candidate axes
+  auto normal_of = [](const FaceFrame& f, const ConvexPolyhedron::Planes& pl, int q) {
+    const auto t = static_cast<std::size_t>(pl.plane_triangle[static_cast<std::size_t>(q)]);
+    return std::pair<Vec3, double>{f.r * f.n[t], (f.r * f.n[t]).dot(f.r * f.v[static_cast<std::size_t>(f.m.triangles[t][0])] + f.x)};
+  };
+  thread_local std::vector<int> cap;
   auto gather = [&](const Body& own, const FaceFrame& f, const ConvexPolyhedron::Planes& pl, std::size_t extreme, bool lower,
                     std::vector<int>& seen) {
     // lower (j): its top towards i, heights along up; upper (i): along -up (in own's frame)
@@ -626,22 +631,34 @@ bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const Fa
     own.shape->cap(own.v, d_body, top - depth * (1.0 + 1e-9) - 1e-15, static_cast<int>(extreme), cap);
     seen.clear();
     for (int k : cap)
-      for (int e = pl.vertex_start[static_cast<std::size_t>(k)]; e < pl.vertex_start[static_cast<std::size_t>(k) + 1]; ++e)
-        seen.push_back(pl.vertex_planes[static_cast<std::size_t>(e)]);
-    std::sort(seen.begin(), seen.end());
-    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+      for (int e = pl.vertex_start[static_cast<std::size_t>(k)]; e < pl.vertex_start[static_cast<std::size_t>(k) + 1]; ++e) {
+        const int q = pl.vertex_planes[static_cast<std::size_t>(e)];
+        if (std::find(seen.begin(), seen.end(), q) == seen.end()) seen.push_back(q);
+      }
+    // the bound below of each plane's overlap by dot products in own's frame: u . up = n . d_body for either
+    // body, and own's reach plus the other's support along up is offset + n . R^T (x_own - p_other), so most
+    // planes are left out before any rotation or climb
+    const Vec3& p_other = lower ? pi_low : pj_high;
+    const Vec3 q_body = own.r ? Vec3(own.r->transpose() * (*own.x - p_other)) : Vec3(-p_other);
     for (int q : seen) {
+      const auto k = static_cast<std::size_t>(q);
+      const Vec3 n_body(pl.nx[k], pl.ny[k], pl.nz[k]);
+      if (own.r) {
+        if (n_body.dot(d_body) <= 0.5) continue;  // a side or back face: never near the least overlap
+        if (pl.offset[k] + n_body.dot(q_body) > 1.5 * depth) continue;
+      }
       // the plane's triangle in the face frame: its normal (outward of `own`) and a vertex give own's reach
-      const auto t = static_cast<std::size_t>(pl.plane_triangle[static_cast<std::size_t>(q)]);
-      const Vec3 n_world = f.r * f.n[t];
-      const double own_reach = n_world.dot(f.r * f.v[static_cast<std::size_t>(f.m.triangles[t][0])] + f.x);
+      const auto [n_world, own_reach] = normal_of(f, pl, q);
       // u from j to i: j's outward normal, or minus i's
       const Vec3 u = lower ? n_world : Vec3(-n_world);
-      if (u.dot(up) <= 0.5) continue;  // a side or back face: never near the least overlap
-      // the other body's reach by a climb from its support along up; an axis whose overlap exceeds 1.5 times
-      // the depth is left out (its weight would be below (1/1.5)^32 = 2e-6 of the least's)
+      if (u.dot(up) <= 0.5) continue;
+      // the other body's reach: first bounded below by its support vertex along up, which leaves most axes
+      // out without a climb, then by a climb from there; an axis whose overlap exceeds 1.5 times the depth is
+      // left out (its weight would be below (1/1.5)^32 = 2e-6 of the least's). The bound only spares climbs:
+      // the verdict is the climbed overlap's, whichever of tied support vertices the bound used
       const Body& other = lower ? bi : bj;
       const Vec3 toward = lower ? Vec3(-u) : u;  // the other body's side facing `own`
+      if (own_reach + toward.dot(p_other) > 1.5 * depth) continue;
       const Body probe = other;  // (keeps the other's `last`)
       probe.last = static_cast<int>(lower ? low_i : high_j);
       const double other_reach = toward.dot(other.point(support_index(probe, toward)));

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <regex>
 #include <string>
 #include <tuple>
 
@@ -17,6 +18,7 @@
 #include "dem/binary_impact.hpp"
 #include "dem/scenario.hpp"
 #include "dem/shapes.hpp"
+#include "dem_test_util.hpp"
 
 namespace {
 
@@ -474,6 +476,63 @@ TEST(PolyhedralImpact, VertexFaceFaceFaceAndEdgeEdgeConserveEnergyToAnErrorThatF
     EXPECT_LT(err[0], 5e-4) << c.name;
     EXPECT_LT(err[1], 0.5 * err[0]) << c.name;  // measured: a factor 8 per halving
   }
+}
+
+}  // namespace
+
+// ---- the benchmarks as data: tests/data/dem/benchmarks/*.yaml, each stating its closed-form outcome ----
+
+namespace {
+
+// Every case's first lines state what theory says of it: "# expect_velocity: k vx vy vz tol" (particle k at
+// the end, m/s), "# expect_spin: k wx wy wz tol" (a sphere's angular velocity, rad/s) and "# expect_ledger:
+// tol" (the dissipated energy against the kinetic energy lost, relative, never negative). The driver runs
+// each, checks them from results.h5, then runs it in two halves with a restart (inside the contact) and
+// compares the end bit for bit.
+TEST(Regression, ImpactBenchmarkCasesMeetTheirClosedForms) {
+  std::size_t cases = 0, checks = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(SINTERTWIN_SOURCE_DIR) / "tests/data/dem/benchmarks")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++cases;
+    const std::string name = e.path().stem().string();
+    const std::string dir = (std::filesystem::temp_directory_path() / "st_dem_benchmarks" / name).string();
+    const Scenario s = Scenario::load(e.path().string());
+    run_scenario(s, dir + "/full", nullptr);
+    st::core::Hdf5Reader r(dir + "/full/results.h5");
+    const auto v = r.doubles("/checkpoint/velocity"), l = r.doubles("/checkpoint/angular_momentum");
+    const auto tm = r.i64("/checkpoint/template");
+    std::ifstream in(e.path());
+    std::string line;
+    while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+      std::smatch m;
+      if (std::regex_search(line, m, std::regex("^# expect_velocity: (\\S+) (\\S+) (\\S+) (\\S+) (\\S+)"))) {
+        const std::size_t k = std::stoul(m[1]);
+        ASSERT_LT(3 * k + 2, v.size()) << name;
+        const Vec3 got(v[3 * k], v[3 * k + 1], v[3 * k + 2]), want(std::stod(m[2]), std::stod(m[3]), std::stod(m[4]));
+        EXPECT_LT((got - want).norm(), std::stod(m[5])) << name << ": " << got.transpose();
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_spin: (\\S+) (\\S+) (\\S+) (\\S+) (\\S+)"))) {
+        const std::size_t k = std::stoul(m[1]);
+        const ParticleTemplate& t = s.templates.at(static_cast<std::size_t>(tm.at(k)));
+        ASSERT_TRUE(t.shape.is_sphere()) << name;
+        const double inertia = 0.4 * t.mass * t.shape.sphere_radius * t.shape.sphere_radius;
+        const Vec3 got = Vec3(l[3 * k], l[3 * k + 1], l[3 * k + 2]) / inertia, want(std::stod(m[2]), std::stod(m[3]), std::stod(m[4]));
+        EXPECT_LT((got - want).norm(), std::stod(m[5])) << name << ": " << got.transpose();
+        ++checks;
+      } else if (std::regex_search(line, m, std::regex("^# expect_ledger: (\\S+)"))) {
+        const auto kin = r.doubles("/series/kinetic_energy"), rot = r.doubles("/series/rotational_energy"),
+                   diss = r.doubles("/series/dissipated_energy");
+        ASSERT_GE(kin.size(), 2u) << name;
+        const double e0 = kin.front() + rot.front(), lost = e0 - kin.back() - rot.back();
+        EXPECT_NEAR(diss.back(), lost, std::stod(m[1]) * std::abs(lost) + 1e-4 * e0) << name;
+        for (double d : diss) EXPECT_GE(d, -1e-12 * e0) << name;
+        ++checks;
+      }
+    }
+    st::test::expect_restart_matches(s, dir, r, name);
+  }
+  EXPECT_GE(cases, 3u);
+  EXPECT_GE(checks, 8u);
 }
 
 }  // namespace
