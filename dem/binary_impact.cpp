@@ -1,5 +1,7 @@
 #include "dem/binary_impact.hpp"
 
+#include "dem/shapes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -56,6 +58,17 @@ BinaryImpact BinaryImpact::sinter_on_steel() {
   b.shape.sphere_radius = 0.02;
   b.velocity = Vec3(5.0 * std::sin(M_PI / 3.0), 0.0, -5.0 * std::cos(M_PI / 3.0));
   b.steps_per_contact = 400;
+  return b;
+}
+
+BinaryImpact BinaryImpact::uv_sinter(int n) {
+  BinaryImpact b;
+  b.elastic = "hooke";
+  b.youngs = 2.0 * 10e6 * 1.25;
+  b.poisson = 0.25;
+  b.density = 1455.0;
+  b.shape = uv_sphere_shape(0.04, n, n);
+  b.velocity = Vec3(0, 0, -1.0);
   return b;
 }
 

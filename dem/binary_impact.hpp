@@ -39,6 +39,9 @@ struct BinaryImpact {
   /// A 40 mm sphere of sinter C (G 10 MPa, nu 0.25, 1455 kg/m3, Table 10.1) on rigid steel at 5 m/s and
   /// 60 degrees from the normal, e 0.43, mu 0.3, Hooke, 400 steps per contact: damped gross sliding.
   static BinaryImpact sinter_on_steel();
+  /// The thesis's 40 mm body of sinter C as an n x n UV sphere (section 10.1), Hooke, e = 1, frictionless,
+  /// falling at 1 m/s onto the rigid plane.
+  static BinaryImpact uv_sinter(int n);
 };
 
 struct BinaryImpactResult {

@@ -396,17 +396,7 @@ output: {interval: 0, vtk: false}
 
 namespace {
 
-/// The thesis's 40 mm body of sinter C (Hooke, e = 1, frictionless) as an n x n UV sphere, at 1 m/s.
-BinaryImpact uv_impact(int n) {
-  BinaryImpact b;
-  b.elastic = "hooke";
-  b.youngs = 2.0 * 10e6 * 1.25;
-  b.poisson = 0.25;
-  b.density = 1455.0;
-  b.shape = uv_sphere_shape(0.04, n, n);
-  b.velocity = Vec3(0, 0, -1.0);
-  return b;
-}
+BinaryImpact uv_impact(int n) { return BinaryImpact::uv_sinter(n); }
 
 class PolyhedralImpact : public ::testing::TestWithParam<int> {};
 

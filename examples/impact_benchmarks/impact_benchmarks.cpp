@@ -134,16 +134,7 @@ void polyhedra() {
   std::printf("## Polyhedral spheres (sinter C, Hooke, e 1, mu 0, 1 m/s)\n\n");
   std::printf("| case | mesh | steps per contact | contact time / sphere's | largest force / sphere's | rebound | deflection [deg] | "
               "spin / (v/R) | energy error |\n|---|---|---|---|---|---|---|---|---|\n");
-  auto base = [](int n) {
-    BinaryImpact b;
-    b.elastic = "hooke";
-    b.youngs = 2.0 * 10e6 * 1.25;
-    b.poisson = 0.25;
-    b.density = 1455.0;
-    b.shape = uv_sphere_shape(0.04, n, n);
-    b.velocity = Vec3(0, 0, -1.0);
-    return b;
-  };
+  auto base = [](int n) { return BinaryImpact::uv_sinter(n); };
   const double v_over_r = 1.0 / 0.02;
   for (int n : {18, 36}) {
     const Quat poses[] = {Quat::Identity(), Quat(Eigen::AngleAxisd(0.5 * kPi, Vec3::UnitX())),
