@@ -601,9 +601,9 @@ double depth_along(const Vec3& pw, const Vec3& outw, const FaceFrame& f, int& hi
 /// force's direction and scale: the force stays the exact gradient of the law's energy for translations,
 /// and symmetric features give a symmetric axis. It applies where one body has two or more faces within 1.5
 /// times the depth (a vertex's fan, an edge's two sides); a face on a face or a vertex on a face keeps EPA's
-/// axis (smoothing the two faces of a tilted face-face contact tripled an elastic stack's energy drift). `up` and `depth` in:
-/// EPA's; out: the smoothed axis and depth, `scale` = |m| (<= 1). False (nothing changed) without the
-/// bodies' planes.
+/// axis (smoothing the two faces of a tilted face-face contact triples an elastic stack's energy drift).
+/// `up` and `depth` in: EPA's; out: the smoothed axis and depth, `scale` = |m| (<= 1). False (nothing
+/// changed) without the bodies' planes.
 bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const FaceFrame& fj, std::size_t low_i, std::size_t high_j,
                    Vec3& up, double& depth, double& scale) {
   if (!bi.shape || !bj.shape) return false;
@@ -906,9 +906,9 @@ bool polyhedron_pair(const Body& body_i, const FaceFrame& fi, const Body& body_j
   // metres away: 8e11 rad/s on a fragment, measured)
   depth = std::max(depth, d_max);
   // the smooth maximum over D (first) and every vertex's depth: a vertex tied with D shares its term with
-  // it, so the terms of a symmetric tie (a face on a face, two parallel edges) are symmetric. (Leaving the
-  // deepest vertex to D alone, as before, counted a tie's vertices twice beside the others' and put the
-  // point of two parallel edges a quarter of their length off centre, which spun the bodies.)
+  // it, so the terms of a symmetric tie (a face on a face, two parallel edges) are symmetric (leaving the
+  // deepest vertex to D alone would count a tie's vertices twice beside the others' and put the point of two
+  // parallel edges a quarter of their length off centre, spinning the bodies)
   thread_local std::vector<double> d, w;  // the contact kernel: no allocation per contact and step
   d.assign(1, depth);
   for (std::size_t k = 0; k < hits.size(); ++k) d.push_back(hits[k].second);
