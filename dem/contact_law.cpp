@@ -104,8 +104,9 @@ class RestitutionDamping final : public DampingLaw {
 /// The dissipated energy is that of the non-conservative parts, each by its own exact rule for a step whose
 /// relative displacement grows evenly: the slider's force times its slip, the dashpot's force times the
 /// step's displacement (v_t is the mid-step velocity) and what a changed stiffness takes from the spring.
-/// The spring's own energy is stored (ContactHistory), exchanged with the bodies as the normal spring's is,
-/// so the ledger carries no O(dt) bias from the explicit update; every part is zero or more.
+/// The spring's own energy (from the stretch and stiffness kept in ContactHistory) is exchanged with the
+/// bodies as the normal spring's is, so the ledger carries no O(dt) bias from the explicit update; every part
+/// is zero or more.
 class CoulombSpring final : public TangentialLaw {
  public:
   explicit CoulombSpring(bool limit_on_elastic) : m_limit_on_elastic(limit_on_elastic) {}

@@ -619,7 +619,8 @@ bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const Fa
   // one body's planes through its vertices within `depth` of its deepest, as candidate axes
   auto normal_of = [](const FaceFrame& f, const ConvexPolyhedron::Planes& pl, int q) {
     const auto t = static_cast<std::size_t>(pl.plane_triangle[static_cast<std::size_t>(q)]);
-    return std::pair<Vec3, double>{f.r * f.n[t], (f.r * f.n[t]).dot(f.r * f.v[static_cast<std::size_t>(f.m.triangles[t][0])] + f.x)};
+    const Vec3 n = f.r * f.n[t];
+    return std::pair<Vec3, double>{n, n.dot(f.r * f.v[static_cast<std::size_t>(f.m.triangles[t][0])] + f.x)};
   };
   thread_local std::vector<int> cap;
   auto gather = [&](const Body& own, const FaceFrame& f, const ConvexPolyhedron::Planes& pl, std::size_t extreme, bool lower,
@@ -681,21 +682,23 @@ bool smoothed_axis(const Body& bi, const FaceFrame& fi, const Body& bj, const Fa
   if (!face_axis) axes.emplace_back(up, up.dot(pj_high - pi_low));
   if (axes.empty()) return false;
   // Gini mean G = (A / B)^(-1/2), A = sum o^-34, B = sum o^-32, scaled by EPA's depth against overflow
+  thread_local std::vector<double> x32;  // (depth / o_k)^32
+  x32.clear();
   double a = 0.0, b = 0.0;
   for (const auto& [u, o] : axes) {
     if (!(o > 0.0)) return false;
-    const double x = depth / o, x32 = std::pow(x, 32.0);
-    b += x32;
-    a += x32 * x * x;
+    const double x = depth / o;
+    x32.push_back(std::pow(x, 32.0));
+    b += x32.back();
+    a += x32.back() * x * x;
   }
   const double g = depth * std::sqrt(b / a);
-  // w_k = dG/do_k = (17 x_k^35 / A - 16 x_k^33 / B) G / (o_k ... ): from G^-2 = A/B (in units of depth)
+  // w_k = dG/do_k = G (17 x_k^34 / A - 16 x_k^32 / B) / o_k, with x_k = depth / o_k, A = sum x^34, B = sum x^32
   Vec3 m = Vec3::Zero();
-  for (const auto& [u, o] : axes) {
-    const double x = depth / o, x32 = std::pow(x, 32.0);
-    // d(A/B)/do = (-34 x^34 / o A + 32 x^32 / o B) (A/B) ... written for G: dG/do = G (17 x^34 / A - 16 x^32 / B) / o
-    const double w = g * (17.0 * x32 * x * x / a - 16.0 * x32 / b) / o;
-    m += w * u;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    const auto& [u, o] = axes[k];
+    const double x = depth / o;
+    m += g * (17.0 * x32[k] * x * x / a - 16.0 * x32[k] / b) / o * u;
   }
   const double len = m.norm();
   if (!(len > 0.5)) return false;  // (the candidates disagree wildly: keep EPA's)

@@ -272,20 +272,31 @@ TEST(TangentialStiffness, ThesisAndMindlinRatiosForLikeMaterialsAndARigidWall) {
   EXPECT_THROW(mats.set_pair(w, w, 0.5, 0.5, 0.0), std::invalid_argument);
 }
 
+/// One Hertz contact of a material with itself (G 10 MPa, nu 0.25) for the tangential law on its own: the
+/// pair's restitution and friction, the contact's overlap and relative velocity (R* 10 mm, m* 10 g).
+struct SpringCase {
+  MaterialTable mats;
+  ContactModel model = make_contact_model("hertz_mindlin");
+  ContactGeometry geo;
+  SpringCase(double e, double mu, double overlap, const Vec3& velocity) {
+    const int a = mats.add("a", 3000.0, 10e6, 0.25);
+    mats.set_pair(a, a, e, mu, 0.0);
+    geo.radius = 0.01;
+    geo.mass = 0.01;
+    geo.overlap = overlap;
+    geo.velocity = velocity;
+  }
+  const PairParameters& pair() const { return mats.pair(0, 0); }
+};
+
 TEST(TangentialSpring, AGrowingStiffnessNeverCreatesEnergy) {
   // the spring loaded, then the normal overlap (and with Hertz k_t) doubled with no tangential motion: the
   // spring keeps its force, so its energy falls (never rises) and the step's dissipation is not negative
-  MaterialTable mats;
-  const int a = mats.add("a", 3000.0, 10e6, 0.25);
-  mats.set_pair(a, a, 1.0, 0.5, 0.0);
-  const ContactModel m = make_contact_model("hertz_mindlin");
-  ContactGeometry geo;
-  geo.radius = 0.01;
-  geo.mass = 0.01;
-  geo.overlap = 1e-4;
-  geo.velocity = Vec3(0.01, 0, 0);
+  const SpringCase c(1.0, 0.5, 1e-4, Vec3(0.01, 0, 0));
+  const ContactModel& m = c.model;
+  const PairParameters& p = c.pair();
+  ContactGeometry geo = c.geo;
   ContactHistory h;
-  const PairParameters& p = mats.pair(a, a);
   Stiffness s = m.elastic->stiffness(geo, p);
   const double big = 1e9;  // no limit
   TangentialResult r = m.tangential->force(geo, p, s, Damping{}, big, 1e-5, h);
@@ -308,17 +319,11 @@ TEST(TangentialSpring, AGrowingStiffnessNeverCreatesEnergy) {
 
 TEST(TangentialSpring, TheDashpotAloneBeyondTheLimitNeverPushesAlongTheSlide) {
   // the first step of a damped sliding contact: the spring is small, the dashpot alone exceeds mu F_n
-  MaterialTable mats;
-  const int a = mats.add("a", 3000.0, 10e6, 0.25);
-  mats.set_pair(a, a, 0.2, 0.3, 0.0);
-  const ContactModel m = make_contact_model("hertz_mindlin");
-  ContactGeometry geo;
-  geo.radius = 0.01;
-  geo.mass = 0.01;
-  geo.overlap = 1e-7;
-  geo.velocity = Vec3(3.0, 0, -1.0);
+  const SpringCase c(0.2, 0.3, 1e-7, Vec3(3.0, 0, -1.0));
+  const ContactModel& m = c.model;
+  const PairParameters& p = c.pair();
+  ContactGeometry geo = c.geo;
   ContactHistory h;
-  const PairParameters& p = mats.pair(a, a);
   for (int k = 0; k < 20; ++k) {
     const Stiffness s = m.elastic->stiffness(geo, p);
     const Damping d = m.damping->damping(geo, p, s);
